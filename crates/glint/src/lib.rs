@@ -1,10 +1,36 @@
 //! glint: a small, fast, headless ray tracer.
+//!
+//! The pipeline, one named type at each seam, data flowing one way:
+//!
+//! ```text
+//! scene.toml --desc::parse_file--> SceneDesc --Scene::build--> Scene --render--> Film --output--> PNG/EXR/PFM
+//! ```
+//!
+//! Glossary: `wo` and `wi` are unit directions pointing away from a surface point (toward
+//! the viewer and toward the light); `ng` is the geometric normal; `uv` are texture
+//! coordinates; `t` is the ray parameter of a hit, `o + t * d`.
+//!
+//! ```no_run
+//! let desc = glint::desc::parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
+//! let scene = glint::Scene::build(&desc).unwrap();
+//! let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+//! glint::output::write_image("out.png".as_ref(), &film, desc.render.exposure).unwrap();
+//! println!("{} rays", stats.rays);
+//! ```
+
+pub mod camera;
 pub mod desc;
 pub mod film;
+pub mod geometry;
+pub mod integrator;
+pub mod light;
+pub mod material;
 pub mod math;
 pub mod output;
 pub mod render;
+pub mod sampling;
 pub mod scene;
+pub mod texture;
 
 pub use desc::{SceneDesc, SceneError};
 pub use film::Film;

@@ -1,0 +1,149 @@
+//! The shapes glint can intersect, one per file, and the one enum that holds them.
+//!
+//! Every shape answers two questions. `intersect` is the hot one: it returns only a
+//! [`Hit`] (distance plus two shape-specific parameters). `surface` turns the winning hit
+//! into a [`SurfacePoint`] (position, rounding error bound, geometric normal) and `uv`
+//! gives texture coordinates, computed only when a texture asks for them.
+//!
+//! Glossary: `ng` is the unit geometric normal on the shape's front side (outward for
+//! closed shapes); `t` is the ray parameter, so the hit is `o + t * d`.
+
+mod aabox;
+mod plane;
+mod quad;
+mod sphere;
+mod triangle;
+
+pub use aabox::AaBox;
+pub use plane::Plane;
+pub use quad::Quad;
+pub use sphere::Sphere;
+pub use triangle::Triangle;
+
+use crate::math::{Aabb, Ray, Vec3};
+use glam::Vec2;
+
+/// The result of a successful intersection test: the least a traversal needs to keep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit, in `(0, t_max)`.
+    pub t: f32,
+    /// Shape-specific surface parameters (barycentrics b1, b2 for a triangle; s, t on a quad).
+    pub a: f32,
+    pub b: f32,
+}
+
+impl Hit {
+    #[inline]
+    pub(crate) fn at(t: f32) -> Hit {
+        Hit { t, a: 0.0, b: 0.0 }
+    }
+}
+
+/// Where a ray met a surface, computed once for the closest hit.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint {
+    pub p: Vec3,
+    /// Per-axis bound on the absolute rounding error of `p`.
+    pub p_err: Vec3,
+    /// Unit geometric normal, front side (outward for closed shapes).
+    pub ng: Vec3,
+}
+
+/// One primitive's geometry. A closed set, so an enum with one `match` per operation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Sphere(Sphere),
+    Plane(Plane),
+    Triangle(Triangle),
+    Quad(Quad),
+    Box(AaBox),
+}
+
+impl Shape {
+    /// The nearest hit with `0 < t < t_max`.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        match self {
+            Shape::Sphere(s) => s.intersect(ray, t_max),
+            Shape::Plane(s) => s.intersect(ray, t_max),
+            Shape::Triangle(s) => s.intersect(ray, t_max),
+            Shape::Quad(s) => s.intersect(ray, t_max),
+            Shape::Box(s) => s.intersect(ray, t_max),
+        }
+    }
+
+    /// For a ray that leaves this shape's surface into its inside: the hit where it leaves
+    /// the shape again, skipping the point it starts from. `None` for open shapes, which a
+    /// ray leaving them cannot hit again.
+    #[inline]
+    pub fn intersect_exit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        match self {
+            Shape::Sphere(s) => s.intersect_exit(ray, t_max),
+            Shape::Box(s) => s.intersect_exit(ray, t_max),
+            Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) => None,
+        }
+    }
+
+    /// Position, error bound and geometric normal of a hit found by `intersect`.
+    #[inline]
+    pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        match self {
+            Shape::Sphere(s) => s.surface(ray, hit),
+            Shape::Plane(s) => s.surface(ray, hit),
+            Shape::Triangle(s) => s.surface(hit),
+            Shape::Quad(s) => s.surface(hit),
+            Shape::Box(s) => s.surface(ray, hit),
+        }
+    }
+
+    /// Texture coordinates at a surface point, as `docs/scene-format.md` defines them.
+    pub fn uv(&self, sp: &SurfacePoint, hit: &Hit) -> Vec2 {
+        match self {
+            Shape::Sphere(s) => s.uv(sp.p),
+            Shape::Plane(s) => s.uv(sp.p),
+            Shape::Triangle(_) | Shape::Quad(_) => Vec2::new(hit.a, hit.b),
+            Shape::Box(s) => s.uv(sp.p, sp.ng),
+        }
+    }
+
+    /// Bounds, or `None` for an unbounded plane.
+    pub fn bounds(&self) -> Option<Aabb> {
+        match self {
+            Shape::Sphere(s) => Some(s.bounds()),
+            Shape::Plane(_) => None,
+            Shape::Triangle(s) => Some(s.bounds()),
+            Shape::Quad(s) => Some(s.bounds()),
+            Shape::Box(s) => Some(Aabb { min: s.min, max: s.max }),
+        }
+    }
+
+    /// Surface area, for area light sampling; infinite for a plane.
+    pub fn area(&self) -> f32 {
+        match self {
+            Shape::Sphere(s) => 4.0 * std::f32::consts::PI * s.radius * s.radius,
+            Shape::Plane(_) => f32::INFINITY,
+            Shape::Triangle(s) => 0.5 * s.e1.cross(s.e2).length(),
+            Shape::Quad(s) => s.edge_u.cross(s.edge_v).length(),
+            Shape::Box(s) => {
+                let e = s.max - s.min;
+                2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+            }
+        }
+    }
+}
+
+/// Rounding error bound of `a + b * s + c * t`, per axis.
+#[inline]
+pub(crate) fn affine_err(a: Vec3, b: Vec3, s: f32, c: Vec3, t: f32) -> Vec3 {
+    (a.abs() + (b * s).abs() + (c * t).abs()) * crate::math::gamma(6)
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    use crate::math::{Ray, Vec3};
+
+    pub fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
+        Ray::new(Vec3::from(o), Vec3::from(d))
+    }
+}

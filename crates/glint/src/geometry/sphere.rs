@@ -1,0 +1,172 @@
+use super::{Hit, SurfacePoint};
+use crate::math::{Aabb, Ray, Vec3, gamma};
+use glam::Vec2;
+use std::f32::consts::PI;
+
+/// A sphere, correct for rays from outside and from inside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl Sphere {
+    pub fn new(center: Vec3, radius: f32) -> Sphere {
+        Sphere { center, radius }
+    }
+
+    /// Both roots of `|o + t d - c|^2 = r^2`, smaller first.
+    ///
+    /// The discriminant is computed from the ray's closest approach to the centre rather
+    /// than as `b^2 - 4ac`, which loses every digit for small spheres far away (Haines et
+    /// al., "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems ch. 7);
+    /// the second root comes from Vieta's formula to avoid cancellation.
+    #[inline]
+    fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
+        let oc = ray.o - self.center;
+        let a = ray.d.length_squared();
+        let half_b = oc.dot(ray.d);
+        let c = oc.length_squared() - self.radius * self.radius;
+        let l = oc - ray.d * (half_b / a);
+        let disc = a * (self.radius * self.radius - l.length_squared());
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -(half_b + disc.sqrt().copysign(half_b));
+        let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
+        Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let (t0, t1) = self.roots(ray)?;
+        let t = if t0 > 0.0 { t0 } else { t1 };
+        (t > 0.0 && t < t_max).then(|| Hit::at(t))
+    }
+
+    /// The far root only: the ray starts on the sphere and goes in.
+    #[inline]
+    pub fn intersect_exit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let (_, t1) = self.roots(ray)?;
+        (t1 > 0.0 && t1 < t_max).then(|| Hit::at(t1))
+    }
+
+    pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        // Re-project onto the sphere: the error of `o + t d` grows with t, this does not.
+        let local = ray.at(hit.t) - self.center;
+        let len = local.length();
+        let local = if len > 0.0 { local * (self.radius / len) } else { Vec3::Y * self.radius };
+        let p = self.center + local;
+        let p_err = local.abs() * gamma(5) + p.abs() * gamma(1);
+        SurfacePoint { p, p_err, ng: local / self.radius }
+    }
+
+    pub fn uv(&self, p: Vec3) -> Vec2 {
+        let d = ((p - self.center) / self.radius).clamp(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let mut phi = (-d.z).atan2(d.x);
+        if phi < 0.0 {
+            phi += 2.0 * PI;
+        }
+        Vec2::new(phi / (2.0 * PI), d.y.acos() / PI)
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        Aabb { min: self.center - Vec3::splat(self.radius), max: self.center + Vec3::splat(self.radius) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_util::ray;
+    use approx::assert_relative_eq;
+
+    fn unit() -> Sphere {
+        Sphere::new(Vec3::new(0.0, 0.0, -5.0), 1.0)
+    }
+
+    #[test]
+    fn hit_from_outside_is_the_near_root() {
+        let h = unit().intersect(&ray([0.0; 3], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 4.0, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn direction_length_scales_t() {
+        let h = unit().intersect(&ray([0.0; 3], [0.0, 0.0, -2.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 2.0, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn hit_from_inside_is_the_far_root() {
+        let s = unit();
+        let h = s.intersect(&ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 1.0, max_relative = 1e-6);
+        let h = s.intersect(&ray([0.0, 0.5, -5.0], [1.0, 0.0, 0.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 0.75f32.sqrt(), max_relative = 1e-6);
+        // The outward normal at the exit points away from the centre.
+        let sp = s.surface(&ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]), &h);
+        assert!(sp.ng.dot(sp.p - s.center) > 0.0);
+    }
+
+    #[test]
+    fn sphere_behind_the_ray_is_missed() {
+        assert!(unit().intersect(&ray([0.0; 3], [0.0, 0.0, 1.0]), f32::INFINITY).is_none());
+    }
+
+    #[test]
+    fn t_max_limits_the_hit() {
+        assert!(unit().intersect(&ray([0.0; 3], [0.0, 0.0, -1.0]), 3.9).is_none());
+    }
+
+    #[test]
+    fn grazing_rays() {
+        let s = unit();
+        // Tangent at y = 1: a double root at t = 5.
+        let h = s.intersect(&ray([0.0, 1.0, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 5.0, max_relative = 1e-3);
+        assert!(s.intersect(&ray([0.0, 1.0001, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).is_none());
+        let h = s.intersect(&ray([0.0, 0.9999, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        let half_chord = (1.0f32 - 0.9999 * 0.9999).sqrt();
+        assert_relative_eq!(h.t, 5.0 - half_chord, max_relative = 1e-4);
+    }
+
+    #[test]
+    fn small_sphere_far_away_keeps_its_precision() {
+        let s = Sphere::new(Vec3::new(0.0, 0.0, -1.0e4), 1.0e-2);
+        let h = s.intersect(&ray([0.0; 3], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 1.0e4 - 1.0e-2, max_relative = 1e-6);
+        let h = s.intersect(&ray([0.0, 0.006, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 1.0e4 - 0.008, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn exit_from_the_surface_skips_the_start() {
+        let s = unit();
+        let r = ray([0.0, 0.0, -4.0], [0.0, 0.0, -1.0]);
+        let h = s.intersect_exit(&r, f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 2.0, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn surface_point_lies_on_the_sphere_with_outward_normal() {
+        let s = unit();
+        let r = ray([0.3, 0.2, 0.0], [-0.1, 0.05, -1.0]);
+        let h = s.intersect(&r, f32::INFINITY).unwrap();
+        let sp = s.surface(&r, &h);
+        assert_relative_eq!((sp.p - s.center).length(), 1.0, max_relative = 1e-6);
+        assert_relative_eq!(sp.ng.length(), 1.0, max_relative = 1e-6);
+        assert!(sp.ng.dot(r.d) < 0.0);
+    }
+
+    #[test]
+    fn uv_follows_the_scene_format() {
+        let s = Sphere::new(Vec3::ZERO, 2.0);
+        // +x: phi = 0; -z: phi = pi/2 (atan2(-d.z, d.x) = atan2(1, 0)); top: v = 0.
+        assert_relative_eq!(s.uv(Vec3::new(2.0, 0.0, 0.0)).x, 0.0);
+        assert_relative_eq!(s.uv(Vec3::new(0.0, 0.0, -2.0)).x, 0.25, max_relative = 1e-6);
+        assert_relative_eq!(s.uv(Vec3::new(0.0, 0.0, 2.0)).x, 0.75, max_relative = 1e-6);
+        assert_relative_eq!(s.uv(Vec3::new(0.0, 2.0, 0.0)).y, 0.0);
+        assert_relative_eq!(s.uv(Vec3::new(2.0, 0.0, 0.0)).y, 0.5, max_relative = 1e-6);
+    }
+}

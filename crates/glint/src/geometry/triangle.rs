@@ -1,0 +1,122 @@
+use super::{Hit, SurfacePoint};
+use crate::math::{Aabb, Ray, Vec3, gamma};
+
+/// A triangle `p0, p0 + e1, p0 + e2`; its front is `e1 x e2`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Triangle {
+    pub p0: Vec3,
+    pub e1: Vec3,
+    pub e2: Vec3,
+    /// Unit geometric normal.
+    pub n: Vec3,
+}
+
+impl Triangle {
+    /// `None` for a degenerate triangle: zero area to float precision, or not finite.
+    pub fn new(v: [Vec3; 3]) -> Option<Triangle> {
+        let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+        let n = non_degenerate_normal(e1, e2)?;
+        Some(Triangle { p0: v[0], e1, e2, n })
+    }
+
+    /// Moller-Trumbore; returns the barycentrics of vertices 1 and 2.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let pv = ray.d.cross(self.e2);
+        let det = self.e1.dot(pv);
+        if det == 0.0 {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let s = ray.o - self.p0;
+        let b1 = s.dot(pv) * inv;
+        if !(0.0..=1.0).contains(&b1) {
+            return None;
+        }
+        let q = s.cross(self.e1);
+        let b2 = ray.d.dot(q) * inv;
+        if b2 < 0.0 || b1 + b2 > 1.0 {
+            return None;
+        }
+        let t = self.e2.dot(q) * inv;
+        (t > 0.0 && t < t_max).then_some(Hit { t, a: b1, b: b2 })
+    }
+
+    pub fn surface(&self, hit: &Hit) -> SurfacePoint {
+        let p = self.p0 + self.e1 * hit.a + self.e2 * hit.b;
+        SurfacePoint { p, p_err: super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b), ng: self.n }
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        Aabb { min: self.p0, max: self.p0 }.grow(self.p0 + self.e1).grow(self.p0 + self.e2)
+    }
+}
+
+/// The unit normal of the parallelogram spanned by `a` and `b`, or `None` when they are
+/// parallel to float precision (the cross product is lost in the rounding of its terms).
+pub(crate) fn non_degenerate_normal(a: Vec3, b: Vec3) -> Option<Vec3> {
+    let c = a.cross(b);
+    let len = c.length();
+    let scale = a.length() * b.length();
+    if !(len.is_finite() && scale.is_finite()) || len <= gamma(4) * scale {
+        return None;
+    }
+    Some(c / len)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_util::ray;
+    use approx::assert_relative_eq;
+
+    fn tri() -> Triangle {
+        Triangle::new([Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)])
+            .unwrap()
+    }
+
+    #[test]
+    fn known_hit_and_barycentrics() {
+        let h = tri().intersect(&ray([0.25, 0.5, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 2.0);
+        assert_relative_eq!(h.a, 0.25);
+        assert_relative_eq!(h.b, 0.5);
+        let sp = tri().surface(&h);
+        assert_relative_eq!(sp.p.x, 0.25);
+        assert_eq!(sp.ng, Vec3::Z);
+    }
+
+    #[test]
+    fn both_sides_are_hit() {
+        let h = tri().intersect(&ray([0.2, 0.2, -4.0], [0.0, 0.0, 1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.t, 2.0);
+    }
+
+    #[test]
+    fn outside_and_parallel_miss() {
+        let t = tri();
+        assert!(t.intersect(&ray([0.6, 0.6, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).is_none());
+        assert!(t.intersect(&ray([-0.1, 0.5, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).is_none());
+        assert!(t.intersect(&ray([0.0, 0.0, -2.0], [1.0, 1.0, 0.0]), f32::INFINITY).is_none());
+        assert!(t.intersect(&ray([0.2, 0.2, -1.0], [0.0, 0.0, 1.0]), f32::INFINITY).is_none());
+    }
+
+    #[test]
+    fn grazing_ray_near_an_edge() {
+        let t = tri();
+        let h = t.intersect(&ray([0.5, 1e-4, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).unwrap();
+        assert_relative_eq!(h.b, 1e-4, max_relative = 1e-3);
+        assert!(t.intersect(&ray([0.5, -1e-4, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).is_none());
+    }
+
+    #[test]
+    fn degenerate_triangles_are_refused() {
+        let a = Vec3::ZERO;
+        assert!(Triangle::new([a, a, Vec3::X]).is_none());
+        assert!(Triangle::new([a, Vec3::X, Vec3::X * 2.0]).is_none());
+        assert!(Triangle::new([a, Vec3::X, Vec3::new(1e6, 1e-3, 0.0)]).is_none());
+        assert!(Triangle::new([a, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)]).is_none());
+        // Tiny but well-shaped is fine.
+        assert!(Triangle::new([a, Vec3::X * 1e-6, Vec3::Y * 1e-6]).is_some());
+    }
+}

@@ -1,0 +1,145 @@
+//! Random numbers as a pure function of (seed, pixel, sample, dimension), and the warps
+//! that turn them into directions and points. No state is carried between pixels, so
+//! the image is the same on any number of threads.
+
+use crate::math::Vec3;
+use glam::Vec2;
+use std::f32::consts::PI;
+
+/// A 64-bit mix with full avalanche (the `splitmix64` finaliser).
+#[inline]
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The random numbers of one sample of one pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleStream {
+    key: u64,
+    sample: u32,
+    dimension: u32,
+}
+
+impl SampleStream {
+    pub fn new(seed: u64, pixel: (u32, u32), sample: u32) -> SampleStream {
+        let key = mix64(seed ^ mix64(((pixel.1 as u64) << 32) | pixel.0 as u64));
+        SampleStream { key, sample, dimension: 0 }
+    }
+
+    /// The next uniform number in [0, 1).
+    #[inline]
+    pub fn next(&mut self) -> f32 {
+        let h = mix64(self.key ^ mix64(((self.sample as u64) << 32) | self.dimension as u64));
+        self.dimension += 1;
+        (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+
+    #[inline]
+    pub fn next2(&mut self) -> Vec2 {
+        Vec2::new(self.next(), self.next())
+    }
+
+    /// The position of this sample inside its pixel, in [0, 1)^2: the pixel centre for a
+    /// single sample, otherwise the R2 low-discrepancy sequence (Roberts 2018) shifted by a
+    /// per-pixel random offset so neighbouring pixels do not share a pattern.
+    pub fn pixel_offset(&mut self, samples: u32) -> Vec2 {
+        if samples <= 1 {
+            return Vec2::splat(0.5);
+        }
+        const A1: f64 = 0.754_877_666_246_692_8;
+        const A2: f64 = 0.569_840_290_998_053_3;
+        let shift = Vec2::new(
+            (mix64(self.key ^ 0x5bd1) >> 40) as f32 / (1u64 << 24) as f32,
+            (mix64(self.key ^ 0x7a3f) >> 40) as f32 / (1u64 << 24) as f32,
+        );
+        let n = self.sample as f64;
+        let r = Vec2::new((n * A1).fract() as f32, (n * A2).fract() as f32) + shift;
+        Vec2::new(r.x.fract(), r.y.fract()).min(Vec2::splat(1.0 - f32::EPSILON))
+    }
+}
+
+/// A point on the unit disk, Shirley and Chiu's concentric map (keeps strata compact).
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let o = u * 2.0 - Vec2::ONE;
+    if o == Vec2::ZERO {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, PI / 4.0 * (o.y / o.x))
+    } else {
+        (o.y, PI / 2.0 - PI / 4.0 * (o.x / o.y))
+    };
+    Vec2::new(r * theta.cos(), r * theta.sin())
+}
+
+/// A cosine-weighted direction around +z; its pdf is `cos / pi`.
+pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
+    let d = concentric_disk(u);
+    Vec3::new(d.x, d.y, (1.0 - d.length_squared()).max(0.0).sqrt())
+}
+
+/// A uniform direction inside the cone of half-angle `acos(cos_max)` around +z.
+pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
+    let cos = 1.0 - u.x * (1.0 - cos_max);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    Vec3::new(phi.cos() * sin, phi.sin() * sin, cos)
+}
+
+/// Uniform barycentrics (b1, b2) on a triangle.
+pub fn uniform_triangle(u: Vec2) -> Vec2 {
+    let s = u.x.sqrt();
+    Vec2::new(1.0 - s, u.y * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_pure_functions_of_their_key() {
+        let mut a = SampleStream::new(7, (3, 4), 2);
+        let mut b = SampleStream::new(7, (3, 4), 2);
+        let mut c = SampleStream::new(7, (4, 3), 2);
+        let (x, y, z) = (a.next(), b.next(), c.next());
+        assert_eq!(x, y);
+        assert_ne!(x, z);
+        assert_ne!(a.next(), x);
+    }
+
+    #[test]
+    fn uniform_numbers_have_mean_one_half() {
+        let mut s = SampleStream::new(1, (0, 0), 0);
+        let n = 100_000;
+        let mean: f64 = (0..n).map(|_| s.next() as f64).sum::<f64>() / n as f64;
+        assert!((mean - 0.5).abs() < 0.005, "{mean}");
+    }
+
+    #[test]
+    fn pixel_offsets_fill_the_pixel_evenly() {
+        // Low discrepancy: with 64 samples every 1/4 x 1/4 cell gets about 4.
+        let mut counts = [0u32; 16];
+        for i in 0..64 {
+            let o = SampleStream::new(0, (5, 9), i).pixel_offset(64);
+            assert!((0.0..1.0).contains(&o.x) && (0.0..1.0).contains(&o.y));
+            counts[(o.y * 4.0) as usize * 4 + (o.x * 4.0) as usize] += 1;
+        }
+        assert!(counts.iter().all(|&c| (2..=6).contains(&c)), "{counts:?}");
+        assert_eq!(SampleStream::new(0, (0, 0), 0).pixel_offset(1), Vec2::splat(0.5));
+    }
+
+    #[test]
+    fn warps_land_where_they_should() {
+        for i in 0..100 {
+            let u = Vec2::new((i as f32 * 0.137).fract(), (i as f32 * 0.731).fract());
+            assert!(concentric_disk(u).length() <= 1.0 + 1e-6);
+            assert!((cosine_hemisphere(u).length() - 1.0).abs() < 1e-5);
+            let c = uniform_cone(u, 0.9);
+            assert!(c.z >= 0.9 - 1e-6 && (c.length() - 1.0).abs() < 1e-5);
+            let b = uniform_triangle(u);
+            assert!(b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 + 1e-6);
+        }
+    }
+}

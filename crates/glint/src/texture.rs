@@ -1,0 +1,47 @@
+//! Textures: a colour as a function of the surface's (u, v).
+
+use crate::math::Rgb;
+use glam::Vec2;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Texture {
+    Constant(Rgb),
+    /// `odd` where `floor(u * scale) + floor(v * scale)` is odd, else `even`.
+    Checker { scale: f32, even: Rgb, odd: Rgb },
+}
+
+impl Texture {
+    /// Whether evaluating needs texture coordinates (so a constant skips computing them).
+    #[inline]
+    pub fn needs_uv(&self) -> bool {
+        !matches!(self, Texture::Constant(_))
+    }
+
+    #[inline]
+    pub fn eval(&self, uv: Vec2) -> Rgb {
+        match *self {
+            Texture::Constant(c) => c,
+            Texture::Checker { scale, even, odd } => {
+                let cell = (uv.x * scale).floor() + (uv.y * scale).floor();
+                // rem_euclid: negative cells alternate the same way as positive ones.
+                if cell.rem_euclid(2.0) == 1.0 { odd } else { even }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checker_cells() {
+        let t = Texture::Checker { scale: 1.0, even: Rgb::ONE, odd: Rgb::ZERO };
+        assert_eq!(t.eval(Vec2::new(0.5, 0.5)), Rgb::ONE);
+        assert_eq!(t.eval(Vec2::new(1.5, 0.5)), Rgb::ZERO);
+        assert_eq!(t.eval(Vec2::new(-0.5, 0.5)), Rgb::ZERO);
+        assert_eq!(t.eval(Vec2::new(-0.5, -0.5)), Rgb::ONE);
+        let fine = Texture::Checker { scale: 4.0, even: Rgb::ONE, odd: Rgb::ZERO };
+        assert_eq!(fine.eval(Vec2::new(0.3, 0.1)), Rgb::ZERO);
+    }
+}
