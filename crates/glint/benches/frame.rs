@@ -1,0 +1,51 @@
+//! Frames per second and Mrays/s of whole renders, median of several runs.
+//!
+//! `cargo bench -p glint --bench frame [-- SCENE.toml [RUNS [THREADS]]]`; the default is
+//! `scenes/default.toml` at its own 512x512, 1 sample, max_depth 8, 25 runs, every core.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let scene_path = args.first().map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml")
+    });
+    let runs: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(25);
+    let threads: Option<usize> = args.get(2).and_then(|s| s.parse().ok());
+
+    let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| panic!("{e}"));
+    let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
+    let options = glint::RenderOptions { threads, progress: None };
+    // Warm-up: page in the film and start the threads.
+    let (_, stats) = glint::render(&scene, &options).unwrap();
+    let mut times: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            let (film, _) = glint::render(&scene, &options).unwrap();
+            std::hint::black_box(film);
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    println!(
+        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs",
+        scene_path.display(),
+        desc.render.width,
+        desc.render.height,
+        desc.render.samples,
+        desc.render.max_depth,
+        threads.map_or_else(|| rayon::current_num_threads().to_string(), |t| t.to_string()),
+        runs
+    );
+    println!(
+        "median {:.2} ms ({:.1} frames/s; min {:.2} ms, max {:.2} ms), {} rays/frame, {:.1} Mrays/s",
+        median * 1e3,
+        1.0 / median,
+        times[0] * 1e3,
+        times[times.len() - 1] * 1e3,
+        stats.rays,
+        stats.rays as f64 / median / 1e6
+    );
+}
