@@ -28,6 +28,7 @@
 //! ```
 
 mod error;
+mod fields;
 mod parse;
 
 pub use error::SceneError;
