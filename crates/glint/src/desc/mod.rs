@@ -30,6 +30,8 @@
 mod error;
 mod fields;
 mod parse;
+#[cfg(test)]
+mod tests;
 
 pub use error::SceneError;
 pub use parse::{parse_file, parse_str};
