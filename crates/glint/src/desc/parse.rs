@@ -34,7 +34,7 @@ use std::path::Path;
 use toml::de::DeTable;
 
 /// Largest accepted `render.width` and `render.height`, each.
-const MAX_IMAGE_SIDE: u64 = 32768;
+const MAX_IMAGE_SIDE: u32 = 32768;
 
 /// `sin` of the smallest angle accepted between `camera.up` and the view direction. The
 /// camera's right is `normalize(cross(forward, up))` in `f32`: below about 1e-4 the
@@ -98,6 +98,8 @@ pub fn parse_file(path: &Path) -> Result<SceneDesc, SceneError> {
 /// message is kept: the rest is a source excerpt that would repeat what the line says.
 fn syntax_error(ctx: &Ctx<'_>, e: &toml::de::Error) -> SceneError {
     let message = e.message().lines().next().unwrap_or("").trim();
+    // `toml` locates its parse errors; should one come without a span, line 1 still keeps
+    // the `file:line:` form every caller expects.
     let line = e.span().map_or(1, |span| ctx.line(span.start));
     ctx.err(line, format!("invalid TOML: {message}"))
 }
@@ -141,9 +143,8 @@ fn parse_render(s: &Section<'_, '_>) -> Res<RenderDesc> {
         "seed",
     ])?;
     let d = RenderDesc::default();
-    let side = u32::try_from(MAX_IMAGE_SIDE).unwrap_or(u32::MAX);
-    let width = uint32_or(s, "width", d.width, 1, side)?;
-    let height = uint32_or(s, "height", d.height, 1, side)?;
+    let width = uint32_or(s, "width", d.width, 1, MAX_IMAGE_SIDE)?;
+    let height = uint32_or(s, "height", d.height, 1, MAX_IMAGE_SIDE)?;
     let film_bytes = u64::from(width) * u64::from(height) * 12;
     if film_bytes > MAX_FILM_BYTES {
         let line = if s.get("width").is_some() { s.line_of("width") } else { s.line_of("height") };
