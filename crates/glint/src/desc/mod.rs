@@ -28,7 +28,10 @@
 //! ```
 
 mod error;
+mod fields;
 mod parse;
+#[cfg(test)]
+mod tests;
 
 pub use error::SceneError;
 pub use parse::{parse_file, parse_str};
