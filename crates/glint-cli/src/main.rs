@@ -1,1 +1,24 @@
-fn main() {}
+//! `glint`: the command line of the glint ray tracer.
+
+mod cli;
+mod progress;
+mod render_cmd;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    // Usage errors (and --help, --version) leave through clap, with its exit codes (2, 0).
+    let cli = cli::Cli::parse();
+    let result = match cli.command {
+        cli::Command::Render(args) => render_cmd::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            // `{:#}` prints the whole chain of causes on one line.
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! The command line, as clap types: what every option means lives in its doc comment,
+//! which is also its `--help` text.
+
+use clap::builder::RangedU64ValueParser;
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// The largest image side `--width` and `--height` accept.
+pub const MAX_SIDE: u32 = 32768;
+
+const LONG_ABOUT: &str = "\
+glint is a small, fast ray tracer. It reads a scene described in a TOML file \
+(camera, lights, materials, objects) and renders it to an image file, using either \
+Whitted ray tracing (shadows, mirrors, glass) or unbiased path tracing. It writes \
+PNG (8-bit sRGB), OpenEXR or PFM (32-bit float linear) images; `glint render --help` \
+tells more.
+
+The scene file format is documented in docs/scene-format.md.";
+
+const AFTER_LONG_HELP: &str = "\
+Examples:
+  glint render                          render the built-in default scene to glint.png
+  glint render scenes/cornell.toml -o cornell.exr
+  glint render scene.toml --width 1920 --height 1080 --samples 64 --threads 8
+
+Exit status: 0 on success, 1 when the scene, the render or the image fails,
+2 when the command line itself is wrong.";
+
+/// glint: a ray tracer that renders TOML scene files to PNG, EXR or PFM images.
+#[derive(Debug, Parser)]
+#[command(
+    name = "glint",
+    version,
+    long_about = LONG_ABOUT,
+    after_long_help = AFTER_LONG_HELP,
+    arg_required_else_help = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// What glint is asked to do.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene file (or the built-in default scene) to an image file.
+    #[command(long_about = RENDER_LONG_ABOUT, after_long_help = RENDER_AFTER_LONG_HELP)]
+    Render(RenderArgs),
+}
+
+const RENDER_LONG_ABOUT: &str = "\
+Render a scene file (or, without one, the built-in default scene) to an image file.
+
+The options below override the scene file's [render] table for this run only. \
+The scene file format is documented in docs/scene-format.md.
+
+The output format follows the file extension:
+  .png   8-bit sRGB: the radiance clamped to [0, 1], then sRGB-encoded
+  .exr   OpenEXR, 32-bit float linear radiance, unclamped
+  .pfm   portable float map, 32-bit float linear radiance, unclamped
+
+A progress bar is shown on stderr when it is a terminal. When the render is done, \
+one summary line is printed to stdout: the file, the size, the samples per pixel, \
+the time and the rays cast.";
+
+const RENDER_AFTER_LONG_HELP: &str = "\
+Examples:
+  glint render                          the default scene to glint.png
+  glint render scene.toml -o out.exr    a scene to a linear float EXR
+  glint render scene.toml --samples 256 --max-depth 16 --exposure 1.5 -o bright.png";
+
+/// `glint render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene file (TOML) to render. Without it, glint renders its built-in default
+    /// scene.
+    #[arg(value_name = "SCENE")]
+    pub scene: Option<PathBuf>,
+
+    /// The image file to write. Its extension picks the format: .png, .exr or .pfm.
+    /// An existing file is replaced.
+    #[arg(short, long, value_name = "OUT", default_value = "glint.png")]
+    pub output: PathBuf,
+
+    /// Image width in pixels (1 to 32768), instead of the scene's.
+    #[arg(long, value_name = "PIXELS",
+          value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub width: Option<u32>,
+
+    /// Image height in pixels (1 to 32768), instead of the scene's.
+    #[arg(long, value_name = "PIXELS",
+          value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub height: Option<u32>,
+
+    /// Samples (rays) per pixel, at least 1, instead of the scene's. More samples mean
+    /// less noise and smoother edges, and take proportionally longer.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub samples: Option<u32>,
+
+    /// Most times a path may bounce (scatter) before it stops, at least 1, instead of the
+    /// scene's. 1 means direct light at the first surface hit only.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_depth: Option<u32>,
+
+    /// Random seed, instead of the scene's. The same scene, seed and samples give the
+    /// same image on any number of threads.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+
+    /// Worker threads, at least 1. By default glint uses every core.
+    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    pub threads: Option<usize>,
+
+    /// Exposure in stops, instead of the scene's: the radiance is multiplied by
+    /// 2^STOPS before it is written (1 doubles it, -1 halves it).
+    #[arg(long, value_name = "STOPS", allow_negative_numbers = true,
+          value_parser = parse_exposure)]
+    pub exposure: Option<f32>,
+}
+
+/// A finite number of stops: `inf` or `nan` would make every pixel meaningless.
+fn parse_exposure(text: &str) -> Result<f32, String> {
+    let stops: f32 = text.parse().map_err(|_| format!("'{text}' is not a number"))?;
+    if stops.is_finite() {
+        Ok(stops)
+    } else {
+        Err(format!("exposure must be a finite number of stops, got '{text}'"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn exposure_must_be_finite() {
+        assert_eq!(parse_exposure("-1.5"), Ok(-1.5));
+        assert!(parse_exposure("inf").is_err());
+        assert!(parse_exposure("NaN").is_err());
+        assert!(parse_exposure("bright").is_err());
+    }
+}

@@ -1,0 +1,174 @@
+//! `glint render`: scene file -> SceneDesc (+ overrides) -> Scene -> Film -> image file.
+
+use crate::cli::RenderArgs;
+use crate::progress::Progress;
+use anyhow::{Result, bail};
+use glint::desc::{MAX_FILM_BYTES, RenderDesc, SceneDesc};
+use glint::output::{ImageFormat, write_image};
+use glint::{RenderOptions, RenderStats};
+use std::io::Write;
+use std::path::Path;
+
+/// Where the built-in scene would live; only used in messages.
+const DEFAULT_SCENE_PATH: &str = "scenes/default.toml";
+
+/// Runs `glint render`: renders, writes the image, prints the summary line.
+pub fn run(args: &RenderArgs) -> Result<()> {
+    // A typo in the extension must not cost a whole render.
+    ImageFormat::from_path(&args.output)?;
+
+    let mut desc = read_scene(args.scene.as_deref())?;
+    apply_overrides(&mut desc.render, args);
+    check_film_size(desc.render.width, desc.render.height)?;
+
+    let scene = glint::Scene::build(&desc)?;
+    let progress = Progress::for_stderr();
+    let report = |done, total| progress.update(done, total);
+    let options = RenderOptions { threads: args.threads, progress: Some(&report) };
+    let rendered = glint::render(&scene, &options);
+    progress.finish();
+    let (film, stats) = rendered?;
+
+    write_image(&args.output, &film, desc.render.exposure)?;
+
+    if stats.non_finite > 0 {
+        eprintln!(
+            "warning: {} samples were NaN or infinite and were replaced by black",
+            stats.non_finite
+        );
+    }
+    let line = summary(&args.output, film.width, film.height, desc.render.samples, &stats);
+    writeln!(std::io::stdout().lock(), "{line}")?;
+    Ok(())
+}
+
+fn read_scene(path: Option<&Path>) -> Result<SceneDesc, glint::SceneError> {
+    match path {
+        Some(path) => glint::desc::parse_file(path),
+        None => glint::desc::parse_str(glint::DEFAULT_SCENE, Path::new(DEFAULT_SCENE_PATH)),
+    }
+}
+
+/// The command line wins over the file's `[render]` table.
+fn apply_overrides(render: &mut RenderDesc, args: &RenderArgs) {
+    let RenderArgs { width, height, samples, max_depth, seed, exposure, .. } = *args;
+    if let Some(width) = width {
+        render.width = width;
+    }
+    if let Some(height) = height {
+        render.height = height;
+    }
+    if let Some(samples) = samples {
+        render.samples = samples;
+    }
+    if let Some(max_depth) = max_depth {
+        render.max_depth = max_depth;
+    }
+    if let Some(seed) = seed {
+        render.seed = seed;
+    }
+    if let Some(exposure) = exposure {
+        render.exposure = exposure;
+    }
+}
+
+/// The parser checked the file's size; the overrides may have made it larger.
+fn check_film_size(width: u32, height: u32) -> Result<()> {
+    let bytes = u64::from(width) * u64::from(height) * 12;
+    if bytes > MAX_FILM_BYTES {
+        bail!(
+            "a {width}x{height} image needs {:.1} GiB of film memory, more than the limit \
+             of {:.1} GiB; choose a smaller --width or --height",
+            bytes as f64 / (1u64 << 30) as f64,
+            MAX_FILM_BYTES as f64 / (1u64 << 30) as f64,
+        );
+    }
+    Ok(())
+}
+
+/// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s[, N non-finite ...]`.
+fn summary(output: &Path, width: u32, height: u32, samples: u32, stats: &RenderStats) -> String {
+    let mrays = stats.rays as f64 / 1e6;
+    // A render too fast to time has no meaningful rate; avoid printing `inf`.
+    let rate = if stats.seconds > 0.0 { mrays / stats.seconds } else { 0.0 };
+    let mut line = format!(
+        "wrote {}: {width}x{height}, {samples} spp, {:.2} s, {mrays:.2} M rays, {rate:.2} Mrays/s",
+        output.display(),
+        stats.seconds,
+    );
+    if stats.non_finite > 0 {
+        line += &format!(", {} non-finite samples replaced by black", stats.non_finite);
+    }
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::{Cli, Command};
+    use clap::Parser;
+
+    fn render_args(argv: &[&str]) -> RenderArgs {
+        let cli = Cli::try_parse_from(["glint", "render"].iter().chain(argv)).unwrap();
+        match cli.command {
+            Command::Render(args) => args,
+        }
+    }
+
+    #[test]
+    fn overrides_replace_only_what_is_given() {
+        let mut render = RenderDesc::default();
+        let args = render_args(&["--width", "64", "--samples", "9", "--exposure", "-2"]);
+        apply_overrides(&mut render, &args);
+        let expected =
+            RenderDesc { width: 64, samples: 9, exposure: -2.0, ..RenderDesc::default() };
+        assert_eq!(render, expected);
+
+        let args =
+            render_args(&["--height", "7", "--max-depth", "3", "--seed", "11", "--threads", "2"]);
+        apply_overrides(&mut render, &args);
+        assert_eq!((render.height, render.max_depth, render.seed), (7, 3, 11));
+        assert_eq!(args.threads, Some(2));
+    }
+
+    #[test]
+    fn out_of_range_options_are_refused() {
+        for argv in [
+            &["--width", "0"][..],
+            &["--height", "32769"],
+            &["--samples", "0"],
+            &["--max-depth", "0"],
+            &["--threads", "0"],
+            &["--exposure", "inf"],
+            &["--seed", "-1"],
+        ] {
+            let result = Cli::try_parse_from(["glint", "render"].iter().chain(argv));
+            assert!(result.is_err(), "{argv:?} was accepted");
+        }
+    }
+
+    #[test]
+    fn film_memory_limit_applies_after_overrides() {
+        assert!(check_film_size(512, 512).is_ok());
+        // 2 GiB / 12 bytes is 178956970 pixels: 13377 x 13377 fits, 13378 x 13378 does not.
+        assert!(check_film_size(13377, 13377).is_ok());
+        assert!(check_film_size(13378, 13378).is_err());
+        let message = check_film_size(32768, 32768).unwrap_err().to_string();
+        assert!(message.contains("32768x32768") && message.contains("GiB"), "{message}");
+    }
+
+    #[test]
+    fn summary_line_reads_as_documented() {
+        let stats = RenderStats { rays: 1_310_000, non_finite: 0, seconds: 0.42 };
+        assert_eq!(
+            summary(Path::new("glint.png"), 512, 512, 1, &stats),
+            "wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s"
+        );
+        let stats = RenderStats { rays: 5, non_finite: 3, seconds: 0.0 };
+        assert_eq!(
+            summary(Path::new("a.exr"), 2, 1, 4, &stats),
+            "wrote a.exr: 2x1, 4 spp, 0.00 s, 0.00 M rays, 0.00 Mrays/s, \
+             3 non-finite samples replaced by black"
+        );
+    }
+}
