@@ -18,6 +18,7 @@
 //! println!("{} rays", stats.rays);
 //! ```
 
+pub mod accel;
 pub mod camera;
 pub mod desc;
 pub mod film;

@@ -10,6 +10,7 @@ use crate::desc::{
     ColorDesc, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
     ShapeDesc, TextureKind,
 };
+use crate::accel::SpherePackets;
 use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
 use crate::light::Light;
 use crate::material::Material;
@@ -67,6 +68,10 @@ pub struct Scene {
     pub settings: RenderDesc,
     /// `objects[i] (type)` for each primitive, for messages and ray inspection.
     pub labels: Vec<String>,
+    /// The spheres, tested four at a time.
+    spheres: SpherePackets,
+    /// Indices of every primitive that is not a sphere.
+    others: Vec<u32>,
 }
 
 impl Scene {
@@ -120,7 +125,6 @@ impl Scene {
 
         let mut primitives = Vec::with_capacity(desc.objects.len());
         let mut labels = Vec::with_capacity(desc.objects.len());
-        let mut emitters = Vec::new();
         for obj in &desc.objects {
             let o = &obj.origin;
             let at = |field: &str, what: &str| {
@@ -148,9 +152,6 @@ impl Scene {
                 .iter()
                 .position(|m| m.name == obj.material)
                 .ok_or_else(|| at("material", &format!("names no material: \"{}\"", obj.material)))?;
-            if matches!(materials[material], Material::Emissive { .. }) {
-                emitters.push(primitives.len() as u32);
-            }
             primitives.push(Primitive { shape, material: material as u32 });
             labels.push(format!("objects[{}] ({kind})", o.index));
         }
@@ -172,41 +173,68 @@ impl Scene {
             .collect();
 
         let camera = Camera::new(&desc.camera, settings.width, settings.height);
-        Ok(Scene { primitives, materials, lights, emitters, camera, settings, labels })
+        Ok(Scene::assemble(primitives, materials, lights, camera, settings, labels))
+    }
+
+    /// A scene from built parts: indexes emitters and packs the spheres.
+    pub fn assemble(
+        primitives: Vec<Primitive>,
+        materials: Vec<Material>,
+        lights: Vec<Light>,
+        camera: Camera,
+        settings: RenderDesc,
+        labels: Vec<String>,
+    ) -> Scene {
+        let emitters = (0..primitives.len() as u32)
+            .filter(|&i| matches!(materials[primitives[i as usize].material as usize], Material::Emissive { .. }))
+            .collect();
+        let spheres = SpherePackets::new(primitives.iter().enumerate().filter_map(|(i, p)| match &p.shape {
+            Shape::Sphere(s) => Some((i as u32, s)),
+            _ => None,
+        }));
+        let others = (0..primitives.len() as u32)
+            .filter(|&i| !matches!(primitives[i as usize].shape, Shape::Sphere(_)))
+            .collect();
+        Scene { primitives, materials, lights, emitters, camera, settings, labels, spheres, others }
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
+    /// `ray.d` must be unit length.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32, from: Leaving) -> Option<PrimHit> {
         let mut best: Option<PrimHit> = None;
         let mut t_max = t_max;
-        for (i, p) in self.primitives.iter().enumerate() {
-            let hit = if i as u32 == from.prim {
+        self.spheres.intersect(ray, &mut t_max, from, &mut best);
+        for &i in &self.others {
+            let shape = &self.primitives[i as usize].shape;
+            let hit = if i == from.prim {
                 if !from.inward {
                     continue;
                 }
-                p.shape.intersect_exit(ray, t_max)
+                shape.intersect_exit(ray, t_max)
             } else {
-                p.shape.intersect(ray, t_max)
+                shape.intersect(ray, t_max)
             };
             if let Some(hit) = hit {
                 t_max = hit.t;
-                best = Some(PrimHit { prim: i as u32, hit });
+                best = Some(PrimHit { prim: i, hit });
             }
         }
         best
     }
 
-    /// Whether anything lies on the ray with `0 < t < t_max`.
+    /// Whether anything lies on the ray with `0 < t < t_max`; `ray.d` must be unit length.
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
-        self.primitives.iter().enumerate().any(|(i, p)| {
-            if i as u32 == from.prim {
-                from.inward && p.shape.intersect_exit(ray, t_max).is_some()
-            } else {
-                p.shape.intersect(ray, t_max).is_some()
-            }
-        })
+        self.spheres.occluded(ray, t_max, from)
+            || self.others.iter().any(|&i| {
+                let shape = &self.primitives[i as usize].shape;
+                if i == from.prim {
+                    from.inward && shape.intersect_exit(ray, t_max).is_some()
+                } else {
+                    shape.intersect(ray, t_max).is_some()
+                }
+            })
     }
 
     /// The full surface record of a hit.

@@ -22,9 +22,10 @@ impl Texture {
         match *self {
             Texture::Constant(c) => c,
             Texture::Checker { scale, even, odd } => {
-                let cell = (uv.x * scale).floor() + (uv.y * scale).floor();
-                // rem_euclid: negative cells alternate the same way as positive ones.
-                if cell.rem_euclid(2.0) == 1.0 { odd } else { even }
+                // Integer parity: negative cells alternate like positive ones, and it
+                // avoids a float remainder (a libm call) per lookup.
+                let cell = (uv.x * scale).floor() as i64 + (uv.y * scale).floor() as i64;
+                if cell & 1 == 1 { odd } else { even }
             }
         }
     }

@@ -62,7 +62,7 @@ pub enum Shape {
 
 impl Shape {
     /// The nearest hit with `0 < t < t_max`.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         match self {
             Shape::Sphere(s) => s.intersect(ray, t_max),
@@ -76,7 +76,7 @@ impl Shape {
     /// For a ray that leaves this shape's surface into its inside: the hit where it leaves
     /// the shape again, skipping the point it starts from. `None` for open shapes, which a
     /// ray leaving them cannot hit again.
-    #[inline]
+    #[inline(always)]
     pub fn intersect_exit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         match self {
             Shape::Sphere(s) => s.intersect_exit(ray, t_max),

@@ -23,7 +23,7 @@ impl Plane {
         Plane { normal: n, offset: offset / len, u_axis, v_axis: u_axis.cross(n) }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let denom = self.normal.dot(ray.d);
         // A ray parallel to the plane never meets it (also when it lies in it).

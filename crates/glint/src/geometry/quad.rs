@@ -23,7 +23,7 @@ impl Quad {
         Some(Quad { corner, edge_u, edge_v, n, w: c / c.length_squared() })
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let denom = self.n.dot(ray.d);
         if denom == 0.0 {

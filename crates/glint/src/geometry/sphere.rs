@@ -21,12 +21,16 @@ impl Sphere {
     /// than as `b^2 - 4ac`, which loses every digit for small spheres far away (Haines et
     /// al., "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems ch. 7);
     /// the second root comes from Vieta's formula to avoid cancellation.
-    #[inline]
+    #[inline(always)]
     fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
         let oc = ray.o - self.center;
         let a = ray.d.length_squared();
         let half_b = oc.dot(ray.d);
         let c = oc.length_squared() - self.radius * self.radius;
+        // Origin outside and centre behind it: no positive root, decided before any sqrt.
+        if c > 0.0 && half_b > 0.0 {
+            return None;
+        }
         let l = oc - ray.d * (half_b / a);
         let disc = a * (self.radius * self.radius - l.length_squared());
         if disc < 0.0 {
@@ -37,7 +41,7 @@ impl Sphere {
         Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let (t0, t1) = self.roots(ray)?;
         let t = if t0 > 0.0 { t0 } else { t1 };

@@ -20,7 +20,7 @@ impl Triangle {
     }
 
     /// Moller-Trumbore; returns the barycentrics of vertices 1 and 2.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let pv = ray.d.cross(self.e2);
         let det = self.e1.dot(pv);
