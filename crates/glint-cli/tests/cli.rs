@@ -16,7 +16,7 @@ fov = 45
 
 [[lights]]
 type = "point"
-position = [2, 3, 4]
+position = [0, 4, 1]
 intensity = [20, 20, 20]
 
 [[materials]]

@@ -28,6 +28,7 @@ pub mod light;
 pub mod material;
 pub mod math;
 pub mod output;
+pub mod ray_log;
 pub mod render;
 pub mod sampling;
 pub mod scene;

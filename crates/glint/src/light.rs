@@ -6,11 +6,23 @@ use crate::math::{Rgb, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Light {
-    Point { position: Vec3, intensity: Rgb },
+    Point {
+        position: Vec3,
+        intensity: Rgb,
+    },
     /// `cos_inner`, `cos_outer`: cosines of `cone_angle` and `falloff_angle`, measured
     /// from the axis.
-    Spot { position: Vec3, direction: Vec3, intensity: Rgb, cos_inner: f32, cos_outer: f32 },
-    Directional { direction: Vec3, irradiance: Rgb },
+    Spot {
+        position: Vec3,
+        direction: Vec3,
+        intensity: Rgb,
+        cos_inner: f32,
+        cos_outer: f32,
+    },
+    Directional {
+        direction: Vec3,
+        irradiance: Rgb,
+    },
 }
 
 /// What a light delivers to a point: the unit direction toward it, the distance a
@@ -35,7 +47,11 @@ impl Light {
                 let (wi, distance) = toward(p, position);
                 let cos = (-wi).dot(direction);
                 let falloff = smoothstep(cos_outer, cos_inner, cos);
-                LightSample { wi, distance, irradiance: intensity * (falloff / (distance * distance)) }
+                LightSample {
+                    wi,
+                    distance,
+                    irradiance: intensity * (falloff / (distance * distance)),
+                }
             }
             Light::Directional { direction, irradiance } => {
                 LightSample { wi: -direction, distance: f32::INFINITY, irradiance }

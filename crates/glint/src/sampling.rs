@@ -41,11 +41,14 @@ impl SampleStream {
         Vec2::new(self.next(), self.next())
     }
 
-    /// The position of this sample inside its pixel, in [0, 1)^2: the pixel centre for a
-    /// single sample, otherwise the R2 low-discrepancy sequence (Roberts 2018) shifted by a
-    /// per-pixel random offset so neighbouring pixels do not share a pattern.
-    pub fn pixel_offset(&mut self, samples: u32) -> Vec2 {
-        if samples <= 1 {
+    /// The position of this sample inside its pixel, in [0, 1)^2. Sample 0 is the pixel
+    /// centre (so one sample means the centre); later samples follow the R2
+    /// low-discrepancy sequence (Roberts 2018) shifted by a per-pixel random offset, so
+    /// neighbouring pixels do not share a pattern. The offset of a sample does not depend
+    /// on how many samples there are in all, which lets a viewer accumulate samples one
+    /// pass at a time and arrive at exactly the image a batch render gives.
+    pub fn pixel_offset(&self) -> Vec2 {
+        if self.sample == 0 {
             return Vec2::splat(0.5);
         }
         const A1: f64 = 0.754_877_666_246_692_8;
@@ -122,12 +125,12 @@ mod tests {
         // Low discrepancy: with 64 samples every 1/4 x 1/4 cell gets about 4.
         let mut counts = [0u32; 16];
         for i in 0..64 {
-            let o = SampleStream::new(0, (5, 9), i).pixel_offset(64);
+            let o = SampleStream::new(0, (5, 9), i).pixel_offset();
             assert!((0.0..1.0).contains(&o.x) && (0.0..1.0).contains(&o.y));
             counts[(o.y * 4.0) as usize * 4 + (o.x * 4.0) as usize] += 1;
         }
         assert!(counts.iter().all(|&c| (2..=6).contains(&c)), "{counts:?}");
-        assert_eq!(SampleStream::new(0, (0, 0), 0).pixel_offset(1), Vec2::splat(0.5));
+        assert_eq!(SampleStream::new(0, (0, 0), 0).pixel_offset(), Vec2::splat(0.5));
     }
 
     #[test]

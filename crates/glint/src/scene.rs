@@ -5,12 +5,12 @@
 //! precomputed. The scene answers two queries, the closest hit and any hit (for shadow
 //! rays), which are kept separate so shadow rays stop at their first blocker.
 
+use crate::accel::SpherePackets;
 use crate::camera::Camera;
 use crate::desc::{
     ColorDesc, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
     ShapeDesc, TextureKind,
 };
-use crate::accel::SpherePackets;
 use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
 use crate::light::Light;
 use crate::material::Material;
@@ -87,7 +87,10 @@ impl Scene {
             return Err(err(0, "render.area_lights is not supported yet".into()));
         }
 
-        let texture = |field: &ColorDesc, origin: &Origin, path: String| -> Result<Texture, SceneError> {
+        let texture = |field: &ColorDesc,
+                       origin: &Origin,
+                       path: String|
+         -> Result<Texture, SceneError> {
             match field {
                 ColorDesc::Rgb(c) => Ok(Texture::Constant(*c)),
                 ColorDesc::Texture(name) => {
@@ -95,7 +98,9 @@ impl Scene {
                         err(origin.line_of(&path), format!("{path}: unknown texture \"{name}\""))
                     })?;
                     Ok(match t.kind {
-                        TextureKind::Checker { scale, even, odd } => Texture::Checker { scale, even, odd },
+                        TextureKind::Checker { scale, even, odd } => {
+                            Texture::Checker { scale, even, odd }
+                        }
                     })
                 }
             }
@@ -105,7 +110,9 @@ impl Scene {
         for m in &desc.materials {
             let o = &m.origin;
             materials.push(match &m.kind {
-                MaterialKind::Diffuse { albedo } => Material::Diffuse { albedo: texture(albedo, o, "albedo".into())? },
+                MaterialKind::Diffuse { albedo } => {
+                    Material::Diffuse { albedo: texture(albedo, o, "albedo".into())? }
+                }
                 MaterialKind::Phong { albedo, specular, exponent } => Material::Phong {
                     albedo: texture(albedo, o, "albedo".into())?,
                     specular: *specular,
@@ -131,8 +138,12 @@ impl Scene {
                 err(o.line_of(field), format!("objects[{}].{field} {what}", o.index))
             };
             let (shape, kind) = match obj.shape {
-                ShapeDesc::Sphere { center, radius } => (Shape::Sphere(Sphere::new(center, radius)), "sphere"),
-                ShapeDesc::Plane { normal, offset } => (Shape::Plane(Plane::new(normal, offset)), "plane"),
+                ShapeDesc::Sphere { center, radius } => {
+                    (Shape::Sphere(Sphere::new(center, radius)), "sphere")
+                }
+                ShapeDesc::Plane { normal, offset } => {
+                    (Shape::Plane(Plane::new(normal, offset)), "plane")
+                }
                 ShapeDesc::Triangle { vertices } => (
                     Shape::Triangle(Triangle::new(vertices).ok_or_else(|| {
                         at("vertices", "make a degenerate triangle (no area to float precision)")
@@ -147,11 +158,10 @@ impl Scene {
                 ),
                 ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
             };
-            let material = desc
-                .materials
-                .iter()
-                .position(|m| m.name == obj.material)
-                .ok_or_else(|| at("material", &format!("names no material: \"{}\"", obj.material)))?;
+            let material =
+                desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
+                    at("material", &format!("names no material: \"{}\"", obj.material))
+                })?;
             primitives.push(Primitive { shape, material: material as u32 });
             labels.push(format!("objects[{}] ({kind})", o.index));
         }
@@ -161,14 +171,18 @@ impl Scene {
             .iter()
             .map(|l| match *l {
                 LightDesc::Point { position, intensity } => Light::Point { position, intensity },
-                LightDesc::Spot { position, direction, intensity, cone_angle, falloff_angle } => Light::Spot {
-                    position,
-                    direction,
-                    intensity,
-                    cos_inner: cone_angle.to_radians().cos(),
-                    cos_outer: falloff_angle.to_radians().cos(),
-                },
-                LightDesc::Directional { direction, irradiance } => Light::Directional { direction, irradiance },
+                LightDesc::Spot { position, direction, intensity, cone_angle, falloff_angle } => {
+                    Light::Spot {
+                        position,
+                        direction,
+                        intensity,
+                        cos_inner: cone_angle.to_radians().cos(),
+                        cos_outer: falloff_angle.to_radians().cos(),
+                    }
+                }
+                LightDesc::Directional { direction, irradiance } => {
+                    Light::Directional { direction, irradiance }
+                }
             })
             .collect();
 
@@ -186,12 +200,18 @@ impl Scene {
         labels: Vec<String>,
     ) -> Scene {
         let emitters = (0..primitives.len() as u32)
-            .filter(|&i| matches!(materials[primitives[i as usize].material as usize], Material::Emissive { .. }))
+            .filter(|&i| {
+                matches!(
+                    materials[primitives[i as usize].material as usize],
+                    Material::Emissive { .. }
+                )
+            })
             .collect();
-        let spheres = SpherePackets::new(primitives.iter().enumerate().filter_map(|(i, p)| match &p.shape {
-            Shape::Sphere(s) => Some((i as u32, s)),
-            _ => None,
-        }));
+        let spheres =
+            SpherePackets::new(primitives.iter().enumerate().filter_map(|(i, p)| match &p.shape {
+                Shape::Sphere(s) => Some((i as u32, s)),
+                _ => None,
+            }));
         let others = (0..primitives.len() as u32)
             .filter(|&i| !matches!(primitives[i as usize].shape, Shape::Sphere(_)))
             .collect();

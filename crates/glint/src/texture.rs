@@ -7,7 +7,11 @@ use glam::Vec2;
 pub enum Texture {
     Constant(Rgb),
     /// `odd` where `floor(u * scale) + floor(v * scale)` is odd, else `even`.
-    Checker { scale: f32, even: Rgb, odd: Rgb },
+    Checker {
+        scale: f32,
+        even: Rgb,
+        odd: Rgb,
+    },
 }
 
 impl Texture {

@@ -48,23 +48,42 @@ fn busy_scene(width: u32, height: u32) -> Builder {
         .diffuse("white", Rgb::splat(0.8))
         .material(
             "phong",
-            MaterialKind::Phong { albedo: ColorDesc::Rgb(Rgb::new(0.2, 0.3, 0.7)), specular: Rgb::splat(0.4), exponent: 30.0 },
+            MaterialKind::Phong {
+                albedo: ColorDesc::Rgb(Rgb::new(0.2, 0.3, 0.7)),
+                specular: Rgb::splat(0.4),
+                exponent: 30.0,
+            },
         )
         .material("mirror", MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.9)) })
-        .material("glass", MaterialKind::Dielectric { ior: 1.5, absorption: Rgb::new(0.1, 0.4, 0.8) })
+        .material(
+            "glass",
+            MaterialKind::Dielectric { ior: 1.5, absorption: Rgb::new(0.1, 0.4, 0.8) },
+        )
         .material("floor", MaterialKind::Diffuse { albedo: ColorDesc::Texture("c".into()) })
         .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 1.0 }, "floor")
         .object(ShapeDesc::Sphere { center: v(-1.5, 0.0, -2.0), radius: 1.0 }, "phong")
         .object(ShapeDesc::Sphere { center: v(1.2, -0.3, -1.0), radius: 0.7 }, "glass")
         .object(ShapeDesc::Sphere { center: v(0.3, 0.5, -4.0), radius: 1.5 }, "mirror")
         .object(ShapeDesc::Box { min: v(-0.5, -1.0, 0.0), max: v(0.3, -0.2, 0.8) }, "white")
-        .object(ShapeDesc::Triangle { vertices: [v(2.0, -1.0, -3.0), v(3.0, -1.0, -3.0), v(2.5, 1.0, -3.5)] }, "white")
         .object(
-            ShapeDesc::Quad { corner: v(-3.0, -1.0, -5.0), edge_u: v(2.0, 0.0, 0.0), edge_v: v(0.0, 2.0, 0.0) },
+            ShapeDesc::Triangle {
+                vertices: [v(2.0, -1.0, -3.0), v(3.0, -1.0, -3.0), v(2.5, 1.0, -3.5)],
+            },
+            "white",
+        )
+        .object(
+            ShapeDesc::Quad {
+                corner: v(-3.0, -1.0, -5.0),
+                edge_u: v(2.0, 0.0, 0.0),
+                edge_v: v(0.0, 2.0, 0.0),
+            },
             "white",
         )
         .light(LightDesc::Point { position: v(-2.0, 4.0, 2.0), intensity: Rgb::splat(40.0) })
-        .light(LightDesc::Directional { direction: v(0.3, -1.0, -0.2).normalize(), irradiance: Rgb::splat(0.5) });
+        .light(LightDesc::Directional {
+            direction: v(0.3, -1.0, -0.2).normalize(),
+            irradiance: Rgb::splat(0.5),
+        });
     b.desc.textures.push(TextureDesc {
         name: "c".into(),
         kind: TextureKind::Checker { scale: 1.0, even: Rgb::splat(0.8), odd: Rgb::splat(0.1) },
@@ -122,7 +141,9 @@ fn fraction_different(a: &glint::Film, b: &glint::Film, tol: f32) -> f64 {
         .pixels
         .iter()
         .zip(&b.pixels)
-        .filter(|(p, q)| ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0)
+        .filter(|(p, q)| {
+            ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0
+        })
         .count();
     bad as f64 / a.pixels.len() as f64
 }
@@ -152,8 +173,12 @@ fn the_image_is_bit_identical_on_one_and_two_threads() {
     b.desc.render.samples = 3;
     b.desc.camera.aperture = 0.05;
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let one = glint::render(&scene, &glint::RenderOptions { threads: Some(1), ..Default::default() }).unwrap();
-    let two = glint::render(&scene, &glint::RenderOptions { threads: Some(2), ..Default::default() }).unwrap();
+    let one =
+        glint::render(&scene, &glint::RenderOptions { threads: Some(1), ..Default::default() })
+            .unwrap();
+    let two =
+        glint::render(&scene, &glint::RenderOptions { threads: Some(2), ..Default::default() })
+            .unwrap();
     assert_eq!(one.0, two.0);
     assert_eq!(one.1.rays, two.1.rays);
 }
@@ -196,12 +221,43 @@ fn degenerate_triangles_and_quads_are_refused_at_build_time_with_their_line() {
     );
     b.desc.objects[0].origin = Origin { line: 7, index: 0, fields: vec![("vertices".into(), 9)] };
     let e = glint::Scene::build(&b.desc).unwrap_err();
-    assert_eq!(e.to_string(), "test.toml:9: objects[0].vertices make a degenerate triangle (no area to float precision)");
+    assert_eq!(
+        e.to_string(),
+        "test.toml:9: objects[0].vertices make a degenerate triangle (no area to float precision)"
+    );
     let mut b = Builder::new(4, 4).diffuse("d", Rgb::ONE).object(
-        ShapeDesc::Quad { corner: v(0.0, 0.0, 0.0), edge_u: v(1.0, 0.0, 0.0), edge_v: v(-2.0, 0.0, 0.0) },
+        ShapeDesc::Quad {
+            corner: v(0.0, 0.0, 0.0),
+            edge_u: v(1.0, 0.0, 0.0),
+            edge_v: v(-2.0, 0.0, 0.0),
+        },
         "d",
     );
     b.desc.objects[0].origin.line = 3;
     let e = glint::Scene::build(&b.desc).unwrap_err();
-    assert_eq!(e.to_string(), "test.toml:3: objects[0].edge_v is parallel to edge_u or zero: the quad has no area");
+    assert_eq!(
+        e.to_string(),
+        "test.toml:3: objects[0].edge_v is parallel to edge_u or zero: the quad has no area"
+    );
+}
+
+#[test]
+fn sample_passes_accumulate_to_exactly_the_batch_image() {
+    let mut b = busy_scene(40, 30);
+    b.desc.render.samples = 3;
+    let scene = glint::Scene::build(&b.desc).unwrap();
+    let renderer = glint::render::Renderer::new(Some(2)).unwrap();
+    let (batch, _) = renderer.render(&scene, None);
+    let mut sum = vec![Rgb::ZERO; batch.pixels.len()];
+    for pass in 0..3 {
+        renderer.add_sample_pass(&scene, pass, &mut sum);
+    }
+    let progressive: Vec<Rgb> = sum.iter().map(|s| *s / 3.0).collect();
+    assert_eq!(progressive, batch.pixels);
+    // And one sample is the pixel centre: the same as a render with samples = 1.
+    b.desc.render.samples = 1;
+    let one = glint::Scene::build(&b.desc).unwrap();
+    let mut first = vec![Rgb::ZERO; batch.pixels.len()];
+    renderer.add_sample_pass(&scene, 0, &mut first);
+    assert_eq!(first, renderer.render(&one, None).0.pixels);
 }

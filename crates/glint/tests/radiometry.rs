@@ -16,7 +16,10 @@ fn point_light_over_a_lambert_plane_gives_a_over_pi_i_over_h2() {
         .camera(v(0.0, 1.0, 0.0), v(0.0, 0.0, 0.0), v(0.0, 0.0, -1.0), 30.0)
         .diffuse("d", Rgb::splat(a))
         .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "d")
-        .light(LightDesc::Point { position: v(0.0, h, 0.0), intensity: Rgb::new(i, 2.0 * i, 0.5 * i) })
+        .light(LightDesc::Point {
+            position: v(0.0, h, 0.0),
+            intensity: Rgb::new(i, 2.0 * i, 0.5 * i),
+        })
         .render();
     let p = film.pixel(1, 1);
     let expected = a / PI * i / (h * h);
@@ -62,14 +65,25 @@ fn mirror_shows_r_times_what_it_reflects() {
     // into an emitter facing down.
     let film = Builder::new(3, 3)
         .camera(v(0.0, 0.0, 0.0), v(0.0, 0.0, -1.0), v(0.0, 1.0, 0.0), 10.0)
-        .material("m", MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::new(r, r * 0.5, r)) })
+        .material(
+            "m",
+            MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::new(r, r * 0.5, r)) },
+        )
         .emissive("e", Rgb::splat(l))
         .object(
-            ShapeDesc::Quad { corner: v(-1.0, -1.0, -2.0), edge_u: v(2.0, 0.0, 0.0), edge_v: v(0.0, 2.0, -2.0) },
+            ShapeDesc::Quad {
+                corner: v(-1.0, -1.0, -2.0),
+                edge_u: v(2.0, 0.0, 0.0),
+                edge_v: v(0.0, 2.0, -2.0),
+            },
             "m",
         )
         .object(
-            ShapeDesc::Quad { corner: v(-5.0, 5.0, -10.0), edge_u: v(10.0, 0.0, 0.0), edge_v: v(0.0, 0.0, 15.0) },
+            ShapeDesc::Quad {
+                corner: v(-5.0, 5.0, -10.0),
+                edge_u: v(10.0, 0.0, 0.0),
+                edge_v: v(0.0, 0.0, 15.0),
+            },
             "e",
         )
         .render();
@@ -90,7 +104,11 @@ fn mirror_at_max_depth_one_shows_emitters_but_no_lit_surface() {
         .light(LightDesc::Point { position: v(0.0, 0.0, 1.0), intensity: Rgb::splat(10.0) });
     b.desc.render.max_depth = 1;
     b.desc.render.background = Rgb::splat(0.25);
-    assert_eq!(b.render().pixel(1, 1), Rgb::ZERO, "lit sphere must not show in the mirror at depth 1");
+    assert_eq!(
+        b.render().pixel(1, 1),
+        Rgb::ZERO,
+        "lit sphere must not show in the mirror at depth 1"
+    );
     b.desc.render.max_depth = 2;
     assert!(b.render().pixel(1, 1).x > 0.0, "at depth 2 it does");
 }
@@ -103,7 +121,11 @@ fn glass_axis_pixel(sigma: f32) -> f32 {
         .object(ShapeDesc::Sphere { center: v(0.0, 0.0, -4.0), radius: 1.0 }, "glass")
         .object(
             // Front = edge_u x edge_v = +z, toward the camera.
-            ShapeDesc::Quad { corner: v(-50.0, -50.0, -10.0), edge_u: v(100.0, 0.0, 0.0), edge_v: v(0.0, 100.0, 0.0) },
+            ShapeDesc::Quad {
+                corner: v(-50.0, -50.0, -10.0),
+                edge_u: v(100.0, 0.0, 0.0),
+                edge_v: v(0.0, 100.0, 0.0),
+            },
             "e",
         );
     b.desc.render.max_depth = 16;
@@ -166,12 +188,26 @@ fn emitters_show_their_front_only_unless_two_sided() {
     assert_eq!(front.pixel(0, 0), Rgb::splat(3.0));
     let back = Builder::new(1, 1)
         .emissive("e", Rgb::splat(3.0))
-        .object(ShapeDesc::Quad { corner: v(-1.0, -1.0, -2.0), edge_u: v(0.0, 2.0, 0.0), edge_v: v(2.0, 0.0, 0.0) }, "e")
+        .object(
+            ShapeDesc::Quad {
+                corner: v(-1.0, -1.0, -2.0),
+                edge_u: v(0.0, 2.0, 0.0),
+                edge_v: v(2.0, 0.0, 0.0),
+            },
+            "e",
+        )
         .render();
     assert_eq!(back.pixel(0, 0), Rgb::ZERO);
     let two = Builder::new(1, 1)
         .material("e", MaterialKind::Emissive { radiance: Rgb::splat(3.0), two_sided: true })
-        .object(ShapeDesc::Quad { corner: v(-1.0, -1.0, -2.0), edge_u: v(0.0, 2.0, 0.0), edge_v: v(2.0, 0.0, 0.0) }, "e")
+        .object(
+            ShapeDesc::Quad {
+                corner: v(-1.0, -1.0, -2.0),
+                edge_u: v(0.0, 2.0, 0.0),
+                edge_v: v(2.0, 0.0, 0.0),
+            },
+            "e",
+        )
         .render();
     assert_eq!(two.pixel(0, 0), Rgb::splat(3.0));
 }

@@ -162,7 +162,12 @@ mod tests {
             state as f32 / u32::MAX as f32
         };
         let spheres: Vec<Sphere> = (0..7)
-            .map(|_| Sphere::new(Vec3::new(rnd() * 8.0 - 4.0, rnd() * 8.0 - 4.0, rnd() * 8.0 - 4.0), 0.2 + rnd()))
+            .map(|_| {
+                Sphere::new(
+                    Vec3::new(rnd() * 8.0 - 4.0, rnd() * 8.0 - 4.0, rnd() * 8.0 - 4.0),
+                    0.2 + rnd(),
+                )
+            })
             .collect();
         let packets = SpherePackets::new(spheres.iter().enumerate().map(|(i, s)| (i as u32, s)));
         for _ in 0..20_000 {

@@ -128,7 +128,11 @@ mod tests {
     fn grazing_an_edge() {
         let h = cube().intersect(&ray([1.0 - 1e-5, 0.0, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY);
         assert_relative_eq!(h.unwrap().t, 4.0);
-        assert!(cube().intersect(&ray([1.0 + 1e-5, 0.0, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY).is_none());
+        assert!(
+            cube()
+                .intersect(&ray([1.0 + 1e-5, 0.0, 0.0], [0.0, 0.0, -1.0]), f32::INFINITY)
+                .is_none()
+        );
     }
 
     #[test]

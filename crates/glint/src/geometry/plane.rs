@@ -81,7 +81,9 @@ mod tests {
     #[test]
     fn parallel_rays_miss() {
         assert!(floor().intersect(&ray([0.0; 3], [1.0, 0.0, 0.0]), f32::INFINITY).is_none());
-        assert!(floor().intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY).is_none());
+        assert!(
+            floor().intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY).is_none()
+        );
     }
 
     #[test]

@@ -1,5 +1,5 @@
-use super::{Hit, SurfacePoint};
 use super::triangle::non_degenerate_normal;
+use super::{Hit, SurfacePoint};
 use crate::math::{Aabb, Ray, Vec3};
 
 /// The parallelogram `corner + s * edge_u + t * edge_v`, `s, t` in [0, 1]; front
@@ -59,7 +59,8 @@ mod tests {
 
     fn quad() -> Quad {
         // 2 wide along x, 1 tall along y, at z = -3, facing +z.
-        Quad::new(Vec3::new(-1.0, 0.0, -3.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)).unwrap()
+        Quad::new(Vec3::new(-1.0, 0.0, -3.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+            .unwrap()
     }
 
     #[test]

@@ -75,7 +75,10 @@ impl Sphere {
     }
 
     pub fn bounds(&self) -> Aabb {
-        Aabb { min: self.center - Vec3::splat(self.radius), max: self.center + Vec3::splat(self.radius) }
+        Aabb {
+            min: self.center - Vec3::splat(self.radius),
+            max: self.center + Vec3::splat(self.radius),
+        }
     }
 }
 

@@ -44,7 +44,11 @@ impl Triangle {
 
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let p = self.p0 + self.e1 * hit.a + self.e2 * hit.b;
-        SurfacePoint { p, p_err: super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b), ng: self.n }
+        SurfacePoint {
+            p,
+            p_err: super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b),
+            ng: self.n,
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -71,8 +75,12 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn tri() -> Triangle {
-        Triangle::new([Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)])
-            .unwrap()
+        Triangle::new([
+            Vec3::new(0.0, 0.0, -2.0),
+            Vec3::new(1.0, 0.0, -2.0),
+            Vec3::new(0.0, 1.0, -2.0),
+        ])
+        .unwrap()
     }
 
     #[test]

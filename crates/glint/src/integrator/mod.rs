@@ -18,5 +18,11 @@ pub struct Counters {
 
 /// Computes the radiance along a camera ray.
 pub trait Integrator: Sync {
-    fn radiance(&self, scene: &Scene, ray: &Ray, rng: &mut SampleStream, counters: &mut Counters) -> Rgb;
+    fn radiance(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        rng: &mut SampleStream,
+        counters: &mut Counters,
+    ) -> Rgb;
 }

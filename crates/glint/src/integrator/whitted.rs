@@ -6,6 +6,7 @@
 use super::{Counters, Integrator};
 use crate::material::{Material, eval_brdf, fresnel_dielectric, reflect, refract};
 use crate::math::{Ray, Rgb, Vec3};
+use crate::ray_log::{NoLog, Observer, RayKind, RayLog, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
 use crate::scene::{Interaction, Leaving, Scene};
 
@@ -14,120 +15,210 @@ use crate::scene::{Interaction, Leaving, Scene};
 pub struct Whitted;
 
 impl Integrator for Whitted {
-    fn radiance(&self, scene: &Scene, ray: &Ray, _rng: &mut SampleStream, counters: &mut Counters) -> Rgb {
-        trace(scene, ray, Leaving::NOTHING, scene.settings.max_depth, None, counters)
+    fn radiance(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        _rng: &mut SampleStream,
+        counters: &mut Counters,
+    ) -> Rgb {
+        let mut ctx = Ctx { scene, counters, log: &mut NoLog };
+        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
     }
 }
 
-/// Radiance along `ray`. `budget` is the number of scattering events still allowed;
-/// `medium` the absorption coefficient of the dielectric the ray travels inside, if any.
-fn trace(
-    scene: &Scene,
-    ray: &Ray,
-    from: Leaving,
-    budget: u32,
-    medium: Option<Rgb>,
-    counters: &mut Counters,
-) -> Rgb {
-    counters.rays += 1;
-    let Some(hit) = scene.intersect(ray, f32::INFINITY, from) else {
-        // A ray inside a medium that finds no exit has leaked through rounding; it is
-        // given the background unattenuated rather than an arbitrary black.
-        return scene.settings.background;
-    };
-    let it = scene.interaction(ray, hit);
-    let radiance = shade(scene, ray, &it, budget, medium, counters);
-    match medium {
-        // Directions are unit length, so t is the distance travelled in the medium.
-        Some(sigma) if sigma != Rgb::ZERO => radiance * (-sigma * it.hit.t).exp(),
-        _ => radiance,
+impl Whitted {
+    /// The radiance along `ray`, with every ray it casts recorded in `log`.
+    pub fn radiance_logged(&self, scene: &Scene, ray: &Ray, log: &mut RayLog) -> Rgb {
+        let mut counters = Counters::default();
+        let mut ctx = Ctx { scene, counters: &mut counters, log };
+        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
     }
 }
 
-fn shade(
-    scene: &Scene,
-    ray: &Ray,
-    it: &Interaction,
-    budget: u32,
-    medium: Option<Rgb>,
-    counters: &mut Counters,
-) -> Rgb {
-    let prim = &scene.primitives[it.prim as usize];
-    let material = &scene.materials[prim.material as usize];
-    let wo = -ray.d;
-    let ng = it.surface.ng;
-    let front = ng.dot(wo) > 0.0;
-    // Shading happens on the side the ray arrived from.
-    let n = if front { ng } else { -ng };
+/// Why a ray was cast, for the log.
+#[derive(Clone, Copy)]
+struct Origin {
+    kind: RayKind,
+    parent: Option<usize>,
+}
 
-    let uv = || prim.shape.uv(&it.surface, &it.hit);
-    match material {
-        Material::Emissive { radiance, two_sided } => {
-            if front || *two_sided {
-                *radiance
-            } else {
-                Rgb::ZERO
+impl Origin {
+    const CAMERA: Origin = Origin { kind: RayKind::Camera, parent: None };
+}
+
+/// What one sample's recursion shares.
+struct Ctx<'a, O: Observer> {
+    scene: &'a Scene,
+    counters: &'a mut Counters,
+    log: &'a mut O,
+}
+
+impl<O: Observer> Ctx<'_, O> {
+    /// Radiance along `ray`. `budget` is the number of scattering events still allowed;
+    /// `medium` the absorption coefficient of the dielectric the ray travels inside, if any.
+    fn trace(
+        &mut self,
+        ray: &Ray,
+        from: Leaving,
+        budget: u32,
+        medium: Option<Rgb>,
+        why: Origin,
+    ) -> Rgb {
+        let scene = self.scene;
+        self.counters.rays += 1;
+        let Some(hit) = scene.intersect(ray, f32::INFINITY, from) else {
+            if O::ENABLED {
+                self.log.ray(RaySegment::new(why.kind, why.parent, ray, f32::INFINITY, None));
             }
+            // A ray inside a medium that finds no exit has leaked through rounding; it is
+            // given the background unattenuated rather than an arbitrary black.
+            return scene.settings.background;
+        };
+        let it = scene.interaction(ray, hit);
+        let id = if O::ENABLED {
+            let material = scene.primitives[it.prim as usize].material;
+            let n = if it.surface.ng.dot(ray.d) < 0.0 { it.surface.ng } else { -it.surface.ng };
+            let seg_hit = SegmentHit { prim: it.prim, material, p: it.surface.p, n };
+            Some(self.log.ray(RaySegment::new(why.kind, why.parent, ray, it.hit.t, Some(seg_hit))))
+        } else {
+            None
+        };
+        let radiance = self.shade(ray, &it, budget, medium, id);
+        match medium {
+            // Directions are unit length, so t is the distance travelled in the medium.
+            Some(sigma) if sigma != Rgb::ZERO => radiance * (-sigma * it.hit.t).exp(),
+            _ => radiance,
         }
-        _ if budget == 0 => Rgb::ZERO,
-        Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
-            let albedo = if albedo.needs_uv() { albedo.eval(uv()) } else { albedo.eval(Default::default()) };
-            direct_light(scene, it, material, albedo, n, wo, counters) + albedo * scene.settings.ambient
-        }
-        Material::Mirror { reflectance } => {
-            let r = if reflectance.needs_uv() { reflectance.eval(uv()) } else { reflectance.eval(Default::default()) };
-            if r == Rgb::ZERO {
-                return Rgb::ZERO;
+    }
+
+    fn shade(
+        &mut self,
+        ray: &Ray,
+        it: &Interaction,
+        budget: u32,
+        medium: Option<Rgb>,
+        id: Option<usize>,
+    ) -> Rgb {
+        let scene = self.scene;
+        let reflected = Origin { kind: RayKind::Reflected, parent: id };
+        let prim = &scene.primitives[it.prim as usize];
+        let material = &scene.materials[prim.material as usize];
+        let wo = -ray.d;
+        let ng = it.surface.ng;
+        let front = ng.dot(wo) > 0.0;
+        // Shading happens on the side the ray arrived from.
+        let n = if front { ng } else { -ng };
+
+        let uv = || prim.shape.uv(&it.surface, &it.hit);
+        match material {
+            Material::Emissive { radiance, two_sided } => {
+                if front || *two_sided {
+                    *radiance
+                } else {
+                    Rgb::ZERO
+                }
             }
-            let (ray, from) = scene.spawn(it, reflect(wo, n));
-            r * trace(scene, &ray, from, budget - 1, medium, counters)
-        }
-        Material::Dielectric { ior, absorption } => {
-            // Entering from the front (outside, vacuum) or leaving from the back.
-            let eta = if front { *ior } else { 1.0 / *ior };
-            let cos_i = wo.dot(n);
-            let f = fresnel_dielectric(cos_i, eta);
-            let mut l = Rgb::ZERO;
-            if f > 0.0 {
+            _ if budget == 0 => Rgb::ZERO,
+            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
+                let albedo = if albedo.needs_uv() {
+                    albedo.eval(uv())
+                } else {
+                    albedo.eval(Default::default())
+                };
+                self.direct_light(it, material, albedo, n, wo, id) + albedo * scene.settings.ambient
+            }
+            Material::Mirror { reflectance } => {
+                let r = if reflectance.needs_uv() {
+                    reflectance.eval(uv())
+                } else {
+                    reflectance.eval(Default::default())
+                };
+                if r == Rgb::ZERO {
+                    return Rgb::ZERO;
+                }
                 let (ray, from) = scene.spawn(it, reflect(wo, n));
-                l += f * trace(scene, &ray, from, budget - 1, medium, counters);
+                r * self.trace(&ray, from, budget - 1, medium, reflected)
             }
-            if f < 1.0
-                && let Some(t) = refract(wo, n, eta)
-            {
-                let inside = if front { Some(*absorption) } else { None };
-                let (ray, from) = scene.spawn(it, t);
-                l += (1.0 - f) * trace(scene, &ray, from, budget - 1, inside, counters);
+            Material::Dielectric { ior, absorption } => {
+                // Entering from the front (outside, vacuum) or leaving from the back.
+                let eta = if front { *ior } else { 1.0 / *ior };
+                let cos_i = wo.dot(n);
+                let f = fresnel_dielectric(cos_i, eta);
+                let mut l = Rgb::ZERO;
+                if f > 0.0 {
+                    let (ray, from) = scene.spawn(it, reflect(wo, n));
+                    l += f * self.trace(&ray, from, budget - 1, medium, reflected);
+                }
+                if f < 1.0
+                    && let Some(t) = refract(wo, n, eta)
+                {
+                    let inside = if front { Some(*absorption) } else { None };
+                    let (ray, from) = scene.spawn(it, t);
+                    let refracted = Origin { kind: RayKind::Refracted, parent: id };
+                    l += (1.0 - f) * self.trace(&ray, from, budget - 1, inside, refracted);
+                }
+                l
             }
-            l
         }
     }
-}
 
-/// The sum over lights of `BRDF * E * cos`, each light behind its own shadow ray.
-fn direct_light(
-    scene: &Scene,
-    it: &Interaction,
-    material: &Material,
-    albedo: Rgb,
-    n: Vec3,
-    wo: Vec3,
-    counters: &mut Counters,
-) -> Rgb {
-    let mut sum = Rgb::ZERO;
-    for light in &scene.lights {
-        let ls = light.sample(it.surface.p);
-        let cos = n.dot(ls.wi);
-        if cos <= 0.0 || ls.irradiance == Rgb::ZERO {
-            continue;
+    /// The sum over lights of `BRDF * E * cos`, each light behind its own shadow ray.
+    fn direct_light(
+        &mut self,
+        it: &Interaction,
+        material: &Material,
+        albedo: Rgb,
+        n: Vec3,
+        wo: Vec3,
+        id: Option<usize>,
+    ) -> Rgb {
+        let scene = self.scene;
+        let mut sum = Rgb::ZERO;
+        for (index, light) in scene.lights.iter().enumerate() {
+            let ls = light.sample(it.surface.p);
+            let cos = n.dot(ls.wi);
+            if cos <= 0.0 || ls.irradiance == Rgb::ZERO {
+                continue;
+            }
+            let (shadow, from) = scene.spawn(it, ls.wi);
+            self.counters.rays += 1;
+            if O::ENABLED {
+                self.log_shadow(&shadow, ls.distance, from, index, id);
+            }
+            // The light is a point (or at infinity): nothing beyond it can block it.
+            if scene.occluded(&shadow, ls.distance, from) {
+                continue;
+            }
+            sum += eval_brdf(material, albedo, n, wo, ls.wi) * ls.irradiance * cos;
         }
-        let (shadow, from) = scene.spawn(it, ls.wi);
-        counters.rays += 1;
-        // The light is a point (or at infinity): nothing beyond it can block it.
-        if scene.occluded(&shadow, ls.distance, from) {
-            continue;
-        }
-        sum += eval_brdf(material, albedo, n, wo, ls.wi) * ls.irradiance * cos;
+        sum
     }
-    sum
+
+    /// Records a shadow ray with what blocks it, found by a closest-hit query (only when
+    /// logging: rendering asks the cheaper any-hit question).
+    fn log_shadow(
+        &mut self,
+        shadow: &Ray,
+        distance: f32,
+        from: Leaving,
+        light: usize,
+        parent: Option<usize>,
+    ) {
+        let scene = self.scene;
+        let blocker = scene.intersect(shadow, distance, from).map(|h| {
+            let it = scene.interaction(shadow, h);
+            let n = if it.surface.ng.dot(shadow.d) < 0.0 { it.surface.ng } else { -it.surface.ng };
+            SegmentHit {
+                prim: it.prim,
+                material: scene.primitives[it.prim as usize].material,
+                p: it.surface.p,
+                n,
+            }
+        });
+        let t = blocker.map_or(distance, |b| (b.p - shadow.o).length());
+        let mut seg = RaySegment::new(RayKind::Shadow, parent, shadow, t, blocker);
+        seg.light = Some(light);
+        self.log.ray(seg);
+    }
 }

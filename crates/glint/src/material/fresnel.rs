@@ -54,7 +54,11 @@ mod tests {
         let cos_i = theta_b.cos();
         let cos_t = (1.0 - (theta_b.sin() / 1.5).powi(2)).sqrt();
         let r_perp = (cos_i - 1.5 * cos_t) / (cos_i + 1.5 * cos_t);
-        assert_relative_eq!(fresnel_dielectric(cos_i, 1.5), 0.5 * r_perp * r_perp, max_relative = 1e-4);
+        assert_relative_eq!(
+            fresnel_dielectric(cos_i, 1.5),
+            0.5 * r_perp * r_perp,
+            max_relative = 1e-4
+        );
     }
 
     #[test]

@@ -14,13 +14,27 @@ use std::f32::consts::PI;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {
-    Diffuse { albedo: Texture },
+    Diffuse {
+        albedo: Texture,
+    },
     /// Energy-normalised Phong: `albedo / pi + specular * (n + 2) / (2 pi) * cos(alpha)^n`.
-    Phong { albedo: Texture, specular: Rgb, exponent: f32 },
-    Mirror { reflectance: Texture },
+    Phong {
+        albedo: Texture,
+        specular: Rgb,
+        exponent: f32,
+    },
+    Mirror {
+        reflectance: Texture,
+    },
     /// `ior` relative to the outside (vacuum); `absorption` per unit length inside.
-    Dielectric { ior: f32, absorption: Rgb },
-    Emissive { radiance: Rgb, two_sided: bool },
+    Dielectric {
+        ior: f32,
+        absorption: Rgb,
+    },
+    Emissive {
+        radiance: Rgb,
+        two_sided: bool,
+    },
 }
 
 impl Material {
@@ -71,7 +85,11 @@ mod tests {
 
     #[test]
     fn phong_peak_is_on_the_mirror_direction() {
-        let m = Material::Phong { albedo: Texture::Constant(Rgb::ZERO), specular: Rgb::ONE, exponent: 10.0 };
+        let m = Material::Phong {
+            albedo: Texture::Constant(Rgb::ZERO),
+            specular: Rgb::ONE,
+            exponent: 10.0,
+        };
         let wi = Vec3::new(0.6, 0.0, 0.8);
         let wo = Vec3::new(-0.6, 0.0, 0.8);
         let f = eval_brdf(&m, Rgb::ZERO, Vec3::Z, wo, wi);
@@ -83,7 +101,11 @@ mod tests {
     #[test]
     fn phong_reflects_no_more_than_it_receives() {
         // Directional albedo of the specular lobe at normal incidence, by quadrature: <= 1.
-        let m = Material::Phong { albedo: Texture::Constant(Rgb::ZERO), specular: Rgb::ONE, exponent: 20.0 };
+        let m = Material::Phong {
+            albedo: Texture::Constant(Rgb::ZERO),
+            specular: Rgb::ONE,
+            exponent: 20.0,
+        };
         let n = 400;
         let mut sum = 0.0f64;
         for i in 0..n {
@@ -91,7 +113,8 @@ mod tests {
                 let cos_t = (i as f64 + 0.5) / n as f64;
                 let phi = 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / n as f64;
                 let sin_t = (1.0 - cos_t * cos_t).sqrt();
-                let wo = Vec3::new((sin_t * phi.cos()) as f32, (sin_t * phi.sin()) as f32, cos_t as f32);
+                let wo =
+                    Vec3::new((sin_t * phi.cos()) as f32, (sin_t * phi.sin()) as f32, cos_t as f32);
                 let f = eval_brdf(&m, Rgb::ZERO, Vec3::Z, wo, Vec3::Z).x as f64;
                 sum += f * cos_t * (2.0 * std::f64::consts::PI) / (n * n) as f64;
             }
