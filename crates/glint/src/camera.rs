@@ -22,6 +22,12 @@ pub struct Camera {
     pub focus_distance: f32,
     pub width: u32,
     pub height: u32,
+    /// `right * tan_half * aspect` and `up * tan_half`: the image plane's half extents at
+    /// distance 1, so a direction costs two multiply-adds per axis.
+    right_extent: Vec3,
+    up_extent: Vec3,
+    /// `2 / width`, `2 / height`.
+    pixel_scale: Vec2,
 }
 
 impl Camera {
@@ -32,17 +38,22 @@ impl Camera {
         let forward = to_target.normalize();
         let right = forward.cross(desc.up).normalize();
         let up = right.cross(forward);
+        let tan_half = (desc.fov.to_radians() * 0.5).tan();
+        let aspect = width as f32 / height as f32;
         Camera {
             position: desc.position,
             forward,
             right,
             up,
-            tan_half: (desc.fov.to_radians() * 0.5).tan(),
-            aspect: width as f32 / height as f32,
+            tan_half,
+            aspect,
             aperture: desc.aperture,
             focus_distance: desc.focus_distance.unwrap_or(to_target.length()),
             width,
             height,
+            right_extent: right * (tan_half * aspect),
+            up_extent: up * tan_half,
+            pixel_scale: Vec2::new(2.0 / width as f32, 2.0 / height as f32),
         }
     }
 
@@ -50,9 +61,9 @@ impl Camera {
     /// centres at `x + 0.5`), as `forward + right * sx + up * sy`.
     #[inline]
     pub fn direction(&self, px: f32, py: f32) -> Vec3 {
-        let sx = (2.0 * px / self.width as f32 - 1.0) * self.tan_half * self.aspect;
-        let sy = (1.0 - 2.0 * py / self.height as f32) * self.tan_half;
-        self.forward + self.right * sx + self.up * sy
+        let sx = px * self.pixel_scale.x - 1.0;
+        let sy = 1.0 - py * self.pixel_scale.y;
+        self.forward + self.right_extent * sx + self.up_extent * sy
     }
 
     /// The primary ray through image position `(px, py)`; `lens` in [0, 1)^2 picks the

@@ -28,11 +28,19 @@ impl Texture {
             Texture::Checker { scale, even, odd } => {
                 // Integer parity: negative cells alternate like positive ones, and it
                 // avoids a float remainder (a libm call) per lookup.
-                let cell = (uv.x * scale).floor() as i64 + (uv.y * scale).floor() as i64;
+                let cell = floor_i64(uv.x * scale) + floor_i64(uv.y * scale);
                 if cell & 1 == 1 { odd } else { even }
             }
         }
     }
+}
+
+/// `floor` as an integer without a libm call (baseline x86_64 has no rounding
+/// instruction); saturates far outside the range of `i64` like `as` does.
+#[inline]
+fn floor_i64(x: f32) -> i64 {
+    let i = x as i64;
+    if (i as f32) > x { i - 1 } else { i }
 }
 
 #[cfg(test)]
@@ -48,5 +56,8 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(-0.5, -0.5)), Rgb::ONE);
         let fine = Texture::Checker { scale: 4.0, even: Rgb::ONE, odd: Rgb::ZERO };
         assert_eq!(fine.eval(Vec2::new(0.3, 0.1)), Rgb::ZERO);
+        for x in [-2.5f32, -2.0, -0.1, 0.0, 0.9, 1.0, 3.7, 1e9, -1e9] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
     }
 }

@@ -25,19 +25,34 @@ struct Packet {
 #[derive(Clone, Debug, Default)]
 pub struct SpherePackets {
     packets: Vec<Packet>,
+    /// For each primitive index, `packet * LANES + lane` of its sphere, or `u32::MAX`:
+    /// a ray leaving a sphere finds its lane with one load instead of a search per packet.
+    slot_of: Vec<u32>,
 }
 
-/// The per-lane roots of one packet: `t` the hit each lane reports, `exit` the far root.
+/// The per-lane roots of one packet, as bit masks and lanes.
 struct Roots {
-    t: [f32; LANES],
-    exit: [f32; LANES],
+    /// The hit each lane reports: the near root, or the far one from inside.
+    t: Vec4,
+    /// The far root: where a ray that starts on the sphere going in leaves it.
+    exit: Vec4,
+    /// Lanes whose `t` lies in `(0, t_max)`.
     valid: u32,
+    /// Lanes whose `exit` lies in `(0, t_max)`.
+    exit_valid: u32,
 }
 
 impl SpherePackets {
     /// Packs `(primitive index, sphere)` pairs in the order given.
     pub fn new<'a>(spheres: impl IntoIterator<Item = (u32, &'a Sphere)>) -> SpherePackets {
         let spheres: Vec<(u32, &Sphere)> = spheres.into_iter().collect();
+        let mut slot_of = Vec::new();
+        for (slot, &(prim, _)) in spheres.iter().enumerate() {
+            if slot_of.len() <= prim as usize {
+                slot_of.resize(prim as usize + 1, u32::MAX);
+            }
+            slot_of[prim as usize] = slot as u32;
+        }
         let packets = spheres
             .chunks(LANES)
             .map(|chunk| {
@@ -60,11 +75,20 @@ impl SpherePackets {
                 }
             })
             .collect();
-        SpherePackets { packets }
+        SpherePackets { packets, slot_of }
     }
 
     pub fn is_empty(&self) -> bool {
         self.packets.is_empty()
+    }
+
+    /// The packet and lane of the sphere a ray leaves, or `(usize::MAX, 0)`.
+    #[inline(always)]
+    fn leaving_slot(&self, from: Leaving) -> (usize, usize) {
+        match self.slot_of.get(from.prim as usize) {
+            Some(&slot) if slot != u32::MAX => (slot as usize / LANES, slot as usize % LANES),
+            _ => (usize::MAX, 0),
+        }
     }
 
     /// The roots of `|o + t d - c|^2 = r^2` for a unit `d`, with the same precautions as
@@ -91,51 +115,51 @@ impl SpherePackets {
         let t = Vec4::select(near.cmpgt(Vec4::ZERO), near, far);
         let t_max = Vec4::splat(t_max);
         let valid: BVec4A = meets & t.cmpgt(Vec4::ZERO) & t.cmplt(t_max);
-        let exit_ok = meets & far.cmpgt(Vec4::ZERO) & far.cmplt(t_max);
-        Some(Roots {
-            t: t.to_array(),
-            exit: far.to_array(),
-            valid: valid.bitmask() | (exit_ok.bitmask() << LANES),
-        })
+        let exit_ok: BVec4A = meets & far.cmpgt(Vec4::ZERO) & far.cmplt(t_max);
+        Some(Roots { t, exit: far, valid: valid.bitmask(), exit_valid: exit_ok.bitmask() })
     }
 
     /// Lowers `t_max` and sets `best` for every sphere hit closer than `t_max`.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: &mut f32, from: Leaving, best: &mut Option<PrimHit>) {
-        for p in &self.packets {
+        let (from_packet, lane) = self.leaving_slot(from);
+        for (k, p) in self.packets.iter().enumerate() {
             let Some(r) = Self::roots(p, ray, *t_max) else { continue };
-            for lane in 0..LANES {
-                let t = if p.prim[lane] == from.prim {
-                    // Leaving this sphere: outward it cannot be hit again, inward only
-                    // where the ray exits.
-                    if !from.inward || r.valid & (1 << (lane + LANES)) == 0 {
-                        continue;
-                    }
-                    r.exit[lane]
-                } else {
-                    if r.valid & (1 << lane) == 0 {
-                        continue;
-                    }
-                    r.t[lane]
-                };
-                if t < *t_max {
-                    *t_max = t;
-                    *best = Some(PrimHit { prim: p.prim[lane], hit: Hit::at(t) });
+            let mut t = r.t;
+            let mut valid = r.valid;
+            if k == from_packet {
+                // Leaving this sphere: outward it cannot be hit again, inward only where
+                // the ray exits.
+                valid &= !(1 << lane);
+                if from.inward && r.exit_valid & (1 << lane) != 0 {
+                    valid |= 1 << lane;
+                    t[lane] = r.exit[lane];
                 }
             }
+            if valid == 0 {
+                continue;
+            }
+            // The nearest valid lane, found without leaving the SIMD registers.
+            let mask = BVec4A::new(valid & 1 != 0, valid & 2 != 0, valid & 4 != 0, valid & 8 != 0);
+            let candidates = Vec4::select(mask, t, Vec4::INFINITY);
+            let nearest = candidates.min_element();
+            let lane = candidates.cmpeq(Vec4::splat(nearest)).bitmask().trailing_zeros() as usize;
+            *t_max = nearest;
+            *best = Some(PrimHit { prim: p.prim[lane], hit: Hit::at(nearest) });
         }
     }
 
     /// Whether any sphere lies on the ray within `(0, t_max)`.
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
-        for p in &self.packets {
+        let (from_packet, lane) = self.leaving_slot(from);
+        for (k, p) in self.packets.iter().enumerate() {
             let Some(r) = Self::roots(p, ray, t_max) else { continue };
-            let mut valid = r.valid & ((1 << LANES) - 1);
-            if let Some(lane) = p.prim.iter().position(|&i| i == from.prim) {
+            let mut valid = r.valid;
+            if k == from_packet {
                 valid &= !(1 << lane);
-                if from.inward && r.valid & (1 << (lane + LANES)) != 0 {
-                    return true;
+                if from.inward {
+                    valid |= r.exit_valid & (1 << lane);
                 }
             }
             if valid != 0 {
