@@ -30,7 +30,7 @@ impl SampleStream {
 
     /// The next uniform number in [0, 1).
     #[inline]
-    pub fn next(&mut self) -> f32 {
+    pub fn uniform(&mut self) -> f32 {
         let h = mix64(self.key ^ mix64(((self.sample as u64) << 32) | self.dimension as u64));
         self.dimension += 1;
         (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
@@ -38,7 +38,7 @@ impl SampleStream {
 
     #[inline]
     pub fn next2(&mut self) -> Vec2 {
-        Vec2::new(self.next(), self.next())
+        Vec2::new(self.uniform(), self.uniform())
     }
 
     /// The position of this sample inside its pixel, in [0, 1)^2. Sample 0 is the pixel
@@ -106,17 +106,17 @@ mod tests {
         let mut a = SampleStream::new(7, (3, 4), 2);
         let mut b = SampleStream::new(7, (3, 4), 2);
         let mut c = SampleStream::new(7, (4, 3), 2);
-        let (x, y, z) = (a.next(), b.next(), c.next());
+        let (x, y, z) = (a.uniform(), b.uniform(), c.uniform());
         assert_eq!(x, y);
         assert_ne!(x, z);
-        assert_ne!(a.next(), x);
+        assert_ne!(a.uniform(), x);
     }
 
     #[test]
     fn uniform_numbers_have_mean_one_half() {
         let mut s = SampleStream::new(1, (0, 0), 0);
         let n = 100_000;
-        let mean: f64 = (0..n).map(|_| s.next() as f64).sum::<f64>() / n as f64;
+        let mean: f64 = (0..n).map(|_| s.uniform() as f64).sum::<f64>() / n as f64;
         assert!((mean - 0.5).abs() < 0.005, "{mean}");
     }
 

@@ -505,7 +505,7 @@ fn mutated_scenes_never_panic() {
         for _ in 0..1 + rng.below(4) {
             let at = rng.below(bytes.len());
             let len = (1 + rng.below(8)).min(bytes.len() - at);
-            if rng.next() % 2 == 0 {
+            if rng.next().is_multiple_of(2) {
                 bytes.drain(at..at + len);
             } else {
                 let copy: Vec<u8> = bytes[at..at + len].to_vec();
