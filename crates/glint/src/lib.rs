@@ -21,6 +21,7 @@
 pub mod accel;
 pub mod camera;
 pub mod desc;
+pub mod emitter;
 pub mod film;
 pub mod geometry;
 pub mod integrator;

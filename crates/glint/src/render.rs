@@ -2,8 +2,9 @@
 //! Every pixel's random numbers depend only on (seed, pixel, sample), so the image is
 //! bit-identical for any thread count.
 
+use crate::desc::IntegratorKind;
 use crate::film::Film;
-use crate::integrator::{Counters, Integrator, Whitted};
+use crate::integrator::{Counters, Integrator, PathTracer, Whitted};
 use crate::math::Rgb;
 use crate::sampling::SampleStream;
 use crate::scene::Scene;
@@ -176,7 +177,10 @@ pub fn sample(scene: &Scene, x: u32, y: u32, s: u32, stats: &mut TileStats) -> R
     let offset = rng.pixel_offset();
     let lens = if scene.camera.aperture > 0.0 { rng.next2() } else { Default::default() };
     let ray = scene.camera.ray(x as f32 + offset.x, y as f32 + offset.y, lens);
-    let l = Whitted.radiance(scene, &ray, &mut rng, &mut stats.counters);
+    let l = match scene.settings.integrator {
+        IntegratorKind::Whitted => Whitted.radiance(scene, &ray, &mut rng, &mut stats.counters),
+        IntegratorKind::Path => PathTracer.radiance(scene, &ray, &mut rng, &mut stats.counters),
+    };
     if l.is_finite() {
         l
     } else {

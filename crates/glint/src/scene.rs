@@ -8,8 +8,8 @@
 use crate::accel::SpherePackets;
 use crate::camera::Camera;
 use crate::desc::{
-    ColorDesc, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
-    ShapeDesc, TextureKind,
+    ColorDesc, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError, ShapeDesc,
+    TextureKind,
 };
 use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
 use crate::light::Light;
@@ -80,12 +80,6 @@ impl Scene {
     pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
         let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
         let settings = desc.render.clone();
-        if settings.integrator == IntegratorKind::Path {
-            return Err(err(0, "render.integrator \"path\" is not supported yet".into()));
-        }
-        if settings.area_lights {
-            return Err(err(0, "render.area_lights is not supported yet".into()));
-        }
 
         let texture = |field: &ColorDesc,
                        origin: &Origin,

@@ -1,8 +1,11 @@
 //! Integrators: the radiance arriving along one camera ray. The one open set in glint,
 //! so a trait.
 
+mod direct;
+mod path;
 mod whitted;
 
+pub use path::PathTracer;
 pub use whitted::Whitted;
 
 use crate::math::{Ray, Rgb};

@@ -1,10 +1,13 @@
 //! Whitted ray tracing, exactly as `docs/scene-format.md` ("Whitted, exactly" and "Path
 //! length") defines it: direct light from every light with one shadow ray each at diffuse
 //! and phong hits, perfect mirror reflection, and dielectric reflection plus refraction
-//! weighted by exact Fresnel, with Beer-Lambert absorption inside.
+//! weighted by exact Fresnel, with Beer-Lambert absorption inside. With `area_lights`,
+//! each emissive primitive also lights diffuse and phong surfaces through one sampled
+//! point per sample (soft shadows that converge as samples grow).
 
+use super::direct::{Candidate, Receiver, delta_light, emitter_light};
 use super::{Counters, Integrator};
-use crate::material::{Material, eval_brdf, fresnel_dielectric, reflect, refract};
+use crate::material::{Material, fresnel_dielectric, reflect, refract};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::ray_log::{NoLog, Observer, RayKind, RayLog, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
@@ -19,10 +22,10 @@ impl Integrator for Whitted {
         &self,
         scene: &Scene,
         ray: &Ray,
-        _rng: &mut SampleStream,
+        rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        let mut ctx = Ctx { scene, counters, log: &mut NoLog };
+        let mut ctx = Ctx { scene, counters, log: &mut NoLog, rng };
         ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
     }
 }
@@ -31,7 +34,8 @@ impl Whitted {
     /// The radiance along `ray`, with every ray it casts recorded in `log`.
     pub fn radiance_logged(&self, scene: &Scene, ray: &Ray, log: &mut RayLog) -> Rgb {
         let mut counters = Counters::default();
-        let mut ctx = Ctx { scene, counters: &mut counters, log };
+        let mut rng = SampleStream::new(scene.settings.seed, (0, 0), 0);
+        let mut ctx = Ctx { scene, counters: &mut counters, log, rng: &mut rng };
         ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
     }
 }
@@ -52,6 +56,8 @@ struct Ctx<'a, O: Observer> {
     scene: &'a Scene,
     counters: &'a mut Counters,
     log: &'a mut O,
+    /// Only area lights draw random numbers.
+    rng: &'a mut SampleStream,
 }
 
 impl<O: Observer> Ctx<'_, O> {
@@ -174,25 +180,36 @@ impl<O: Observer> Ctx<'_, O> {
         id: Option<usize>,
     ) -> Rgb {
         let scene = self.scene;
+        let at = Receiver { it, material, albedo, n, wo };
         let mut sum = Rgb::ZERO;
         for (index, light) in scene.lights.iter().enumerate() {
-            let ls = light.sample(it.surface.p);
-            let cos = n.dot(ls.wi);
-            if cos <= 0.0 || ls.irradiance == Rgb::ZERO {
-                continue;
+            if let Some(c) = delta_light(scene, light, &at) {
+                sum += self.unless_blocked(&c, Some(index), id);
             }
-            let (shadow, from) = scene.spawn(it, ls.wi);
-            self.counters.rays += 1;
-            if O::ENABLED {
-                self.log_shadow(&shadow, ls.distance, from, index, id);
+        }
+        if scene.settings.area_lights {
+            for &e in &scene.emitters {
+                let u = self.rng.next2();
+                if let Some(c) = emitter_light(scene, e, &at, u) {
+                    sum += self.unless_blocked(&c, None, id);
+                }
             }
-            // The light is a point (or at infinity): nothing beyond it can block it.
-            if scene.occluded(&shadow, ls.distance, from) {
-                continue;
-            }
-            sum += eval_brdf(material, albedo, n, wo, ls.wi) * ls.irradiance * cos;
         }
         sum
+    }
+
+    /// A light's contribution if its shadow ray reaches it.
+    fn unless_blocked(
+        &mut self,
+        c: &Candidate,
+        light: Option<usize>,
+        parent: Option<usize>,
+    ) -> Rgb {
+        self.counters.rays += 1;
+        if O::ENABLED {
+            self.log_shadow(&c.shadow, c.t_max, c.from, light, parent);
+        }
+        if self.scene.occluded(&c.shadow, c.t_max, c.from) { Rgb::ZERO } else { c.contribution }
     }
 
     /// Records a shadow ray with what blocks it, found by a closest-hit query (only when
@@ -202,7 +219,7 @@ impl<O: Observer> Ctx<'_, O> {
         shadow: &Ray,
         distance: f32,
         from: Leaving,
-        light: usize,
+        light: Option<usize>,
         parent: Option<usize>,
     ) {
         let scene = self.scene;
@@ -218,7 +235,7 @@ impl<O: Observer> Ctx<'_, O> {
         });
         let t = blocker.map_or(distance, |b| (b.p - shadow.o).length());
         let mut seg = RaySegment::new(RayKind::Shadow, parent, shadow, t, blocker);
-        seg.light = Some(light);
+        seg.light = light;
         self.log.ray(seg);
     }
 }

@@ -5,8 +5,10 @@
 //! the side of `wo`.
 
 mod fresnel;
+mod sample;
 
 pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use sample::{BrdfSample, brdf_pdf, sample_brdf};
 
 use crate::math::{Rgb, Vec3};
 use crate::texture::Texture;

@@ -1,0 +1,152 @@
+//! Unbiased path tracing. At each diffuse or phong hit: next-event estimation toward every
+//! point, spot and directional light and one sample of every emitter, then one BRDF
+//! sample to continue; emitters found by BRDF sampling and by light sampling are weighted
+//! by the power heuristic (Veach's multiple importance sampling). Mirrors and glass
+//! scatter deterministically / by Fresnel choice. The background (and, later, the sky)
+//! lights the scene. Russian roulette after three events keeps long paths cheap without
+//! bias.
+
+use super::direct::{Receiver, delta_light, emitter_light};
+use super::{Counters, Integrator};
+use crate::emitter;
+use crate::material::{Material, brdf_pdf, fresnel_dielectric, reflect, refract, sample_brdf};
+use crate::math::{Ray, Rgb, Vec3};
+use crate::sampling::SampleStream;
+use crate::scene::{Leaving, Scene};
+
+/// The path tracer. Stateless.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathTracer;
+
+/// Scattering events before Russian roulette may end a path.
+const ROULETTE_AFTER: u32 = 3;
+
+#[inline]
+fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
+}
+
+/// How the path arrived at its current vertex: what MIS needs to weigh an emitter it hits.
+#[derive(Clone, Copy)]
+enum Arrival {
+    /// From the camera or a mirror/glass bounce: no light sample could have found the hit.
+    Specular,
+    /// From a BRDF sample at `p` with solid-angle density `pdf`.
+    Brdf { p: Vec3, pdf: f32 },
+}
+
+impl Integrator for PathTracer {
+    fn radiance(
+        &self,
+        scene: &Scene,
+        camera_ray: &Ray,
+        rng: &mut SampleStream,
+        counters: &mut Counters,
+    ) -> Rgb {
+        let mut l = Rgb::ZERO;
+        let mut throughput = Rgb::ONE;
+        let mut ray = *camera_ray;
+        let mut from = Leaving::NOTHING;
+        let mut medium: Option<Rgb> = None;
+        let mut arrival = Arrival::Specular;
+        let max_depth = scene.settings.max_depth;
+        for events in 0..=max_depth {
+            counters.rays += 1;
+            let Some(hit) = scene.intersect(&ray, f32::INFINITY, from) else {
+                l += throughput * scene.settings.background;
+                break;
+            };
+            let it = scene.interaction(&ray, hit);
+            if let Some(sigma) = medium {
+                throughput *= (-sigma * it.hit.t).exp();
+            }
+            let prim = &scene.primitives[it.prim as usize];
+            let material = &scene.materials[prim.material as usize];
+            let wo = -ray.d;
+            let ng = it.surface.ng;
+            let front = ng.dot(wo) > 0.0;
+            let n = if front { ng } else { -ng };
+
+            if let Material::Emissive { radiance, two_sided } = material {
+                if front || *two_sided {
+                    let weight = match arrival {
+                        Arrival::Brdf { p, pdf } if emitter::is_sampleable(&prim.shape) => {
+                            power_heuristic(pdf, emitter::pdf(&prim.shape, p, it.surface.p, ng))
+                        }
+                        _ => 1.0,
+                    };
+                    l += throughput * *radiance * weight;
+                }
+                break;
+            }
+            if events == max_depth {
+                break;
+            }
+            let uv = || prim.shape.uv(&it.surface, &it.hit);
+            match material {
+                Material::Emissive { .. } => unreachable!("handled above"),
+                Material::Diffuse { albedo: tex } | Material::Phong { albedo: tex, .. } => {
+                    let albedo =
+                        if tex.needs_uv() { tex.eval(uv()) } else { tex.eval(Default::default()) };
+                    let at = Receiver { it: &it, material, albedo, n, wo };
+                    for light in &scene.lights {
+                        if let Some(c) = delta_light(scene, light, &at) {
+                            counters.rays += 1;
+                            if !scene.occluded(&c.shadow, c.t_max, c.from) {
+                                l += throughput * c.contribution;
+                            }
+                        }
+                    }
+                    for &e in &scene.emitters {
+                        let u = rng.next2();
+                        if let Some(c) = emitter_light(scene, e, &at, u) {
+                            counters.rays += 1;
+                            if !scene.occluded(&c.shadow, c.t_max, c.from) {
+                                let w =
+                                    power_heuristic(c.pdf, brdf_pdf(material, albedo, n, wo, c.wi));
+                                l += throughput * c.contribution * w;
+                            }
+                        }
+                    }
+                    let Some(s) = sample_brdf(material, albedo, n, wo, rng.next2()) else { break };
+                    throughput *= s.f * (n.dot(s.wi) / s.pdf);
+                    arrival = Arrival::Brdf { p: it.surface.p, pdf: s.pdf };
+                    (ray, from) = scene.spawn(&it, s.wi);
+                }
+                Material::Mirror { reflectance } => {
+                    let r = if reflectance.needs_uv() {
+                        reflectance.eval(uv())
+                    } else {
+                        reflectance.eval(Default::default())
+                    };
+                    throughput *= r;
+                    arrival = Arrival::Specular;
+                    (ray, from) = scene.spawn(&it, reflect(wo, n));
+                }
+                Material::Dielectric { ior, absorption } => {
+                    let eta = if front { *ior } else { 1.0 / *ior };
+                    let f = fresnel_dielectric(wo.dot(n), eta);
+                    // Choosing by F makes the weight F / F = 1 either way.
+                    let dir = match refract(wo, n, eta) {
+                        Some(t) if rng.uniform() >= f => {
+                            medium = if front { Some(*absorption) } else { None };
+                            t
+                        }
+                        _ => reflect(wo, n),
+                    };
+                    arrival = Arrival::Specular;
+                    (ray, from) = scene.spawn(&it, dir);
+                }
+            }
+            if events + 1 >= ROULETTE_AFTER {
+                let survive = throughput.max_element().min(0.95);
+                if survive <= 0.0 || rng.uniform() >= survive {
+                    break;
+                }
+                throughput /= survive;
+            }
+        }
+        l
+    }
+}
