@@ -81,26 +81,14 @@ pub fn gamma(n: i32) -> f32 {
 /// Moves a surface point off the surface along the geometric normal `ng`, to the side `w`
 /// points to, by enough to clear the point's rounding error `err` (per axis, absolute).
 /// A ray spawned from the result with `t > 0` cannot hit the surface it left through
-/// rounding, at any scale (pbrt-v4 `OffsetRayOrigin`).
+/// rounding, at any scale (pbrt-v4 `OffsetRayOrigin`). Instead of pbrt's rounding of each
+/// component away from `p`, the offset grows by one unit of `p`'s largest component, which
+/// covers the rounding of the addition with plain arithmetic.
 #[inline]
 pub fn offset_origin(p: Vec3, err: Vec3, ng: Vec3, w: Vec3) -> Vec3 {
-    let d = ng.abs().dot(err);
-    let mut offset = ng * d;
-    if w.dot(ng) < 0.0 {
-        offset = -offset;
-    }
-    let po = p + offset;
-    // Round away from p so the offset survives the addition's own rounding.
-    let away = |po: f32, off: f32| {
-        if off > 0.0 {
-            po.next_up()
-        } else if off < 0.0 {
-            po.next_down()
-        } else {
-            po
-        }
-    };
-    Vec3::new(away(po.x, offset.x), away(po.y, offset.y), away(po.z, offset.z))
+    let d = ng.abs().dot(err) + p.abs().max_element() * f32::EPSILON;
+    let offset = ng * d;
+    if w.dot(ng) < 0.0 { p - offset } else { p + offset }
 }
 
 /// The luminance weights of Rec. 709 primaries.

@@ -149,17 +149,34 @@ impl SpherePackets {
         }
     }
 
-    /// Whether any sphere lies on the ray within `(0, t_max)`.
+    /// Whether any sphere lies on the ray within `(0, t_max)`. Only whether a root falls
+    /// in the interval matters, so both roots come from the plain formula: no division,
+    /// no choice between them.
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
         let (from_packet, lane) = self.leaving_slot(from);
+        let (dx, dy, dz) = (Vec4::splat(ray.d.x), Vec4::splat(ray.d.y), Vec4::splat(ray.d.z));
+        let (t_lo, t_hi) = (Vec4::ZERO, Vec4::splat(t_max));
         for (k, p) in self.packets.iter().enumerate() {
-            let Some(r) = Self::roots(p, ray, t_max) else { continue };
-            let mut valid = r.valid;
+            let ocx = Vec4::splat(ray.o.x) - p.cx;
+            let ocy = Vec4::splat(ray.o.y) - p.cy;
+            let ocz = Vec4::splat(ray.o.z) - p.cz;
+            let half_b = ocx * dx + ocy * dy + ocz * dz;
+            let (lx, ly, lz) = (ocx - dx * half_b, ocy - dy * half_b, ocz - dz * half_b);
+            let disc = p.r2 - (lx * lx + ly * ly + lz * lz);
+            let meets = disc.cmpge(Vec4::ZERO);
+            if !meets.any() {
+                continue;
+            }
+            let sq = disc.max(Vec4::ZERO).sqrt();
+            let (near, far) = (-half_b - sq, -half_b + sq);
+            let near_in = near.cmpgt(t_lo) & near.cmplt(t_hi);
+            let far_in = meets & far.cmpgt(t_lo) & far.cmplt(t_hi);
+            let mut valid = ((meets & near_in) | far_in).bitmask();
             if k == from_packet {
                 valid &= !(1 << lane);
                 if from.inward {
-                    valid |= r.exit_valid & (1 << lane);
+                    valid |= far_in.bitmask() & (1 << lane);
                 }
             }
             if valid != 0 {
