@@ -70,7 +70,9 @@ pub struct Scene {
     pub labels: Vec<String>,
     /// The spheres, tested four at a time.
     spheres: SpherePackets,
-    /// Indices of every primitive that is not a sphere.
+    /// The planes, unbounded, apart from the rest so their test is a tight loop.
+    planes: Vec<(u32, Plane)>,
+    /// Indices of every primitive that is neither a sphere nor a plane.
     others: Vec<u32>,
 }
 
@@ -206,10 +208,31 @@ impl Scene {
                 Shape::Sphere(s) => Some((i as u32, s)),
                 _ => None,
             }));
-        let others = (0..primitives.len() as u32)
-            .filter(|&i| !matches!(primitives[i as usize].shape, Shape::Sphere(_)))
+        let planes = primitives
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| match &p.shape {
+                Shape::Plane(plane) => Some((i as u32, plane.clone())),
+                _ => None,
+            })
             .collect();
-        Scene { primitives, materials, lights, emitters, camera, settings, labels, spheres, others }
+        let others = (0..primitives.len() as u32)
+            .filter(|&i| {
+                !matches!(primitives[i as usize].shape, Shape::Sphere(_) | Shape::Plane(_))
+            })
+            .collect();
+        Scene {
+            primitives,
+            materials,
+            lights,
+            emitters,
+            camera,
+            settings,
+            labels,
+            spheres,
+            planes,
+            others,
+        }
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
@@ -219,6 +242,15 @@ impl Scene {
         let mut best: Option<PrimHit> = None;
         let mut t_max = t_max;
         self.spheres.intersect(ray, &mut t_max, from, &mut best);
+        for (i, plane) in &self.planes {
+            // A ray cannot hit the plane it leaves.
+            if *i != from.prim
+                && let Some(hit) = plane.intersect(ray, t_max)
+            {
+                t_max = hit.t;
+                best = Some(PrimHit { prim: *i, hit });
+            }
+        }
         for &i in &self.others {
             let shape = &self.primitives[i as usize].shape;
             let hit = if i == from.prim {
@@ -241,6 +273,10 @@ impl Scene {
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
         self.spheres.occluded(ray, t_max, from)
+            || self
+                .planes
+                .iter()
+                .any(|(i, plane)| *i != from.prim && plane.intersect(ray, t_max).is_some())
             || self.others.iter().any(|&i| {
                 let shape = &self.primitives[i as usize].shape;
                 if i == from.prim {
