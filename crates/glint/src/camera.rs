@@ -57,6 +57,12 @@ impl Camera {
         }
     }
 
+    /// The angle one pixel subtends at the image centre, `atan(2 tan(fov / 2) / height)`:
+    /// the spread of a camera ray's cone (see [`crate::texture::Cone`]).
+    pub fn pixel_spread(&self) -> f32 {
+        (2.0 * self.tan_half / self.height as f32).atan()
+    }
+
     /// The unnormalised direction through image position `(px, py)` in pixels (pixel
     /// centres at `x + 0.5`), as `forward + right * sx + up * sy`.
     #[inline]

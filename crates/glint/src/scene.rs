@@ -9,13 +9,16 @@ use crate::accel::SpherePackets;
 use crate::camera::Camera;
 use crate::desc::{
     ColorDesc, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError, ShapeDesc,
-    TextureKind,
+    SkyKind, TextureDesc, TextureKind,
 };
 use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
 use crate::light::Light;
 use crate::material::Material;
-use crate::math::{Ray, Vec3};
-use crate::texture::Texture;
+use crate::math::{Ray, Rgb, Vec3};
+use crate::texture::image::LoadError;
+use crate::texture::{ImageTexture, Noise, Sky, Texture};
+use std::path::Path;
+use std::sync::Arc;
 
 /// One object: its geometry and the index of its material.
 #[derive(Clone, Debug)]
@@ -74,6 +77,10 @@ pub struct Scene {
     planes: Vec<(u32, Plane)>,
     /// Indices of every primitive that is neither a sphere nor a plane.
     others: Vec<u32>,
+    /// The environment of `[sky]`; `None` leaves `settings.background`.
+    pub sky: Option<Sky>,
+    /// The normal map of each material, by material index (missing entries: none).
+    pub normal_maps: Vec<Option<Texture>>,
 }
 
 impl Scene {
@@ -83,24 +90,30 @@ impl Scene {
         let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
         let settings = desc.render.clone();
 
-        let texture = |field: &ColorDesc,
-                       origin: &Origin,
-                       path: String|
-         -> Result<Texture, SceneError> {
-            match field {
-                ColorDesc::Rgb(c) => Ok(Texture::Constant(*c)),
-                ColorDesc::Texture(name) => {
-                    let t = desc.textures.iter().find(|t| &t.name == name).ok_or_else(|| {
-                        err(origin.line_of(&path), format!("{path}: unknown texture \"{name}\""))
-                    })?;
-                    Ok(match t.kind {
-                        TextureKind::Checker { scale, even, odd } => {
-                            Texture::Checker { scale, even, odd }
-                        }
-                    })
+        // Every texture once, images read from disk here (relative to the scene file).
+        let dir = desc.file.parent().unwrap_or(Path::new(""));
+        let textures = desc
+            .textures
+            .iter()
+            .map(|t| build_texture(desc, dir, t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let texture =
+            |field: &ColorDesc, origin: &Origin, path: String| -> Result<Texture, SceneError> {
+                match field {
+                    ColorDesc::Rgb(c) => Ok(Texture::Constant(*c)),
+                    ColorDesc::Texture(name) => {
+                        let i = desc.textures.iter().position(|t| &t.name == name).ok_or_else(
+                            || {
+                                err(
+                                    origin.line_of(&path),
+                                    format!("{path}: unknown texture \"{name}\""),
+                                )
+                            },
+                        )?;
+                        Ok(textures[i].clone())
+                    }
                 }
-            }
-        };
+            };
 
         let mut materials = Vec::with_capacity(desc.materials.len());
         for m in &desc.materials {
@@ -122,6 +135,25 @@ impl Scene {
                 }
                 MaterialKind::Emissive { radiance, two_sided } => {
                     Material::Emissive { radiance: *radiance, two_sided: *two_sided }
+                }
+            });
+        }
+
+        // Normal maps are read again without sRGB decoding: they hold vectors, not colours.
+        let mut normal_maps = Vec::with_capacity(desc.materials.len());
+        for m in &desc.materials {
+            normal_maps.push(match &m.normal_map {
+                None => None,
+                Some(name) => {
+                    let Some(t) = desc.textures.iter().find(|t| &t.name == name) else {
+                        let line = m.origin.line_of("normal_map");
+                        let message = format!(
+                            "materials[{}].normal_map: unknown texture \"{name}\"",
+                            m.origin.index
+                        );
+                        return Err(err(line, message));
+                    };
+                    Some(build_image_texture(desc, dir, t, false)?)
                 }
             });
         }
@@ -182,8 +214,26 @@ impl Scene {
             })
             .collect();
 
+        let sky = match &desc.sky {
+            None => None,
+            Some(sky) => Some(match &sky.kind {
+                SkyKind::Gradient { zenith, horizon } => {
+                    Sky::Gradient { zenith: *zenith, horizon: *horizon }
+                }
+                SkyKind::Image { path, scale } => {
+                    let line = sky.origin.line_of("image");
+                    let image = crate::texture::image::load(&dir.join(path), true)
+                        .map_err(|e| load_error(desc, line, "sky.image", path, e))?;
+                    Sky::Image { image: Arc::new(image), scale: *scale }
+                }
+            }),
+        };
+
         let camera = Camera::new(&desc.camera, settings.width, settings.height);
-        Ok(Scene::assemble(primitives, materials, lights, camera, settings, labels))
+        let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
+        scene.sky = sky;
+        scene.normal_maps = normal_maps;
+        Ok(scene)
     }
 
     /// A scene from built parts: indexes emitters and packs the spheres.
@@ -232,6 +282,18 @@ impl Scene {
             spheres,
             planes,
             others,
+            sky: None,
+            normal_maps: Vec::new(),
+        }
+    }
+
+    /// The radiance of a ray that leaves the scene along unit direction `d`: the sky if
+    /// there is one, else `settings.background`.
+    #[inline]
+    pub fn background(&self, d: Vec3) -> Rgb {
+        match &self.sky {
+            Some(sky) => sky.radiance(d),
+            None => self.settings.background,
         }
     }
 
@@ -302,4 +364,50 @@ impl Scene {
         let o = crate::math::offset_origin(sp.p, sp.p_err, sp.ng, dir);
         (Ray::new(o, dir), Leaving { prim: it.prim, inward: dir.dot(sp.ng) < 0.0 })
     }
+}
+
+/// A `[[textures]]` entry as a texture, reading its image if it has one (sRGB-decoded).
+fn build_texture(desc: &SceneDesc, dir: &Path, t: &TextureDesc) -> Result<Texture, SceneError> {
+    Ok(match &t.kind {
+        TextureKind::Checker { scale, even, odd } => {
+            Texture::Checker { scale: *scale, even: *even, odd: *odd }
+        }
+        TextureKind::Image { .. } => build_image_texture(desc, dir, t, true)?,
+        TextureKind::Noise { kind, scale, low, high } => {
+            Texture::Noise(Noise { kind: *kind, scale: *scale, low: *low, high: *high })
+        }
+    })
+}
+
+/// An image texture entry read from disk; `srgb` decodes 8- and 16-bit files to linear.
+fn build_image_texture(
+    desc: &SceneDesc,
+    dir: &Path,
+    t: &TextureDesc,
+    srgb: bool,
+) -> Result<Texture, SceneError> {
+    let TextureKind::Image { path, wrap, filter, scale } = &t.kind else {
+        // The parser lets only image textures be normal maps; a scene built in code may not.
+        let line = t.origin.line_of("type");
+        return Err(SceneError::new(
+            &desc.file,
+            line,
+            format!("textures[{}].type must be \"image\" for a normal map", t.origin.index),
+        ));
+    };
+    let field = format!("textures[{}].path", t.origin.index);
+    let line = t.origin.line_of("path");
+    let image = crate::texture::image::load(&dir.join(path), srgb)
+        .map_err(|e| load_error(desc, line, &field, path, e))?;
+    Ok(Texture::Image(ImageTexture::new(image, *wrap, *filter, *scale)))
+}
+
+/// `FILE:LINE: FIELD: cannot read "PATH": REASON` and its decoding and size variants.
+fn load_error(desc: &SceneDesc, line: u32, field: &str, path: &str, e: LoadError) -> SceneError {
+    let message = match e {
+        LoadError::Read(why) => format!("{field}: cannot read {path:?}: {why}"),
+        LoadError::Decode(why) => format!("{field}: cannot decode {path:?}: {why}"),
+        LoadError::Size(why) => format!("{field}: {path:?} {why}"),
+    };
+    SceneError::new(&desc.file, line, message)
 }

@@ -38,8 +38,30 @@ const CASES: &[(&str, &str)] = &[
     ("lights = 5\n", "scene.toml:1: lights must be an array of tables"),
     ("[objects]\ntype = \"sphere\"\n", "scene.toml:1: objects must be an array of tables"),
     ("objects = [1]\n", "scene.toml:1: objects[0] must be a table"),
-    ("[sky]\nzenith = [0, 0, 1]\n", "scene.toml:1: sky: not supported yet"),
-    ("[render]\nwidth = 8\n\n[sky]\n", "scene.toml:4: sky: not supported yet"),
+    ("sky = 5\n", "scene.toml:1: sky must be a table"),
+    // [sky]
+    ("[sky]\nzenith = [0, 0, 1]\n", "scene.toml:1: sky.horizon is required"),
+    ("[sky]\nhorizon = [0, 0, 1]\n", "scene.toml:1: sky.zenith is required"),
+    (
+        "[render]\nwidth = 8\n\n[sky]\n",
+        "scene.toml:4: sky needs sky.image, or sky.zenith and sky.horizon",
+    ),
+    (
+        "[sky]\nimage = \"sky.hdr\"\nzenith = [0, 0, 1]\n",
+        "scene.toml:3: sky.zenith cannot be combined with sky.image",
+    ),
+    (
+        "[sky]\nzenith = [0, 0, 1]\nhorizon = [1, 1, 1]\nscale = 2\n",
+        "scene.toml:4: sky.scale only applies to sky.image",
+    ),
+    ("[sky]\nimage = \"sky.hdr\"\nscale = -1\n", "scene.toml:3: sky.scale must be >= 0"),
+    ("[sky]\nimage = \"\"\n", "scene.toml:2: sky.image must not be empty"),
+    ("[sky]\nimage = 1\n", "scene.toml:2: sky.image must be a string"),
+    ("[sky]\nzenith = [0, 0, 1]\nhorizon = [1, -1, 1]\n", "scene.toml:3: sky.horizon must be >= 0"),
+    (
+        "[sky]\ncolor = [1, 1, 1]\n",
+        "scene.toml:2: sky.color: unknown field (expected one of: image, scale, zenith, horizon)",
+    ),
     // [render]
     (
         "[render]\nwidth = 64\nwidht = 64\n",
@@ -171,12 +193,56 @@ const CASES: &[(&str, &str)] = &[
         "scene.toml:10: textures[2].name \"wood\" is already used by textures[0]",
     ),
     (
-        "[[textures]]\nname = \"sky\"\ntype = \"image\"\npath = \"sky.png\"\n",
-        "scene.toml:3: textures[0].type \"image\" is not supported yet",
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\n",
+        "scene.toml:1: textures[0].path is required",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = \"\"\n",
+        "scene.toml:4: textures[0].path must not be empty",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = [\"a.png\"]\n",
+        "scene.toml:4: textures[0].path must be a string",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = \"a.png\"\nwrap = \"mirror\"\n",
+        "scene.toml:5: textures[0].wrap: unknown wrap \"mirror\" (expected one of: repeat, clamp)",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = \"a.png\"\nfilter = \"cubic\"\n",
+        "scene.toml:5: textures[0].filter: unknown filter \"cubic\" (expected one of: nearest, \
+         bilinear, trilinear)",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = \"a.png\"\nscale = -2\n",
+        "scene.toml:5: textures[0].scale must be > 0",
+    ),
+    (
+        "[[textures]]\nname = \"wood\"\ntype = \"image\"\npath = \"a.png\"\neven = [1, 1, 1]\n",
+        "scene.toml:5: textures[0].even: unknown field (expected one of: name, type, path, wrap, \
+         filter, scale)",
     ),
     (
         "[[textures]]\nname = \"n\"\ntype = \"noise\"\n",
-        "scene.toml:3: textures[0].type \"noise\" is not supported yet",
+        "scene.toml:1: textures[0].kind is required",
+    ),
+    (
+        "[[textures]]\nname = \"n\"\ntype = \"noise\"\nkind = \"simplex\"\n",
+        "scene.toml:4: textures[0].kind: unknown kind \"simplex\" (expected one of: perlin, worley, \
+         sin)",
+    ),
+    (
+        "[[textures]]\nname = \"n\"\ntype = \"noise\"\nkind = \"perlin\"\nlow = [0, -1, 0]\n",
+        "scene.toml:5: textures[0].low must be >= 0",
+    ),
+    (
+        "[[textures]]\nname = \"n\"\ntype = \"noise\"\nkind = \"worley\"\nscale = 0\n",
+        "scene.toml:5: textures[0].scale must be > 0",
+    ),
+    (
+        "[[textures]]\nname = \"n\"\ntype = \"noise\"\nkind = \"sin\"\npath = \"a.png\"\n",
+        "scene.toml:5: textures[0].path: unknown field (expected one of: name, type, kind, scale, \
+         low, high)",
     ),
     (
         "[[textures]]\nname = \"x\"\ntype = \"x\"\n",
@@ -238,7 +304,26 @@ const CASES: &[(&str, &str)] = &[
     ),
     (
         "[[materials]]\nname = \"p\"\ntype = \"diffuse\"\nspecular = [1, 1, 1]\n",
-        "scene.toml:4: materials[0].specular: unknown field (expected one of: name, type, albedo)",
+        "scene.toml:4: materials[0].specular: unknown field (expected one of: name, type, albedo, \
+         normal_map)",
+    ),
+    (
+        "[[materials]]\nname = \"m\"\ntype = \"diffuse\"\nnormal_map = \"bumps\"\n",
+        "scene.toml:4: materials[0].normal_map: unknown texture \"bumps\"",
+    ),
+    (
+        "[[textures]]\nname = \"tiles\"\ntype = \"checker\"\n\n\
+         [[materials]]\nname = \"m\"\ntype = \"phong\"\nnormal_map = \"tiles\"\n",
+        "scene.toml:8: materials[0].normal_map: \"tiles\" is not an image texture",
+    ),
+    (
+        "[[materials]]\nname = \"m\"\ntype = \"mirror\"\nnormal_map = 3\n",
+        "scene.toml:4: materials[0].normal_map must be a string",
+    ),
+    (
+        "[[materials]]\nname = \"g\"\ntype = \"dielectric\"\nnormal_map = \"bumps\"\n",
+        "scene.toml:4: materials[0].normal_map: unknown field (expected one of: name, type, ior, \
+         absorption)",
     ),
     // [[objects]]
     (
@@ -364,7 +449,8 @@ const CASES: &[(&str, &str)] = &[
     (
         // A key after `[[materials]]` belongs to the material, whatever it was meant for.
         with_m!("objects = []\n"),
-        "scene.toml:5: materials[0].objects: unknown field (expected one of: name, type, albedo)",
+        "scene.toml:5: materials[0].objects: unknown field (expected one of: name, type, albedo, \
+         normal_map)",
     ),
 ];
 
@@ -429,15 +515,40 @@ type = "directional"
 direction = [-1, -1, -1]
 irradiance = [1, 1, 1]
 
+[sky]
+zenith = [0.2, 0.4, 0.9]
+horizon = [1, 1, 1]
+
 [[textures]]
 name = "tiles"
 type = "checker"
 scale = 2
 
+[[textures]]
+name = "wood"
+type = "image"
+path = "textures/wood.png"
+wrap = "clamp"
+filter = "trilinear"
+scale = 4
+
+[[textures]]
+name = "clouds"
+type = "noise"
+kind = "perlin"
+scale = 3
+low = [0, 0, 0.5]
+
 [[materials]]
 name = "floor"
 type = "diffuse"
 albedo = "tiles"
+
+[[materials]]
+name = "bumpy"
+type = "phong"
+albedo = "clouds"
+normal_map = "wood"
 
 [[materials]]
 name = "glass"
@@ -525,4 +636,61 @@ fn mutated_scenes_never_panic() {
     }
     // Both outcomes must occur, or the mutations are not exercising the parser.
     assert!(accepted > 0 && refused > 0, "accepted {accepted}, refused {refused}");
+}
+
+/// Image files are read when the scene is built: a missing or broken file names the scene
+/// line of its `path` (or `sky.image`) and the path as written.
+#[test]
+fn unreadable_image_files_name_the_scene_line_and_the_path() {
+    let build = |text: &str, file: &Path| -> String {
+        let desc = parse_str(text, file).unwrap_or_else(|e| panic!("{e}"));
+        match glint::Scene::build(&desc) {
+            Ok(_) => "(built without error)".to_string(),
+            Err(e) => e.to_string(),
+        }
+    };
+    let missing = "[[textures]]\nname = \"tiles\"\ntype = \"checker\"\n\n[[textures]]\n\
+                   name = \"wood\"\npath = \"wood.png\"\ntype = \"image\"\n";
+    assert_eq!(
+        build(missing, Path::new("scene.toml")),
+        "scene.toml:7: textures[1].path: cannot read \"wood.png\": No such file or directory"
+    );
+    assert_eq!(
+        build("[sky]\nimage = \"nosky.hdr\"\n", Path::new("scene.toml")),
+        "scene.toml:2: sky.image: cannot read \"nosky.hdr\": No such file or directory"
+    );
+
+    // Paths are relative to the scene file's directory.
+    let dir = std::env::temp_dir().join(format!("glint-bad-images-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("broken.png"), b"\x89PNG\r\n\x1a\n not really").unwrap();
+    std::fs::write(dir.join("notes.png"), b"plain text").unwrap();
+    std::fs::create_dir_all(dir.join("folder.png")).unwrap();
+    let scene = dir.join("scene.toml");
+    let image =
+        |path: &str| format!("[[textures]]\nname = \"t\"\ntype = \"image\"\npath = \"{path}\"\n");
+    let at = scene.display();
+    let got = build(&image("broken.png"), &scene);
+    assert!(
+        got.starts_with(&format!("{at}:4: textures[0].path: cannot decode \"broken.png\": ")),
+        "{got}"
+    );
+    let got = build(&image("notes.png"), &scene);
+    assert!(
+        got.starts_with(&format!("{at}:4: textures[0].path: cannot decode \"notes.png\": ")),
+        "{got}"
+    );
+    let got = build(&image("folder.png"), &scene);
+    assert!(
+        got.starts_with(&format!("{at}:4: textures[0].path: cannot read \"folder.png\": ")),
+        "{got}"
+    );
+    // A normal map is read like any image texture.
+    let normal = "[[textures]]\nname = \"t\"\ntype = \"image\"\npath = \"gone.png\"\n\n\
+                  [[materials]]\nname = \"m\"\ntype = \"diffuse\"\nnormal_map = \"t\"\n";
+    assert_eq!(
+        build(normal, &scene),
+        format!("{at}:4: textures[0].path: cannot read \"gone.png\": No such file or directory")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

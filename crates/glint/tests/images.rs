@@ -124,8 +124,9 @@ fn scaled(mut desc: SceneDesc, s: f32) -> SceneDesc {
         }
     }
     for t in &mut desc.textures {
-        let TextureKind::Checker { scale, .. } = &mut t.kind;
-        *scale /= s;
+        if let TextureKind::Checker { scale, .. } = &mut t.kind {
+            *scale /= s;
+        }
     }
     for m in &mut desc.materials {
         if let MaterialKind::Dielectric { absorption, .. } = &mut m.kind {

@@ -37,6 +37,7 @@ pub use error::SceneError;
 pub use parse::{parse_file, parse_str};
 
 use crate::math::{Rgb, Vec3};
+pub use crate::texture::{Filter, NoiseKind, Wrap};
 use std::path::PathBuf;
 
 /// The largest film glint agrees to allocate, in bytes of linear RGB `f32` pixels.
@@ -50,6 +51,8 @@ pub struct SceneDesc {
     pub file: PathBuf,
     pub render: RenderDesc,
     pub camera: CameraDesc,
+    /// `[sky]`, if written.
+    pub sky: Option<SkyDesc>,
     pub lights: Vec<LightDesc>,
     pub textures: Vec<TextureDesc>,
     pub materials: Vec<MaterialDesc>,
@@ -194,6 +197,34 @@ pub struct TextureDesc {
 pub enum TextureKind {
     /// `odd` where `floor(u * scale) + floor(v * scale)` is odd, else `even`.
     Checker { scale: f32, even: Rgb, odd: Rgb },
+    /// An image file; read when the scene is built.
+    Image {
+        /// As written: relative to the scene file's directory unless absolute.
+        path: String,
+        wrap: Wrap,
+        filter: Filter,
+        /// Image repeats per unit of (u, v), > 0.
+        scale: f32,
+    },
+    /// A procedural pattern blending `low` to `high` (see [`crate::texture::noise`]).
+    Noise { kind: NoiseKind, scale: f32, low: Rgb, high: Rgb },
+}
+
+/// `[sky]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkyDesc {
+    pub kind: SkyKind,
+    /// Where the table and its fields were written (`index` is 0).
+    pub origin: Origin,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SkyKind {
+    /// An equirectangular image (path as written, relative to the scene file), its
+    /// radiance multiplied by `scale` (>= 0).
+    Image { path: String, scale: f32 },
+    /// `horizon * (1 - t) + zenith * t`, `t = max(0, d.y)`.
+    Gradient { zenith: Rgb, horizon: Rgb },
 }
 
 /// `[[materials]]`.
@@ -201,6 +232,8 @@ pub enum TextureKind {
 pub struct MaterialDesc {
     pub name: String,
     pub kind: MaterialKind,
+    /// `normal_map`: the name of an image texture (diffuse, phong and mirror only).
+    pub normal_map: Option<String>,
     pub origin: Origin,
 }
 

@@ -15,6 +15,9 @@
 //! - spot `cone_angle` 30 degrees; `falloff_angle` `cone_angle + 5`, pulled in halfway
 //!   to 180 for cones wider than 170 so it always stays in `[cone_angle, 180)`;
 //! - checker `scale` 1, `even` `[1, 1, 1]`, `odd` `[0, 0, 0]`;
+//! - image `wrap` `"repeat"`, `filter` `"bilinear"` (pbrt's default), `scale` 1;
+//! - noise `scale` 1, `low` `[0, 0, 0]`, `high` `[1, 1, 1]` (`kind` is required);
+//! - sky `scale` 1;
 //! - diffuse and phong `albedo` `[0.8, 0.8, 0.8]`; phong `specular` `[0.2, 0.2, 0.2]`
 //!   (with the albedo, at most energy-conserving) and `exponent` 32;
 //! - mirror `reflectance` `[1, 1, 1]`, the perfect mirror the format describes;
@@ -26,8 +29,9 @@
 
 use super::fields::{Ctx, Field, Res, Section};
 use super::{
-    CameraDesc, IntegratorKind, LightDesc, MAX_FILM_BYTES, MaterialDesc, MaterialKind, ObjectDesc,
-    RenderDesc, SceneDesc, SceneError, ShapeDesc, TextureDesc, TextureKind,
+    CameraDesc, Filter, IntegratorKind, LightDesc, MAX_FILM_BYTES, MaterialDesc, MaterialKind,
+    NoiseKind, ObjectDesc, RenderDesc, SceneDesc, SceneError, ShapeDesc, SkyDesc, SkyKind,
+    TextureDesc, TextureKind, Wrap,
 };
 use crate::math::{Rgb, Vec3};
 use std::path::Path;
@@ -59,9 +63,10 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
         Some(f) => parse_camera(&Section::new(&ctx, f.path, f.value)?)?,
         None => CameraDesc::default(),
     };
-    if let Some(sky) = top.get("sky") {
-        return Err(sky.err_colon("not supported yet"));
-    }
+    let sky = match top.get("sky") {
+        Some(f) => Some(parse_sky(&Section::new(&ctx, f.path, f.value)?)?),
+        None => None,
+    };
 
     let lights =
         array_of_tables(&ctx, &top, "lights")?.iter().map(parse_light).collect::<Res<Vec<_>>>()?;
@@ -84,7 +89,16 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
         .map(|(index, s)| parse_object(s, index, &materials))
         .collect::<Res<Vec<_>>>()?;
 
-    Ok(SceneDesc { file: file.to_path_buf(), render, camera, lights, textures, materials, objects })
+    Ok(SceneDesc {
+        file: file.to_path_buf(),
+        render,
+        camera,
+        sky,
+        lights,
+        textures,
+        materials,
+        objects,
+    })
 }
 
 /// Reads and parses a scene file; an unreadable file is an error with line 0.
@@ -311,23 +325,98 @@ fn unique_name<'n>(
 }
 
 fn parse_texture(s: &Section<'_, '_>, index: usize, earlier: &[TextureDesc]) -> Res<TextureDesc> {
-    let ty = s.required("type")?;
-    let kind = ty.one_of("type", &["checker", "image", "noise"])?;
-    if kind != "checker" {
-        return Err(ty.err(format_args!("{kind:?} is not supported yet")));
-    }
-    s.check_fields(&["name", "type", "scale", "even", "odd"])?;
+    let ty = s.required("type")?.one_of("type", &["checker", "image", "noise"])?;
+    let fields: &[&str] = match ty {
+        "checker" => &["name", "type", "scale", "even", "odd"],
+        "image" => &["name", "type", "path", "wrap", "filter", "scale"],
+        _ => &["name", "type", "kind", "scale", "low", "high"],
+    };
+    s.check_fields(fields)?;
     let name = unique_name(s, "textures", earlier.iter().map(|t| t.name.as_str()))?;
     let scale = match s.get("scale") {
         None => 1.0,
         Some(f) => checked(&f, |x| x > 0.0, "must be > 0")?,
     };
-    let kind = TextureKind::Checker {
-        scale,
-        even: s.rgb_or("even", Rgb::ONE)?,
-        odd: s.rgb_or("odd", Rgb::ZERO)?,
+    let kind = match ty {
+        "checker" => TextureKind::Checker {
+            scale,
+            even: s.rgb_or("even", Rgb::ONE)?,
+            odd: s.rgb_or("odd", Rgb::ZERO)?,
+        },
+        "image" => TextureKind::Image {
+            path: file_path(&s.required("path")?)?,
+            wrap: match s.get("wrap") {
+                None => Wrap::Repeat,
+                Some(f) => match f.one_of("wrap", &["repeat", "clamp"])? {
+                    "clamp" => Wrap::Clamp,
+                    _ => Wrap::Repeat,
+                },
+            },
+            filter: match s.get("filter") {
+                None => Filter::Bilinear,
+                Some(f) => match f.one_of("filter", &["nearest", "bilinear", "trilinear"])? {
+                    "nearest" => Filter::Nearest,
+                    "trilinear" => Filter::Trilinear,
+                    _ => Filter::Bilinear,
+                },
+            },
+            scale,
+        },
+        _ => TextureKind::Noise {
+            kind: match s.required("kind")?.one_of("kind", &["perlin", "worley", "sin"])? {
+                "perlin" => NoiseKind::Perlin,
+                "worley" => NoiseKind::Worley,
+                _ => NoiseKind::Sin,
+            },
+            scale,
+            low: s.rgb_or("low", Rgb::ZERO)?,
+            high: s.rgb_or("high", Rgb::ONE)?,
+        },
     };
     Ok(TextureDesc { name, kind, origin: s.origin(index) })
+}
+
+/// A non-empty string naming a file; it is read when the scene is built.
+fn file_path(f: &Field<'_, '_>) -> Res<String> {
+    let path = f.str()?;
+    if path.is_empty() { Err(f.err("must not be empty")) } else { Ok(path.to_string()) }
+}
+
+/// `[sky]`: either `image` (with `scale`) or both `zenith` and `horizon`.
+fn parse_sky(s: &Section<'_, '_>) -> Res<SkyDesc> {
+    s.check_fields(&["image", "scale", "zenith", "horizon"])?;
+    let kind = if let Some(image) = s.get("image") {
+        for key in ["zenith", "horizon"] {
+            if let Some(f) = s.get(key) {
+                return Err(
+                    f.err(format_args!("cannot be combined with {}", s.field_path("image")))
+                );
+            }
+        }
+        let scale = match s.get("scale") {
+            None => 1.0,
+            Some(f) => checked(&f, |x| x >= 0.0, "must be >= 0")?,
+        };
+        SkyKind::Image { path: file_path(&image)?, scale }
+    } else {
+        if let Some(f) = s.get("scale") {
+            return Err(f.err(format_args!("only applies to {}", s.field_path("image"))));
+        }
+        if s.get("zenith").is_none() && s.get("horizon").is_none() {
+            return Err(s.err(format!(
+                "{} needs {}, or {} and {}",
+                s.path,
+                s.field_path("image"),
+                s.field_path("zenith"),
+                s.field_path("horizon")
+            )));
+        }
+        SkyKind::Gradient {
+            zenith: s.required("zenith")?.rgb()?,
+            horizon: s.required("horizon")?.rgb()?,
+        }
+    };
+    Ok(SkyDesc { kind, origin: s.origin(0) })
 }
 
 fn parse_material(
@@ -340,11 +429,11 @@ fn parse_material(
         .required("type")?
         .one_of("type", &["diffuse", "mirror", "dielectric", "emissive", "phong"])?;
     let fields: &[&str] = match kind {
-        "diffuse" => &["name", "type", "albedo"],
-        "mirror" => &["name", "type", "reflectance"],
+        "diffuse" => &["name", "type", "albedo", "normal_map"],
+        "mirror" => &["name", "type", "reflectance", "normal_map"],
         "dielectric" => &["name", "type", "ior", "absorption"],
         "emissive" => &["name", "type", "radiance", "two_sided"],
-        _ => &["name", "type", "albedo", "specular", "exponent"],
+        _ => &["name", "type", "albedo", "specular", "exponent", "normal_map"],
     };
     s.check_fields(fields)?;
     let name = unique_name(s, "materials", earlier.iter().map(|m| m.name.as_str()))?;
@@ -375,7 +464,20 @@ fn parse_material(
             },
         },
     };
-    Ok(MaterialDesc { name, kind, origin: s.origin(index) })
+    let normal_map = match s.get("normal_map") {
+        None => None,
+        Some(f) => {
+            let name = f.str()?;
+            match textures.iter().find(|t| t.name == name) {
+                None => return Err(f.err_colon(format_args!("unknown texture {name:?}"))),
+                Some(TextureDesc { kind: TextureKind::Image { .. }, .. }) => Some(name.to_string()),
+                Some(_) => {
+                    return Err(f.err_colon(format_args!("{name:?} is not an image texture")));
+                }
+            }
+        }
+    };
+    Ok(MaterialDesc { name, kind, normal_map, origin: s.origin(index) })
 }
 
 fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -> Res<ObjectDesc> {

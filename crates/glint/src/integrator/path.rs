@@ -2,8 +2,8 @@
 //! point, spot and directional light and one sample of every emitter, then one BRDF
 //! sample to continue; emitters found by BRDF sampling and by light sampling are weighted
 //! by the power heuristic (Veach's multiple importance sampling). Mirrors and glass
-//! scatter deterministically / by Fresnel choice. The background (and, later, the sky)
-//! lights the scene. Russian roulette after three events keeps long paths cheap without
+//! scatter deterministically / by Fresnel choice. The sky (or the background) lights the
+//! scene, found by BRDF sampling. Russian roulette after three events keeps long paths cheap without
 //! bias.
 
 use super::direct::{Receiver, delta_light, emitter_light};
@@ -13,6 +13,7 @@ use crate::material::{Material, brdf_pdf, fresnel_dielectric, reflect, refract, 
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampling::SampleStream;
 use crate::scene::{Leaving, Scene};
+use crate::texture::Cone;
 
 /// The path tracer. Stateless.
 #[derive(Clone, Copy, Debug, Default)]
@@ -50,11 +51,13 @@ impl Integrator for PathTracer {
         let mut from = Leaving::NOTHING;
         let mut medium: Option<Rgb> = None;
         let mut arrival = Arrival::Specular;
+        // The ray cone, for texture filtering: carried on from every hit with its spread.
+        let mut cone = Cone::camera(&scene.camera);
         let max_depth = scene.settings.max_depth;
         for events in 0..=max_depth {
             counters.rays += 1;
             let Some(hit) = scene.intersect(&ray, f32::INFINITY, from) else {
-                l += throughput * scene.settings.background;
+                l += throughput * scene.background(ray.d);
                 break;
             };
             let it = scene.interaction(&ray, hit);
@@ -83,12 +86,13 @@ impl Integrator for PathTracer {
             if events == max_depth {
                 break;
             }
-            let uv = || prim.shape.uv(&it.surface, &it.hit);
+            let tc = scene.tex_coord(&it, ray.d, cone);
+            cone = cone.continued(it.hit.t);
             match material {
                 Material::Emissive { .. } => unreachable!("handled above"),
                 Material::Diffuse { albedo: tex } | Material::Phong { albedo: tex, .. } => {
-                    let albedo =
-                        if tex.needs_uv() { tex.eval(uv()) } else { tex.eval(Default::default()) };
+                    let albedo = tex.eval_at(&tc);
+                    let n = scene.shading_normal(&it, &tc, n, wo);
                     let at = Receiver { it: &it, material, albedo, n, wo };
                     for light in &scene.lights {
                         if let Some(c) = delta_light(scene, light, &at) {
@@ -115,14 +119,10 @@ impl Integrator for PathTracer {
                     (ray, from) = scene.spawn(&it, s.wi);
                 }
                 Material::Mirror { reflectance } => {
-                    let r = if reflectance.needs_uv() {
-                        reflectance.eval(uv())
-                    } else {
-                        reflectance.eval(Default::default())
-                    };
-                    throughput *= r;
+                    throughput *= reflectance.eval_at(&tc);
                     arrival = Arrival::Specular;
-                    (ray, from) = scene.spawn(&it, reflect(wo, n));
+                    let dir = super::whitted::mirror_direction(scene, &it, &tc, n, wo);
+                    (ray, from) = scene.spawn(&it, dir);
                 }
                 Material::Dielectric { ior, absorption } => {
                     let eta = if front { *ior } else { 1.0 / *ior };

@@ -12,6 +12,7 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::ray_log::{NoLog, Observer, RayKind, RayLog, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
 use crate::scene::{Interaction, Leaving, Scene};
+use crate::texture::Cone;
 
 /// The Whitted integrator. Stateless: everything it needs is in the scene.
 #[derive(Clone, Copy, Debug, Default)]
@@ -26,7 +27,8 @@ impl Integrator for Whitted {
         counters: &mut Counters,
     ) -> Rgb {
         let mut ctx = Ctx { scene, counters, log: &mut NoLog, rng };
-        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
+        let cone = Cone::camera(&scene.camera);
+        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA, cone)
     }
 }
 
@@ -36,7 +38,8 @@ impl Whitted {
         let mut counters = Counters::default();
         let mut rng = SampleStream::new(scene.settings.seed, (0, 0), 0);
         let mut ctx = Ctx { scene, counters: &mut counters, log, rng: &mut rng };
-        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA)
+        let cone = Cone::camera(&scene.camera);
+        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA, cone)
     }
 }
 
@@ -62,7 +65,8 @@ struct Ctx<'a, O: Observer> {
 
 impl<O: Observer> Ctx<'_, O> {
     /// Radiance along `ray`. `budget` is the number of scattering events still allowed;
-    /// `medium` the absorption coefficient of the dielectric the ray travels inside, if any.
+    /// `medium` the absorption coefficient of the dielectric the ray travels inside, if any;
+    /// `cone` the ray's footprint, for texture filtering.
     fn trace(
         &mut self,
         ray: &Ray,
@@ -70,6 +74,7 @@ impl<O: Observer> Ctx<'_, O> {
         budget: u32,
         medium: Option<Rgb>,
         why: Origin,
+        cone: Cone,
     ) -> Rgb {
         let scene = self.scene;
         self.counters.rays += 1;
@@ -79,7 +84,7 @@ impl<O: Observer> Ctx<'_, O> {
             }
             // A ray inside a medium that finds no exit has leaked through rounding; it is
             // given the background unattenuated rather than an arbitrary black.
-            return scene.settings.background;
+            return scene.background(ray.d);
         };
         let it = scene.interaction(ray, hit);
         let id = if O::ENABLED {
@@ -90,7 +95,7 @@ impl<O: Observer> Ctx<'_, O> {
         } else {
             None
         };
-        let radiance = self.shade(ray, &it, budget, medium, id);
+        let radiance = self.shade(ray, &it, budget, medium, id, cone);
         match medium {
             // Directions are unit length, so t is the distance travelled in the medium.
             Some(sigma) if sigma != Rgb::ZERO => radiance * (-sigma * it.hit.t).exp(),
@@ -105,9 +110,12 @@ impl<O: Observer> Ctx<'_, O> {
         budget: u32,
         medium: Option<Rgb>,
         id: Option<usize>,
+        cone: Cone,
     ) -> Rgb {
         let scene = self.scene;
         let reflected = Origin { kind: RayKind::Reflected, parent: id };
+        // Reflected and refracted rays carry the cone on from the hit.
+        let next_cone = cone.continued(it.hit.t);
         let prim = &scene.primitives[it.prim as usize];
         let material = &scene.materials[prim.material as usize];
         let wo = -ray.d;
@@ -116,7 +124,6 @@ impl<O: Observer> Ctx<'_, O> {
         // Shading happens on the side the ray arrived from.
         let n = if front { ng } else { -ng };
 
-        let uv = || prim.shape.uv(&it.surface, &it.hit);
         match material {
             Material::Emissive { radiance, two_sided } => {
                 if front || *two_sided {
@@ -127,24 +134,20 @@ impl<O: Observer> Ctx<'_, O> {
             }
             _ if budget == 0 => Rgb::ZERO,
             Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
-                let albedo = if albedo.needs_uv() {
-                    albedo.eval(uv())
-                } else {
-                    albedo.eval(Default::default())
-                };
-                self.direct_light(it, material, albedo, n, wo, id) + albedo * scene.settings.ambient
+                let tc = scene.tex_coord(it, ray.d, cone);
+                let albedo = albedo.eval_at(&tc);
+                let ns = scene.shading_normal(it, &tc, n, wo);
+                self.direct_light(it, material, albedo, ns, wo, id)
+                    + albedo * scene.settings.ambient
             }
             Material::Mirror { reflectance } => {
-                let r = if reflectance.needs_uv() {
-                    reflectance.eval(uv())
-                } else {
-                    reflectance.eval(Default::default())
-                };
+                let tc = scene.tex_coord(it, ray.d, cone);
+                let r = reflectance.eval_at(&tc);
                 if r == Rgb::ZERO {
                     return Rgb::ZERO;
                 }
-                let (ray, from) = scene.spawn(it, reflect(wo, n));
-                r * self.trace(&ray, from, budget - 1, medium, reflected)
+                let (ray, from) = scene.spawn(it, mirror_direction(scene, it, &tc, n, wo));
+                r * self.trace(&ray, from, budget - 1, medium, reflected, next_cone)
             }
             Material::Dielectric { ior, absorption } => {
                 // Entering from the front (outside, vacuum) or leaving from the back.
@@ -154,7 +157,7 @@ impl<O: Observer> Ctx<'_, O> {
                 let mut l = Rgb::ZERO;
                 if f > 0.0 {
                     let (ray, from) = scene.spawn(it, reflect(wo, n));
-                    l += f * self.trace(&ray, from, budget - 1, medium, reflected);
+                    l += f * self.trace(&ray, from, budget - 1, medium, reflected, next_cone);
                 }
                 if f < 1.0
                     && let Some(t) = refract(wo, n, eta)
@@ -162,7 +165,8 @@ impl<O: Observer> Ctx<'_, O> {
                     let inside = if front { Some(*absorption) } else { None };
                     let (ray, from) = scene.spawn(it, t);
                     let refracted = Origin { kind: RayKind::Refracted, parent: id };
-                    l += (1.0 - f) * self.trace(&ray, from, budget - 1, inside, refracted);
+                    l += (1.0 - f)
+                        * self.trace(&ray, from, budget - 1, inside, refracted, next_cone);
                 }
                 l
             }
@@ -238,4 +242,19 @@ impl<O: Observer> Ctx<'_, O> {
         seg.light = light;
         self.log.ray(seg);
     }
+}
+
+/// The mirrored direction at a mirror hit, about the shading normal (tilted by a normal
+/// map); about `n` itself when the tilted mirror would send the ray into the surface.
+#[inline]
+pub(crate) fn mirror_direction(
+    scene: &Scene,
+    it: &Interaction,
+    tc: &crate::texture::TexCoord,
+    n: Vec3,
+    wo: Vec3,
+) -> Vec3 {
+    let ns = scene.shading_normal(it, tc, n, wo);
+    let r = reflect(wo, ns);
+    if r.dot(n) > 0.0 { r } else { reflect(wo, n) }
 }

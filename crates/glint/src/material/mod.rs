@@ -48,6 +48,17 @@ impl Material {
         }
     }
 
+    /// Whether any texture of this material needs the ray footprint (a trilinear image).
+    pub fn needs_footprint(&self) -> bool {
+        match self {
+            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
+                albedo.needs_footprint()
+            }
+            Material::Mirror { reflectance } => reflectance.needs_footprint(),
+            Material::Dielectric { .. } | Material::Emissive { .. } => false,
+        }
+    }
+
     /// Whether any texture of this material reads (u, v).
     pub fn needs_uv(&self) -> bool {
         match self {

@@ -19,6 +19,7 @@ impl Builder {
                 file: "test.toml".into(),
                 render: RenderDesc { width, height, ..RenderDesc::default() },
                 camera: CameraDesc::default(),
+                sky: None,
                 lights: vec![],
                 textures: vec![],
                 materials: vec![],
@@ -34,7 +35,12 @@ impl Builder {
 
     pub fn material(mut self, name: &str, kind: MaterialKind) -> Self {
         let origin = Origin { index: self.desc.materials.len(), ..Origin::default() };
-        self.desc.materials.push(MaterialDesc { name: name.into(), kind, origin });
+        self.desc.materials.push(MaterialDesc {
+            name: name.into(),
+            kind,
+            normal_map: None,
+            origin,
+        });
         self
     }
 
