@@ -306,3 +306,72 @@ fn tiny_directions_still_normalise() {
     };
     assert_eq!(direction, Vec3::X);
 }
+
+#[test]
+fn image_and_noise_textures_sky_and_normal_maps_read_back() {
+    let text = r#"
+[sky]
+image = "env/sky.hdr"
+scale = 2.5
+
+[[textures]]
+name = "wood"
+type = "image"
+path = "wood.png"
+
+[[textures]]
+name = "grid"
+type = "image"
+path = "grid.png"
+wrap = "clamp"
+filter = "trilinear"
+scale = 8
+
+[[textures]]
+name = "cells"
+type = "noise"
+kind = "worley"
+high = [1, 0.5, 0]
+
+[[materials]]
+name = "m"
+type = "phong"
+albedo = "cells"
+normal_map = "grid"
+"#;
+    let d = parse_str(text, Path::new("s.toml")).unwrap();
+    let sky = d.sky.unwrap();
+    assert_eq!(sky.kind, SkyKind::Image { path: "env/sky.hdr".into(), scale: 2.5 });
+    assert_eq!(sky.origin.line_of("image"), 3);
+    let kinds: Vec<&TextureKind> = d.textures.iter().map(|t| &t.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            &TextureKind::Image {
+                path: "wood.png".into(),
+                wrap: Wrap::Repeat,
+                filter: Filter::Bilinear,
+                scale: 1.0
+            },
+            &TextureKind::Image {
+                path: "grid.png".into(),
+                wrap: Wrap::Clamp,
+                filter: Filter::Trilinear,
+                scale: 8.0
+            },
+            &TextureKind::Noise {
+                kind: NoiseKind::Worley,
+                scale: 1.0,
+                low: Rgb::ZERO,
+                high: Rgb::new(1.0, 0.5, 0.0)
+            },
+        ]
+    );
+    assert_eq!(d.materials[0].normal_map.as_deref(), Some("grid"));
+    let gradient = parse_str("[sky]\nzenith = [0, 0, 1]\nhorizon = [1, 1, 1]\n", Path::new("s"));
+    assert_eq!(
+        gradient.unwrap().sky.unwrap().kind,
+        SkyKind::Gradient { zenith: Rgb::new(0.0, 0.0, 1.0), horizon: Rgb::ONE }
+    );
+    assert_eq!(parse_str("", Path::new("s")).unwrap().sky, None);
+}

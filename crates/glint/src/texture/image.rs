@@ -97,9 +97,12 @@ impl Image {
         let fx = uv.x * self.width as f32 - 0.5;
         let fy = uv.y * self.height as f32 - 0.5;
         let (x0, y0) = (floor_i64(fx), floor_i64(fy));
-        // In [0, 1] even where the integer part saturated or the input was NaN (`max`
-        // returns the number), so the weights stay a convex combination.
-        let frac = |f: f32, i: i64| (f - i as f32).max(0.0).min(1.0);
+        // In [0, 1] even where the integer part saturated or the input was NaN (which
+        // fails the comparison), so the weights stay a convex combination.
+        let frac = |f: f32, i: i64| {
+            let x = f - i as f32;
+            if x >= 0.0 { x.min(1.0) } else { 0.0 }
+        };
         let w = bilinear_weights(frac(fx, x0), frac(fy, y0));
         let xa = wrap_index(x0, self.width, wrap_u);
         let xb = wrap_index(x0.saturating_add(1), self.width, wrap_u);

@@ -40,8 +40,8 @@ impl Sky {
                 c * *scale
             }
             Sky::Gradient { zenith, horizon } => {
-                // `max` also maps a NaN direction to the horizon.
-                let t = d.y.max(0.0).min(1.0);
+                // A NaN direction fails the comparison and gets the horizon.
+                let t = if d.y > 0.0 { d.y.min(1.0) } else { 0.0 };
                 *horizon * (1.0 - t) + *zenith * t
             }
         }
