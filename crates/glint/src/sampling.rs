@@ -24,14 +24,20 @@ pub struct SampleStream {
 
 impl SampleStream {
     pub fn new(seed: u64, pixel: (u32, u32), sample: u32) -> SampleStream {
-        let key = mix64(seed ^ mix64(((pixel.1 as u64) << 32) | pixel.0 as u64));
+        // Distinct odd constants keep the two levels from cancelling: without them pixel
+        // (0, 0) (whose mix is 0) with dimension == seed hashed to exactly 0.
+        let pixel_bits = ((pixel.1 as u64) << 32) | pixel.0 as u64;
+        let key = mix64(
+            seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(pixel_bits ^ 0xd1b5_4a32_d192_ed03),
+        );
         SampleStream { key, sample, dimension: 0 }
     }
 
     /// The next uniform number in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f32 {
-        let h = mix64(self.key ^ mix64(((self.sample as u64) << 32) | self.dimension as u64));
+        let index = ((self.sample as u64) << 32) | self.dimension as u64;
+        let h = mix64(self.key ^ mix64(index ^ 0x8cb9_2ba7_2f3d_8dd7));
         self.dimension += 1;
         (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
@@ -110,6 +116,15 @@ mod tests {
         assert_eq!(x, y);
         assert_ne!(x, z);
         assert_ne!(a.uniform(), x);
+    }
+
+    #[test]
+    fn no_pixel_sample_or_dimension_hashes_to_a_fixed_zero() {
+        // The first pixel's first sample once gave exactly 0 in dimension `seed`.
+        for seed in 0..64u64 {
+            let mut s = SampleStream::new(seed, (0, 0), 0);
+            assert!((0..64).all(|_| s.uniform() != 0.0), "seed {seed}");
+        }
     }
 
     #[test]
