@@ -9,15 +9,22 @@
 //! closed shapes); `t` is the ray parameter, so the hit is `o + t * d`.
 
 mod aabox;
+mod cylinder;
+mod fractal;
 mod plane;
+mod poly;
 mod quad;
 mod sphere;
+mod torus;
 mod triangle;
 
 pub use aabox::AaBox;
+pub use cylinder::Cylinder;
+pub use fractal::{Fractal, MAX_ITERATIONS as MAX_FRACTAL_ITERATIONS};
 pub use plane::Plane;
 pub use quad::Quad;
 pub use sphere::Sphere;
+pub use torus::Torus;
 pub use triangle::Triangle;
 
 use crate::math::{Aabb, Ray, Vec3};
@@ -58,6 +65,9 @@ pub enum Shape {
     Triangle(Triangle),
     Quad(Quad),
     Box(AaBox),
+    Cylinder(Cylinder),
+    Torus(Torus),
+    Fractal(Fractal),
 }
 
 impl Shape {
@@ -70,6 +80,9 @@ impl Shape {
             Shape::Triangle(s) => s.intersect(ray, t_max),
             Shape::Quad(s) => s.intersect(ray, t_max),
             Shape::Box(s) => s.intersect(ray, t_max),
+            Shape::Cylinder(s) => s.intersect(ray, t_max),
+            Shape::Torus(s) => s.intersect(ray, t_max),
+            Shape::Fractal(s) => s.intersect(ray, t_max),
         }
     }
 
@@ -81,7 +94,26 @@ impl Shape {
         match self {
             Shape::Sphere(s) => s.intersect_exit(ray, t_max),
             Shape::Box(s) => s.intersect_exit(ray, t_max),
+            Shape::Cylinder(s) => s.intersect_exit(ray, t_max),
+            Shape::Torus(s) => s.intersect_exit(ray, t_max),
+            Shape::Fractal(s) => s.intersect_leaving(ray, t_max, true),
             Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) => None,
+        }
+    }
+
+    /// For a ray that starts on this shape's surface, going `inward` (against the outward
+    /// normal) or not: the next hit on this same shape, skipping the point it starts from.
+    /// A flat or convex shape cannot be hit again by a ray leaving it outward, so that is
+    /// `None` without a test; inward it is [`Shape::intersect_exit`]. A torus or a fractal
+    /// can be hit again after leaving outward (across the hole, in a tunnel), so they
+    /// answer for themselves.
+    #[inline(always)]
+    pub fn intersect_leaving(&self, ray: &Ray, t_max: f32, inward: bool) -> Option<Hit> {
+        match self {
+            Shape::Torus(s) => s.intersect_leaving(ray, t_max),
+            Shape::Fractal(s) => s.intersect_leaving(ray, t_max, inward),
+            _ if inward => self.intersect_exit(ray, t_max),
+            _ => None,
         }
     }
 
@@ -94,6 +126,9 @@ impl Shape {
             Shape::Triangle(s) => s.surface(hit),
             Shape::Quad(s) => s.surface(hit),
             Shape::Box(s) => s.surface(ray, hit),
+            Shape::Cylinder(s) => s.surface(ray, hit),
+            Shape::Torus(s) => s.surface(ray, hit),
+            Shape::Fractal(s) => s.surface(ray, hit),
         }
     }
 
@@ -104,6 +139,9 @@ impl Shape {
             Shape::Plane(s) => s.uv(sp.p),
             Shape::Triangle(_) | Shape::Quad(_) => Vec2::new(hit.a, hit.b),
             Shape::Box(s) => s.uv(sp.p, sp.ng),
+            Shape::Cylinder(s) => s.uv(sp.p, hit),
+            Shape::Torus(s) => s.uv(sp.p),
+            Shape::Fractal(s) => s.uv(sp.p, sp.ng),
         }
     }
 
@@ -115,6 +153,9 @@ impl Shape {
             Shape::Triangle(s) => Some(s.bounds()),
             Shape::Quad(s) => Some(s.bounds()),
             Shape::Box(s) => Some(Aabb { min: s.min, max: s.max }),
+            Shape::Cylinder(s) => Some(s.bounds()),
+            Shape::Torus(s) => Some(s.bounds()),
+            Shape::Fractal(s) => Some(s.bounds()),
         }
     }
 
@@ -129,6 +170,9 @@ impl Shape {
                 let e = s.max - s.min;
                 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
             }
+            Shape::Cylinder(s) => s.area(),
+            Shape::Torus(s) => s.area(),
+            Shape::Fractal(s) => s.area(),
         }
     }
 }
