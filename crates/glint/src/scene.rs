@@ -8,10 +8,12 @@
 use crate::accel::SpherePackets;
 use crate::camera::Camera;
 use crate::desc::{
-    ColorDesc, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
-    ShapeDesc, TextureKind,
+    ColorDesc, FractalKind, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc,
+    SceneError, ShapeDesc, TextureKind,
 };
-use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
+use crate::geometry::{
+    AaBox, Cylinder, Fractal, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Torus, Triangle,
+};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Ray, Vec3};
@@ -27,7 +29,8 @@ pub struct Primitive {
 /// The surface a ray starts from, so the scene can leave it out: a ray cannot hit the flat
 /// primitive it leaves, and a ray leaving a closed primitive inward can only hit it where
 /// it exits. This is exact at any scale; the origin offset of [`crate::math::offset_origin`]
-/// then only has to clear *other* primitives touching the point.
+/// then only has to clear *other* primitives touching the point. Shapes that are not
+/// convex (torus, fractal) decide for themselves, in [`Shape::intersect_leaving`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Leaving {
     /// Index of the primitive, or `u32::MAX` for a camera ray.
@@ -157,6 +160,27 @@ impl Scene {
                     "quad",
                 ),
                 ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
+                ShapeDesc::Cylinder { base, top, radius } => (
+                    Shape::Cylinder(Cylinder::new(base, top, radius).ok_or_else(|| {
+                        at("top", "is too close to base: the cylinder's axis has no direction")
+                    })?),
+                    "cylinder",
+                ),
+                ShapeDesc::Torus { center, axis, major_radius, minor_radius } => (
+                    Shape::Torus(
+                        Torus::new(center, axis, major_radius, minor_radius)
+                            .ok_or_else(|| at("minor_radius", "must be > 0 and < major_radius"))?,
+                    ),
+                    "torus",
+                ),
+                ShapeDesc::Fractal { kind: FractalKind::Menger, center, scale, iterations } => {
+                    (
+                        Shape::Fractal(Fractal::menger(center, scale, iterations).ok_or_else(
+                            || at("iterations", "is out of range, or scale is not > 0"),
+                        )?),
+                        "fractal",
+                    )
+                }
             };
             let material =
                 desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
@@ -228,10 +252,7 @@ impl Scene {
         for &i in &self.others {
             let shape = &self.primitives[i as usize].shape;
             let hit = if i == from.prim {
-                if !from.inward {
-                    continue;
-                }
-                shape.intersect_exit(ray, t_max)
+                shape.intersect_leaving(ray, t_max, from.inward)
             } else {
                 shape.intersect(ray, t_max)
             };
@@ -250,7 +271,7 @@ impl Scene {
             || self.others.iter().any(|&i| {
                 let shape = &self.primitives[i as usize].shape;
                 if i == from.prim {
-                    from.inward && shape.intersect_exit(ray, t_max).is_some()
+                    shape.intersect_leaving(ray, t_max, from.inward).is_some()
                 } else {
                     shape.intersect(ray, t_max).is_some()
                 }

@@ -285,19 +285,119 @@ const CASES: &[(&str, &str)] = &[
     (
         with_m!("[[objects]]\ntype = \"cone\"\nmaterial = \"m\"\n"),
         "scene.toml:6: objects[0].type: unknown type \"cone\" (expected one of: sphere, plane, \
-         triangle, quad, box, cylinder, torus, mesh)",
-    ),
-    (
-        with_m!("[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\n"),
-        "scene.toml:6: objects[0].type \"torus\" is not supported yet",
+         triangle, quad, box, cylinder, torus, mesh, fractal)",
     ),
     (
         with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"bunny.obj\"\n"),
         "scene.toml:6: objects[0].type \"mesh\" is not supported yet",
     ),
+    // Cylinder, torus and fractal.
     (
-        with_m!("[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\n"),
-        "scene.toml:6: objects[0].type \"cylinder\" is not supported yet",
+        with_m!(
+            "[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\nbase = [0, 0, 0]\nradius = 1\n"
+        ),
+        "scene.toml:5: objects[0].top is required",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\nbase = [1, 2, 3]\n\
+             top = [1, 2, 3]\nradius = 1\n"
+        ),
+        "scene.toml:9: objects[0].top must differ from base",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\nbase = [0, 0, 0]\n\
+             top = [0, 1, 0]\nradius = 0\n"
+        ),
+        "scene.toml:10: objects[0].radius must be > 0",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\nbase = [0, 0, 0]\n\
+             top = [0, 1, nan]\nradius = 1\n"
+        ),
+        "scene.toml:9: objects[0].top must be finite",
+    ),
+    (
+        with_m!("[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\nheight = 2\n"),
+        "scene.toml:8: objects[0].height: unknown field (expected one of: type, material, base, \
+         top, radius)",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             axis = [0, 0, 0]\nmajor_radius = 2\nminor_radius = 1\n"
+        ),
+        "scene.toml:9: objects[0].axis must be non-zero",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             axis = [0, 1, 0]\nmajor_radius = -2\nminor_radius = 1\n"
+        ),
+        "scene.toml:10: objects[0].major_radius must be > 0",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             axis = [0, 1, 0]\nmajor_radius = inf\nminor_radius = 1\n"
+        ),
+        "scene.toml:10: objects[0].major_radius must be finite",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             axis = [0, 1, 0]\nmajor_radius = 1\nminor_radius = 1\n"
+        ),
+        "scene.toml:11: objects[0].minor_radius must be < major_radius (horn and spindle tori \
+         are not supported)",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"torus\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             axis = [0, 1, 0]\nmajor_radius = 1\n"
+        ),
+        "scene.toml:5: objects[0].minor_radius is required",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\nkind = \"mandelbulb\"\n\
+             center = [0, 0, 0]\nscale = 1\n"
+        ),
+        "scene.toml:8: objects[0].kind: unknown kind \"mandelbulb\" (expected one of: menger)",
+    ),
+    (
+        with_m!("[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\nscale = 1\n"),
+        "scene.toml:5: objects[0].center is required",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\nscale = 0\n"
+        ),
+        "scene.toml:9: objects[0].scale must be > 0",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             scale = 1\niterations = 9\n"
+        ),
+        "scene.toml:10: objects[0].iterations must be <= 8",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             scale = 1\niterations = 2.5\n"
+        ),
+        "scene.toml:10: objects[0].iterations must be an integer",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"fractal\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\n\
+             scale = 1\npower = 8\n"
+        ),
+        "scene.toml:10: objects[0].power: unknown field (expected one of: type, material, kind, \
+         center, scale, iterations)",
     ),
     (
         with_m!("[[objects]]\ntype = \"plane\"\nmaterial = \"m\"\nnormal = [0, 0, 0]\n"),
@@ -476,6 +576,29 @@ material = "lamp"
 type = "box"
 min = [1, 0, 1]
 max = [2, 1, 2]
+material = "floor"
+
+[[objects]]
+type = "cylinder"
+base = [-2, 0, 0]
+top = [-2, 1, 0]
+radius = 0.3
+material = "floor"
+
+[[objects]]
+type = "torus"
+center = [0, 1, -2]
+axis = [0, 0, 1]
+major_radius = 0.6
+minor_radius = 0.2
+material = "glass"
+
+[[objects]]
+type = "fractal"
+kind = "menger"
+center = [2, 0.5, -2]
+scale = 0.5
+iterations = 3
 material = "floor"
 "#;
 

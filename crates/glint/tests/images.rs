@@ -115,6 +115,20 @@ fn scaled(mut desc: SceneDesc, s: f32) -> SceneDesc {
                 *min *= s;
                 *max *= s;
             }
+            ShapeDesc::Cylinder { base, top, radius } => {
+                *base *= s;
+                *top *= s;
+                *radius *= s;
+            }
+            ShapeDesc::Torus { center, major_radius, minor_radius, .. } => {
+                *center *= s;
+                *major_radius *= s;
+                *minor_radius *= s;
+            }
+            ShapeDesc::Fractal { center, scale, .. } => {
+                *center *= s;
+                *scale *= s;
+            }
         }
     }
     for l in &mut desc.lights {

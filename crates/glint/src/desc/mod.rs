@@ -260,4 +260,33 @@ pub enum ShapeDesc {
         min: Vec3,
         max: Vec3,
     },
+    /// Capped; `base != top`.
+    Cylinder {
+        base: Vec3,
+        top: Vec3,
+        radius: f32,
+    },
+    /// A ring torus around `axis` (unit length after parsing), `0 < minor < major`.
+    Torus {
+        center: Vec3,
+        axis: Vec3,
+        major_radius: f32,
+        minor_radius: f32,
+    },
+    /// A distance-estimated fractal filling the cube `center +- scale`.
+    Fractal {
+        kind: FractalKind,
+        center: Vec3,
+        /// Half the edge of its bounding cube, > 0.
+        scale: f32,
+        /// Levels of detail, at most [`crate::geometry::MAX_FRACTAL_ITERATIONS`].
+        iterations: u32,
+    },
+}
+
+/// Which fractal a `"fractal"` object is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FractalKind {
+    /// The Menger sponge.
+    Menger,
 }

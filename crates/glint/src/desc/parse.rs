@@ -19,16 +19,18 @@
 //!   (with the albedo, at most energy-conserving) and `exponent` 32;
 //! - mirror `reflectance` `[1, 1, 1]`, the perfect mirror the format describes;
 //! - dielectric `ior` 1.5 and `absorption` `[0, 0, 0]` (from the format);
-//! - emissive `two_sided` false; plane `offset` 0.
+//! - emissive `two_sided` false; plane `offset` 0;
+//! - fractal `kind` `"menger"` and `iterations` 4.
 //!
 //! Everything else an entry needs (positions, directions, intensities, radii, ...) is
 //! required: a light or a shape at a silently made-up place helps nobody.
 
 use super::fields::{Ctx, Field, Res, Section};
 use super::{
-    CameraDesc, IntegratorKind, LightDesc, MAX_FILM_BYTES, MaterialDesc, MaterialKind, ObjectDesc,
-    RenderDesc, SceneDesc, SceneError, ShapeDesc, TextureDesc, TextureKind,
+    CameraDesc, FractalKind, IntegratorKind, LightDesc, MAX_FILM_BYTES, MaterialDesc, MaterialKind,
+    ObjectDesc, RenderDesc, SceneDesc, SceneError, ShapeDesc, TextureDesc, TextureKind,
 };
+use crate::geometry::MAX_FRACTAL_ITERATIONS;
 use crate::math::{Rgb, Vec3};
 use std::path::Path;
 use toml::de::DeTable;
@@ -382,7 +384,7 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
     let ty = s.required("type")?;
     let kind = ty.one_of(
         "type",
-        &["sphere", "plane", "triangle", "quad", "box", "cylinder", "torus", "mesh"],
+        &["sphere", "plane", "triangle", "quad", "box", "cylinder", "torus", "mesh", "fractal"],
     )?;
     let shape_fields: &[&str] = match kind {
         "sphere" => &["center", "radius"],
@@ -390,6 +392,9 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
         "triangle" => &["vertices"],
         "quad" => &["corner", "edge_u", "edge_v"],
         "box" => &["min", "max"],
+        "cylinder" => &["base", "top", "radius"],
+        "torus" => &["center", "axis", "major_radius", "minor_radius"],
+        "fractal" => &["kind", "center", "scale", "iterations"],
         _ => return Err(ty.err(format_args!("{kind:?} is not supported yet"))),
     };
     let fields: Vec<&str> = ["type", "material"].iter().chain(shape_fields).copied().collect();
@@ -419,6 +424,47 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
             edge_u: s.required("edge_u")?.vec3()?,
             edge_v: s.required("edge_v")?.vec3()?,
         },
+        "cylinder" => {
+            let base = s.required("base")?.vec3()?;
+            let top_field = s.required("top")?;
+            let top = top_field.vec3()?;
+            if top == base {
+                return Err(top_field.err("must differ from base"));
+            }
+            let radius = checked(&s.required("radius")?, |x| x > 0.0, "must be > 0")?;
+            ShapeDesc::Cylinder { base, top, radius }
+        }
+        "torus" => {
+            let center = s.required("center")?.vec3()?;
+            let axis = s.required("axis")?.direction()?;
+            let major_radius = checked(&s.required("major_radius")?, |x| x > 0.0, "must be > 0")?;
+            let minor_field = s.required("minor_radius")?;
+            let minor_radius = checked(&minor_field, |x| x > 0.0, "must be > 0")?;
+            // A horn or spindle torus passes through its own axis: its inside is not the
+            // tube's, and its normal is undefined where the tube meets itself.
+            if minor_radius >= major_radius {
+                return Err(minor_field
+                    .err("must be < major_radius (horn and spindle tori are not supported)"));
+            }
+            ShapeDesc::Torus { center, axis, major_radius, minor_radius }
+        }
+        "fractal" => {
+            let kind = match s.get("kind") {
+                None => FractalKind::Menger,
+                Some(f) => {
+                    // The only kind so far; the list is where more will go.
+                    f.one_of("kind", &["menger"])?;
+                    FractalKind::Menger
+                }
+            };
+            ShapeDesc::Fractal {
+                kind,
+                center: s.required("center")?.vec3()?,
+                scale: checked(&s.required("scale")?, |x| x > 0.0, "must be > 0")?,
+                iterations: s.uint_or("iterations", 4, 0, u64::from(MAX_FRACTAL_ITERATIONS))?
+                    as u32,
+            }
+        }
         _ => {
             let min: Vec3 = s.required("min")?.vec3()?;
             let max_field = s.required("max")?;

@@ -306,3 +306,54 @@ fn tiny_directions_still_normalise() {
     };
     assert_eq!(direction, Vec3::X);
 }
+
+#[test]
+fn cylinder_torus_and_fractal_read_back_with_defaults() {
+    let text = r#"
+[[materials]]
+name = "m"
+type = "diffuse"
+
+[[objects]]
+type = "cylinder"
+base = [0, 0, 0]
+top = [0, 2, 0]
+radius = 0.5
+material = "m"
+
+[[objects]]
+type = "torus"
+center = [1, 0, 0]
+axis = [0, 0, 3]
+major_radius = 2
+minor_radius = 0.5
+material = "m"
+
+[[objects]]
+type = "fractal"
+center = [0, 1, 0]
+scale = 2
+material = "m"
+"#;
+    let scene = parse_str(text, Path::new("s.toml")).unwrap();
+    let shapes: Vec<&ShapeDesc> = scene.objects.iter().map(|o| &o.shape).collect();
+    assert_eq!(
+        shapes,
+        [
+            &ShapeDesc::Cylinder { base: Vec3::ZERO, top: Vec3::new(0.0, 2.0, 0.0), radius: 0.5 },
+            &ShapeDesc::Torus {
+                center: Vec3::X,
+                axis: Vec3::Z,
+                major_radius: 2.0,
+                minor_radius: 0.5
+            },
+            &ShapeDesc::Fractal {
+                kind: FractalKind::Menger,
+                center: Vec3::Y,
+                scale: 2.0,
+                iterations: 4
+            },
+        ]
+    );
+    assert_eq!(scene.objects[1].origin.line_of("minor_radius"), 18);
+}

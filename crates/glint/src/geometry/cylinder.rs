@@ -98,6 +98,7 @@ impl Cylinder {
         (near <= far).then_some(((near, near_part), (far, far_part)))
     }
 
+    /// The nearest hit with `0 < t < t_max`: the entry, or the exit for a ray from inside.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let ((near, near_part), (far, far_part)) = self.interval(ray)?;
@@ -112,6 +113,7 @@ impl Cylinder {
         (far > 0.0 && far < t_max).then_some(Hit { t: far, a: part, b: 0.0 })
     }
 
+    /// The hit point re-projected onto the side or cap it is on, and the outward normal.
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let q = ray.at(hit.t) - self.base;
         let along = q.dot(self.axis);
@@ -155,6 +157,7 @@ impl Cylinder {
         Vec2::new(phi / (2.0 * PI), v.clamp(0.0, 1.0))
     }
 
+    /// The tight axis-aligned box of the two cap disks.
     pub fn bounds(&self) -> Aabb {
         // A disk of radius r across unit axis a reaches r * sqrt(1 - a_i^2) along axis i.
         let e = (Vec3::ONE - self.axis * self.axis).max(Vec3::ZERO).sqrt() * self.radius;
@@ -162,6 +165,7 @@ impl Cylinder {
         Aabb { min: self.base.min(top) - e, max: self.base.max(top) + e }
     }
 
+    /// Side plus both caps.
     pub fn area(&self) -> f32 {
         2.0 * PI * self.radius * (self.height + self.radius)
     }

@@ -172,6 +172,8 @@ impl Fractal {
         self.march(o, d, near, far, sign, true).filter(|&t| t < t_max).map(Hit::at)
     }
 
+    /// The hit point moved onto the surface along the normal, the normal from central
+    /// differences, and an error bound that includes the hit threshold.
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let inv = 1.0 / self.scale;
         let p = ((ray.o.as_dvec3() + ray.d.as_dvec3() * f64::from(hit.t) - self.center.as_dvec3())
@@ -202,6 +204,7 @@ impl Fractal {
         }
     }
 
+    /// The sponge's cube.
     pub fn bounds(&self) -> Aabb {
         let e = Vec3::splat(self.scale);
         Aabb { min: self.center - e, max: self.center + e }

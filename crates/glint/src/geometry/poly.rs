@@ -48,7 +48,9 @@ fn eval(c: &[f64], x: f64) -> (f64, f64) {
 /// ascending. Non-finite coefficients or bounds give no roots.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
     let mut out = Roots::default();
-    if c.is_empty() || !(lo <= hi) || c.iter().any(|x| !x.is_finite()) {
+    // `lo <= hi` is false for NaN bounds too.
+    let ordered = lo <= hi;
+    if c.is_empty() || !ordered || c.iter().any(|x| !x.is_finite()) {
         return out;
     }
     // Drop vanishing leading coefficients: the degree is what is left.

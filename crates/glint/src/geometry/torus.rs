@@ -125,6 +125,7 @@ impl Torus {
         ((lr.shift + s) / lr.speed) as f32
     }
 
+    /// The nearest hit with `0 < t < t_max`, from outside or from inside the tube.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let lr = self.local_ray(ray)?;
@@ -188,6 +189,8 @@ impl Torus {
         (q, circle)
     }
 
+    /// The hit point re-projected onto the tube (in f64), and the gradient's direction as the
+    /// outward normal.
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let p = ray.o.as_dvec3() + ray.d.as_dvec3() * f64::from(hit.t);
         let (q, circle) = self.local_and_circle(p);
@@ -215,6 +218,7 @@ impl Torus {
         Vec2::new(u as f32, v as f32).clamp(Vec2::ZERO, Vec2::ONE)
     }
 
+    /// The tight axis-aligned box of the ring.
     pub fn bounds(&self) -> Aabb {
         // The ring's circle reaches R sqrt(1 - a_i^2) along world axis i; the tube adds r.
         let e = (Vec3::ONE - self.axis * self.axis).max(Vec3::ZERO).sqrt() * self.major_radius
@@ -222,6 +226,7 @@ impl Torus {
         Aabb { min: self.center - e, max: self.center + e }
     }
 
+    /// `4 pi^2 R r` (Pappus).
     pub fn area(&self) -> f32 {
         4.0 * std::f32::consts::PI.powi(2) * self.major_radius * self.minor_radius
     }

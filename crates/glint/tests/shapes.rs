@@ -1,0 +1,171 @@
+//! The cylinder, torus and fractal in whole scenes: what a camera sees, shadows, rays that
+//! leave a non-convex shape and meet it again, and independence of the scene's scale.
+
+mod common;
+
+use common::*;
+use glint::desc::*;
+use glint::math::{Ray, Rgb, Vec3};
+use glint::scene::Leaving;
+
+fn torus(center: Vec3, axis: Vec3, major_radius: f32, minor_radius: f32) -> ShapeDesc {
+    ShapeDesc::Torus { center, axis, major_radius, minor_radius }
+}
+
+#[test]
+fn a_torus_seen_along_its_axis_is_a_ring() {
+    // Camera 5 in front of a ring of R = 1, r = 0.25 facing it; fov 60 on 64 pixels puts
+    // radius R at 32 * tan(atan(1/5)) / tan(30 deg) = 11.09 pixels from the centre.
+    let film = Builder::new(64, 64)
+        .camera(v(0.0, 0.0, 5.0), v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 60.0)
+        .emissive("e", Rgb::ONE)
+        .object(torus(v(0.0, 0.0, 0.0), v(0.0, 0.0, 1.0), 1.0, 0.25), "e")
+        .render();
+    let lit = |x: u32, y: u32| film.pixel(x, y).x > 0.5;
+    let ring = (32.0 * 0.2 / 30f32.to_radians().tan()) as u32;
+    assert!(!lit(32, 32) && !lit(31, 31), "the hole is background");
+    for (x, y) in [(32 + ring, 32), (31 - ring, 32), (32, 32 + ring), (32, 31 - ring)] {
+        assert!(lit(x, y), "({x}, {y}) on the ring");
+    }
+    // The hole reaches R - r (about 8 pixels), the ring R + r (about 14).
+    assert!(!lit(32 + 5, 32) && !lit(32, 31 - 5));
+    assert!(!lit(32 + 17, 32) && !lit(0, 0));
+    // Round: as many lit pixels on each side.
+    let count = |xs: std::ops::Range<u32>| xs.filter(|&x| lit(x, 32)).count();
+    assert_eq!(count(0..32), count(32..64));
+}
+
+#[test]
+fn a_ray_leaving_the_torus_across_its_hole_meets_its_far_side() {
+    let b = Builder::new(4, 4)
+        .diffuse("d", Rgb::ONE)
+        .object(torus(v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 2.0, 0.5), "d");
+    let scene = glint::Scene::build(&b.desc).unwrap();
+    // From the inner equator at x = 1.5, outward (into the hole), toward -x.
+    let from = Leaving { prim: 0, inward: false };
+    let ray = Ray::new(v(1.5, 0.0, 0.0), v(-1.0, 0.0, 0.0));
+    let hit = scene.intersect(&ray, f32::INFINITY, from).expect("the far side");
+    assert_rel(hit.hit.t, 3.0, 1e-5);
+    assert!(scene.occluded(&ray, 10.0, from));
+    assert!(!scene.occluded(&ray, 2.9, from));
+    // Outward from the outer equator: nothing.
+    let ray = Ray::new(v(2.5, 0.0, 0.0), v(1.0, 0.0, 0.0));
+    assert!(scene.intersect(&ray, f32::INFINITY, from).is_none());
+    // Inward from the outer equator: the exit at the inner one.
+    let into = Leaving { prim: 0, inward: true };
+    let ray = Ray::new(v(2.5, 0.0, 0.0), v(-1.0, 0.0, 0.0));
+    assert_rel(scene.intersect(&ray, f32::INFINITY, into).unwrap().hit.t, 1.0, 1e-5);
+}
+
+#[test]
+fn a_menger_sponge_casts_a_shadow_with_holes() {
+    let b = Builder::new(4, 4).diffuse("d", Rgb::ONE).object(
+        ShapeDesc::Fractal {
+            kind: FractalKind::Menger,
+            center: v(0.0, 0.0, 0.0),
+            scale: 1.0,
+            iterations: 3,
+        },
+        "d",
+    );
+    let scene = glint::Scene::build(&b.desc).unwrap();
+    let up = |x: f32, z: f32| Ray::new(v(x, -3.0, z), v(0.0, 1.0, 0.0));
+    // Through the central tunnel, and through a second-level one at (2/3, 2/3).
+    assert!(!scene.occluded(&up(0.0, 0.0), 10.0, Leaving::NOTHING));
+    assert!(!scene.occluded(&up(2.0 / 3.0, 2.0 / 3.0), 10.0, Leaving::NOTHING));
+    // Under a solid column (no base-3 digit 1 in (0.99 + 1) / 2) and beside the sponge.
+    assert!(scene.occluded(&up(0.99, 0.99), 10.0, Leaving::NOTHING));
+    assert!(scene.occluded(&up(-0.5, 0.99), 10.0, Leaving::NOTHING));
+    assert!(!scene.occluded(&up(1.2, 0.0), 10.0, Leaving::NOTHING));
+    // A ray leaving the top face along its normal does not find it again.
+    let hit =
+        scene.intersect(&Ray::new(v(0.99, 3.0, 0.99), v(0.0, -1.0, 0.0)), 10.0, Leaving::NOTHING);
+    let hit = hit.expect("the top face");
+    let it = scene.interaction(&Ray::new(v(0.99, 3.0, 0.99), v(0.0, -1.0, 0.0)), hit);
+    assert!(it.surface.ng.y > 0.999, "{}", it.surface.ng);
+    let (ray, from) = scene.spawn(&it, it.surface.ng);
+    assert!(scene.intersect(&ray, f32::INFINITY, from).is_none());
+}
+
+/// Torus, cylinder and sponge on a floor, with mirror, glass and shadows.
+fn shapes_scene(s: f32) -> SceneDesc {
+    let mut b = Builder::new(160, 120)
+        .camera(v(0.0, 1.0, 3.0) * s, v(0.0, -0.2, -3.0) * s, v(0.0, 1.0, 0.0), 55.0)
+        .diffuse("white", Rgb::splat(0.8))
+        .material("mirror", MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.9)) })
+        .material(
+            "glass",
+            MaterialKind::Dielectric { ior: 1.5, absorption: Rgb::new(0.1, 0.4, 0.8) / s },
+        )
+        .material(
+            "phong",
+            MaterialKind::Phong {
+                albedo: ColorDesc::Rgb(Rgb::new(0.7, 0.3, 0.2)),
+                specular: Rgb::splat(0.3),
+                exponent: 20.0,
+            },
+        )
+        .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: s }, "white")
+        .object(torus(v(-1.3, -0.45, -3.0) * s, v(0.0, 1.0, 0.4), 0.8 * s, 0.3 * s), "mirror")
+        .object(
+            ShapeDesc::Cylinder {
+                base: v(1.3, -1.0, -3.4) * s,
+                top: v(1.1, 0.4, -3.1) * s,
+                radius: 0.45 * s,
+            },
+            "glass",
+        )
+        .object(
+            ShapeDesc::Fractal {
+                kind: FractalKind::Menger,
+                center: v(0.0, -0.3, -4.5) * s,
+                scale: 0.7 * s,
+                iterations: 3,
+            },
+            "phong",
+        )
+        .object(torus(v(0.2, -0.8, -2.2) * s, v(1.0, 0.2, 0.0), 0.25 * s, 0.08 * s), "phong")
+        .light(LightDesc::Point {
+            position: v(-2.0, 4.0, 1.0) * s,
+            intensity: Rgb::splat(40.0 * s * s),
+        })
+        .light(LightDesc::Directional {
+            direction: v(0.3, -1.0, -0.4).normalize(),
+            irradiance: Rgb::splat(0.5),
+        });
+    b.desc.render.background = Rgb::new(0.3, 0.4, 0.6);
+    b.desc
+}
+
+/// Fraction of pixels whose channels differ by more than `tol` (absolute or relative).
+fn fraction_different(a: &glint::Film, b: &glint::Film, tol: f32) -> f64 {
+    let bad = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(p, q)| {
+            ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0
+        })
+        .count();
+    bad as f64 / a.pixels.len() as f64
+}
+
+#[test]
+fn the_new_shapes_look_the_same_at_1e3_and_1e_minus_3_times_the_size() {
+    let render = |d: &SceneDesc| {
+        let scene = glint::Scene::build(d).unwrap();
+        let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+        assert_eq!(stats.non_finite, 0);
+        film
+    };
+    let base = render(&shapes_scene(1.0));
+    // Each shape is in view: the image is far from uniform and has shadows.
+    let lum: Vec<f32> = base.pixels.iter().map(|p| p.x).collect();
+    assert!(lum.iter().any(|&l| l > 0.3) && lum.iter().filter(|&&l| l < 0.05).count() > 100);
+    for s in [1e-3f32, 1e3] {
+        let other = render(&shapes_scene(s));
+        // Silhouette pixels may flip where rounding moves an edge; acne would flip many.
+        let frac = fraction_different(&base, &other, 1e-3);
+        assert!(frac < 0.005, "scale {s}: {:.3}% of pixels differ", frac * 100.0);
+    }
+}
