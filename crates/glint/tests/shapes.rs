@@ -169,3 +169,56 @@ fn the_new_shapes_look_the_same_at_1e3_and_1e_minus_3_times_the_size() {
         assert!(frac < 0.005, "scale {s}: {:.3}% of pixels differ", frac * 100.0);
     }
 }
+
+/// A lit torus seen at a grazing elevation, everything moved by `offset`.
+fn grazing_torus(offset: Vec3) -> SceneDesc {
+    Builder::new(192, 96)
+        .camera(v(0.0, 0.25, 6.0) + offset, v(0.0, 0.0, 0.0) + offset, v(0.0, 1.0, 0.0), 30.0)
+        .diffuse("d", Rgb::splat(0.8))
+        .object(torus(offset, v(0.0, 1.0, 0.0), 1.5, 0.4), "d")
+        .light(LightDesc::Directional {
+            direction: v(0.2, -1.0, -0.3).normalize(),
+            irradiance: Rgb::splat(2.0),
+        })
+        .desc
+}
+
+#[test]
+fn a_torus_at_grazing_angles_and_far_from_the_origin_has_no_speckles() {
+    let render = |d: &SceneDesc| {
+        let scene = glint::Scene::build(d).unwrap();
+        glint::render(&scene, &glint::RenderOptions::default()).unwrap().0
+    };
+    let base = render(&grazing_torus(Vec3::ZERO));
+    let (w, h) = (base.width, base.height);
+    // A speckle is a pixel unlike all four of its neighbours (a lone miss inside the
+    // silhouette, a lone shadowed pixel on a lit face).
+    let speckles = |film: &glint::Film| {
+        let lum = |x: u32, y: u32| glint::math::luminance(film.pixel(x, y));
+        let mut n = 0;
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let c = lum(x, y);
+                let around = [lum(x - 1, y), lum(x + 1, y), lum(x, y - 1), lum(x, y + 1)];
+                let far = |o: f32| (o - c).abs() > 0.1 * c.max(o) + 0.02;
+                let darker = around.iter().all(|&o| o > c && far(o));
+                let brighter = around.iter().all(|&o| o < c && far(o));
+                if darker || brighter {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    let lit = base.pixels.iter().filter(|p| p.x > 0.05).count();
+    assert!(lit > 2000, "the torus fills part of the image: {lit} lit pixels");
+    assert_eq!(speckles(&base), 0);
+    for offset in [v(1.0e3, 0.0, -1.0e3), v(-1.0e4, 1.0e4, 0.0)] {
+        let far = render(&grazing_torus(offset));
+        assert_eq!(speckles(&far), 0, "at {offset}");
+        // f32 positions near 1e4 are good to 1e-3, which moves silhouettes by a fraction of
+        // a pixel; the picture is the same.
+        let frac = fraction_different(&base, &far, 0.02);
+        assert!(frac < 0.02, "at {offset}: {:.2}% of pixels differ", frac * 100.0);
+    }
+}
