@@ -162,7 +162,7 @@ impl Scene {
                 ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
                 ShapeDesc::Cylinder { base, top, radius } => (
                     Shape::Cylinder(Cylinder::new(base, top, radius).ok_or_else(|| {
-                        at("top", "is too close to base: the cylinder's axis has no direction")
+                        at("top", "and base make a degenerate axis (zero or overflowing in f32)")
                     })?),
                     "cylinder",
                 ),

@@ -222,3 +222,22 @@ fn a_torus_at_grazing_angles_and_far_from_the_origin_has_no_speckles() {
         assert!(frac < 0.02, "at {offset}: {:.2}% of pixels differ", frac * 100.0);
     }
 }
+
+#[test]
+fn degenerate_new_shapes_are_refused_at_build_time_with_their_line() {
+    let mut b = Builder::new(4, 4).diffuse("d", Rgb::ONE).object(
+        ShapeDesc::Cylinder { base: v(-3e38, 0.0, 0.0), top: v(3e38, 0.0, 0.0), radius: 1.0 },
+        "d",
+    );
+    b.desc.objects[0].origin = Origin { line: 7, index: 0, fields: vec![("top".into(), 9)] };
+    let e = glint::Scene::build(&b.desc).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "test.toml:9: objects[0].top and base make a degenerate axis (zero or overflowing in f32)"
+    );
+    let b = Builder::new(4, 4)
+        .diffuse("d", Rgb::ONE)
+        .object(torus(v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 1.0, 2.0), "d");
+    let e = glint::Scene::build(&b.desc).unwrap_err();
+    assert_eq!(e.to_string(), "test.toml: objects[0].minor_radius must be > 0 and < major_radius");
+}

@@ -37,7 +37,7 @@ pub(crate) fn reference_direction(axis: Vec3) -> Vec3 {
 }
 
 impl Cylinder {
-    /// `None` when `base` and `top` are too close for the axis to have a direction in f32.
+    /// `None` when `base == top`, when `top - base` overflows f32, or unless `radius > 0`.
     pub fn new(base: Vec3, top: Vec3, radius: f32) -> Option<Cylinder> {
         let a = (top - base).as_dvec3();
         let height = a.length();
@@ -297,6 +297,7 @@ mod tests {
     fn degenerate_axes_are_refused() {
         assert!(Cylinder::new(Vec3::ONE, Vec3::ONE, 1.0).is_none());
         assert!(Cylinder::new(Vec3::ZERO, Vec3::new(0.0, 1.0e-30, 0.0), 1.0).is_some());
+        assert!(Cylinder::new(Vec3::splat(-3e38), Vec3::splat(3e38), 1.0).is_none());
     }
 
     #[test]

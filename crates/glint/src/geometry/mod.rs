@@ -35,7 +35,8 @@ use glam::Vec2;
 pub struct Hit {
     /// Ray parameter of the hit, in `(0, t_max)`.
     pub t: f32,
-    /// Shape-specific surface parameters (barycentrics b1, b2 for a triangle; s, t on a quad).
+    /// Shape-specific surface parameters (barycentrics b1, b2 for a triangle; s, t on a quad;
+    /// in `a`, which part of a cylinder: side, base cap or top cap).
     pub a: f32,
     pub b: f32,
 }
