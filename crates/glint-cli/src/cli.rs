@@ -46,6 +46,66 @@ pub enum Command {
     /// Render a scene file (or the built-in default scene) to an image file.
     #[command(long_about = RENDER_LONG_ABOUT, after_long_help = RENDER_AFTER_LONG_HELP)]
     Render(RenderArgs),
+    /// Open the interactive viewer: the scene ray traced live beside a 2D debug slice.
+    #[command(long_about = VIEW_LONG_ABOUT, after_long_help = view_after_long_help())]
+    View(ViewArgs),
+}
+
+const VIEW_LONG_ABOUT: &str = "\
+Open a 1024x512 window on a scene file (or, without one, the built-in default scene).
+
+Left: the scene ray traced live at 512x512 by the same code as `glint render` \
+(the file's width and height are replaced by 512x512). While the camera is still the \
+image refines, one sample pass per frame; while it moves the resolution drops to \
+256x256 or 128x128 when needed to keep 30 frames per second, and the overlay says so.
+
+Right: a top-down slice through the horizontal plane at the camera's height: the \
+camera and its screen plane, the primitives the plane cuts, every Nth ray of the \
+image's middle row with its shadow, reflected and refracted rays and the normals at \
+its hits. Clicking a pixel of the 3D view shows its whole ray tree there and lists \
+it (also on stdout).
+
+The scene file is watched: save it and the view reloads; an error in it is shown \
+in the window and the last good scene stays.
+
+With --screenshot no window is opened and no display is needed: glint renders \
+--frames sample passes with the camera still, writes the whole window picture and \
+prints the time taken. Its left half is then the image `glint render --samples N` \
+writes for the same scene (the statistics move to the right half).";
+
+fn view_after_long_help() -> String {
+    let mut text = String::from("Keys:\n");
+    for (key, what) in glint_view::KEYS {
+        text += &format!("  {key:<12} {what}\n");
+    }
+    text += "\nExamples:\n";
+    text += "  glint view                               the default scene\n";
+    text += "  glint view scenes/cornell.toml --threads 2\n";
+    text += "  glint view --frames 16 --screenshot shot.png   headless, no display needed";
+    text
+}
+
+/// `glint view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// The scene file (TOML) to view and watch. Without it, the built-in default scene.
+    #[arg(value_name = "SCENE")]
+    pub scene: Option<PathBuf>,
+
+    /// Headless: render this many frames (sample passes, camera still), write the
+    /// picture to --screenshot and exit. At least 1.
+    #[arg(long, value_name = "N", requires = "screenshot",
+          value_parser = clap::value_parser!(u32).range(1..=glint_view::app::MAX_SAMPLES as i64))]
+    pub frames: Option<u32>,
+
+    /// Headless: write the 1024x512 window picture to this PNG file instead of opening
+    /// a window (after --frames frames, 1 by default).
+    #[arg(long, value_name = "OUT.png")]
+    pub screenshot: Option<PathBuf>,
+
+    /// Worker threads, at least 1. By default glint uses every core.
+    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    pub threads: Option<usize>,
 }
 
 const RENDER_LONG_ABOUT: &str = "\

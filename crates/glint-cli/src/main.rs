@@ -3,6 +3,7 @@
 mod cli;
 mod progress;
 mod render_cmd;
+mod view_cmd;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -12,6 +13,7 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Render(args) => render_cmd::run(&args),
+        cli::Command::View(args) => view_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -112,6 +112,7 @@ mod tests {
         let cli = Cli::try_parse_from(["glint", "render"].iter().chain(argv)).unwrap();
         match cli.command {
             Command::Render(args) => args,
+            Command::View(_) => unreachable!("parsed as render"),
         }
     }
 

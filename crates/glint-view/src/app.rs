@@ -420,7 +420,9 @@ impl Viewer {
     /// (or a debug image), the 2D view if anything it shows changed, and the picture.
     pub fn frame(&mut self, dt: f32) {
         let start = Instant::now();
-        if let Some(last) = self.last_frame.replace(start) {
+        // Frames per second between two frames that both did work: an idle viewer
+        // wakes only now and then, which says nothing about its speed.
+        if let Some(last) = self.last_frame.take() {
             let interval = start.duration_since(last).as_secs_f64();
             if interval > 0.0 {
                 let fps = 1.0 / interval;
@@ -478,10 +480,15 @@ impl Viewer {
             new_image = true;
         }
         if new_image || self.dirty_3d {
+            // The overlay shows this frame's work so far; composing is quick.
+            self.timings.frame = start.elapsed().as_secs_f64();
             let t = Instant::now();
             self.compose();
             self.timings.compose = t.elapsed().as_secs_f64();
             self.dirty_3d = false;
+        }
+        if new_image {
+            self.last_frame = Some(start);
         }
         self.timings.frame = start.elapsed().as_secs_f64();
     }

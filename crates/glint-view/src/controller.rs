@@ -87,7 +87,7 @@ impl Controller {
     /// Advances by `dt` seconds of `motion` (clamped to [`MAX_STEP`]); returns whether
     /// the camera changed.
     pub fn update(&mut self, motion: Motion, dt: f32) -> bool {
-        if !motion.is_moving() || !(dt > 0.0) {
+        if !motion.is_moving() || dt.is_nan() || dt <= 0.0 {
             return false;
         }
         let dt = dt.min(MAX_STEP);

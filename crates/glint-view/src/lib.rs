@@ -11,13 +11,15 @@
 //! | [`slice`] | cross-sections of each shape with the plane `y = h` |
 //! | [`view2d`] | world-to-screen transform, zoom, pan, scale bar, ray clipping |
 //! | [`rays`] | the ray trees of the middle row and of a picked pixel, and their listing |
-//! | [`scene2d`] | the 2D view as a display list, and its tiny-skia drawing |
+//! | [`scene2d`] | the 2D view as a display list, and its drawing |
+//! | [`raster`] | fast anti-aliased lines and dots for the many rays |
 //! | [`debug`] | normals, depth and NaN-check overlays |
 //! | [`text`], [`srgb`] | the 8x8 text overlay; an exact table-driven sRGB encoder |
 
 pub mod app;
 pub mod controller;
 pub mod debug;
+pub mod raster;
 pub mod rays;
 pub mod scene2d;
 pub mod slice;

@@ -6,6 +6,7 @@
 //! N-th pixel, and the picked pixel's, drawn stronger). Rays that leave the slice are
 //! projected onto it and drawn dashed.
 
+use crate::raster::Target;
 use crate::rays::PixelTree;
 use crate::slice::{Outline, SliceItem, flat};
 use crate::view2d::{View, clip, clip_segment};
@@ -14,7 +15,7 @@ use glint::camera::Camera;
 use glint::light::Light;
 use glint::ray_log::RayKind;
 use glint::scene::Scene;
-use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
+use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 /// What an item is, which decides its colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,6 +88,10 @@ pub struct DisplayList {
 
 /// Length of a drawn normal, pixels: a screen size, so normals read at any zoom.
 const NORMAL_PX: f32 = 14.0;
+/// Generations of rays drawn for the middle row: the camera ray, what it spawned, and
+/// what those spawned. A glass sphere's whole tree has hundreds of rays, and 50 of them
+/// would hide everything else; the picked pixel's tree is drawn whole.
+pub const ROW_DEPTH: usize = 2;
 /// A direction whose vertical part is larger than this leaves the slice visibly.
 const OUT_OF_SLICE: f32 = 0.02;
 
@@ -135,19 +140,19 @@ pub fn build(
         }
     }
 
+    for tree in trees {
+        add_tree(&mut list, view, tree, false, ROW_DEPTH);
+    }
+    if let Some(tree) = picked {
+        add_tree(&mut list, view, tree, true, usize::MAX);
+    }
+
     // The screen plane: the image rectangle at distance 1, where the unnormalised
     // primary directions `forward + right * sx + up * sy` end.
     let half = camera.right * (camera.tan_half * camera.aspect);
     let (a, b) = (camera.position + camera.forward - half, camera.position + camera.forward + half);
     if let Some((a, b)) = clip_segment(view.to_screen(flat(a)), view.to_screen(flat(b)), size) {
         list.items.push(item(Style::Screen, Geom::Line(a, b), None));
-    }
-
-    for tree in trees {
-        add_tree(&mut list, view, tree, false);
-    }
-    if let Some(tree) = picked {
-        add_tree(&mut list, view, tree, true);
     }
 
     for light in &scene.lights {
@@ -188,10 +193,18 @@ fn short(x: f32) -> String {
     }
 }
 
-/// The segments, hit points and normals of one tree.
-fn add_tree(list: &mut DisplayList, view: &View, tree: &PixelTree, strong: bool) {
+/// The segments, hit points and normals of one tree, down to `depth` generations after
+/// the camera ray.
+fn add_tree(list: &mut DisplayList, view: &View, tree: &PixelTree, strong: bool, depth: usize) {
     let size = view.size;
+    // Parents come before their children in the log, so one pass finds each generation.
+    let mut generation = Vec::with_capacity(tree.log.segments.len());
     for seg in &tree.log.segments {
+        let g = seg.parent.and_then(|p| generation.get(p).map(|g: &usize| g + 1)).unwrap_or(0);
+        generation.push(g);
+        if g > depth {
+            continue;
+        }
         let style = match seg.kind {
             RayKind::Camera => Style::Primary,
             RayKind::Shadow if seg.blocked() => Style::ShadowBlocked,
@@ -235,12 +248,26 @@ fn add_tree(list: &mut DisplayList, view: &View, tree: &PixelTree, strong: bool)
     }
 }
 
-/// Draws the list into `pixmap` (cleared first).
+/// Draws the list into `pixmap` (cleared first): circle outlines with tiny-skia, the
+/// many rays, normals and dots with [`crate::raster`], which is some 40 times faster.
 pub fn rasterise(list: &DisplayList, pixmap: &mut Pixmap, any_strong: bool) {
     pixmap.fill(Color::from_rgba8(18, 20, 26, 255));
-    let dash = StrokeDash::new(vec![5.0, 4.0], 0.0);
+    let mut circles = PathBuilder::new();
     for it in &list.items {
-        let [r, g, b] = it.style.rgb();
+        if let Geom::Circle { center, radius } = it.geom {
+            circles.push_circle(center.x, center.y, radius);
+        }
+    }
+    if let Some(path) = circles.finish() {
+        let [r, g, b] = Style::Outline.rgb();
+        let mut paint = Paint::default();
+        paint.set_color_rgba8(r, g, b, 255);
+        paint.anti_alias = true;
+        pixmap.stroke_path(&path, &paint, &Stroke::default(), Transform::identity(), None);
+    }
+    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
+    let mut target = Target { data: pixmap.data_mut(), width, height };
+    for it in &list.items {
         // While a pick shows, the other rays step back so its tree stands out.
         let is_ray = matches!(
             it.style,
@@ -252,32 +279,19 @@ pub fn rasterise(list: &DisplayList, pixmap: &mut Pixmap, any_strong: bool) {
                 | Style::Normal
                 | Style::HitPoint
         );
-        let faint = any_strong && !it.strong && is_ray;
-        let mut paint = Paint::default();
-        paint.set_color_rgba8(r, g, b, if faint { 70 } else { 255 });
-        paint.anti_alias = true;
-        let mut pb = PathBuilder::new();
+        let alpha = if any_strong && !it.strong && is_ray { 0.27 } else { 1.0 };
+        let rgb = it.style.rgb();
         match it.geom {
             Geom::Line(a, b) => {
-                pb.move_to(a.x, a.y);
-                pb.line_to(b.x, b.y);
+                let width = if it.strong { 2.0 } else { 1.0 };
+                let dash = it.dashed.then_some((5.0, 4.0));
+                target.line(a, b, width, rgb, alpha, dash);
             }
-            Geom::Circle { center, radius } | Geom::Dot { center, radius } => {
-                pb.push_circle(center.x, center.y, radius);
-            }
-        }
-        let Some(path) = pb.finish() else { continue };
-        if let Geom::Dot { .. } = it.geom {
             // The camera dot is drawn without anti-aliasing so its pure colour is exact.
-            paint.anti_alias = it.style != Style::Camera;
-            pixmap.fill_path(&path, &paint, FillRule::Winding, Transform::identity(), None);
-        } else {
-            let stroke = Stroke {
-                width: if it.strong { 2.0 } else { 1.0 },
-                dash: if it.dashed { dash.clone() } else { None },
-                ..Stroke::default()
-            };
-            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+            Geom::Dot { center, radius } => {
+                target.dot(center, radius, rgb, alpha, it.style != Style::Camera)
+            }
+            Geom::Circle { .. } => {}
         }
     }
 }

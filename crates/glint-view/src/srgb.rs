@@ -54,7 +54,7 @@ pub fn warm_up() {
 #[inline]
 pub fn encode(linear: f32) -> u8 {
     // NaN and everything at or below zero encode as 0, at or above one as 255.
-    if !(linear > 0.0) {
+    if linear.is_nan() || linear <= 0.0 {
         return 0;
     }
     if linear >= 1.0 {

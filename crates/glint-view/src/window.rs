@@ -8,7 +8,9 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::dpi::{PhysicalPosition, PhysicalSize};
-use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event::{
+    ElementState, KeyEvent, MouseButton, MouseScrollDelta, StartCause, WindowEvent,
+};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key as Logical, KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
@@ -202,15 +204,24 @@ impl ApplicationHandler for App {
         }
     }
 
+    fn new_events(&mut self, _: &ActiveEventLoop, cause: StartCause) {
+        // An idle viewer's timer: one frame to look at the scene file.
+        if let (StartCause::ResumeTimeReached { .. }, Some(window)) = (cause, &self.window) {
+            window.request_redraw();
+        }
+    }
+
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         let Some(window) = &self.window else { return };
         if self.viewer.animating() {
             event_loop.set_control_flow(ControlFlow::Poll);
-        } else {
-            // Idle: wake now and then to notice a saved scene file.
+            window.request_redraw();
+        } else if !matches!(event_loop.control_flow(), ControlFlow::WaitUntil(t) if t > Instant::now())
+        {
+            // Idle: sleep, waking now and then to notice a saved scene file. Asking for
+            // a redraw here would wake the loop at once and spin it.
             event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + IDLE_WAKE));
         }
-        window.request_redraw();
     }
 }
 
