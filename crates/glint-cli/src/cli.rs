@@ -22,6 +22,7 @@ Examples:
   glint render                          render the built-in default scene to glint.png
   glint render scenes/cornell.toml -o cornell.exr
   glint render scene.toml --width 1920 --height 1080 --samples 64 --threads 8
+  glint view scenes/default.toml        open the interactive viewer (`glint view --help`)
 
 Exit status: 0 on success, 1 when the scene, the render or the image fails,
 2 when the command line itself is wrong.";

@@ -2,6 +2,7 @@
 //! and the real window under Xvfb (skipped, with a notice, where Xvfb is not installed;
 //! `.ci/run` installs it).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -201,7 +202,9 @@ fn the_window_opens_moves_with_w_and_quits_with_escape() {
     let missing: Vec<&str> =
         ["Xvfb", "xdotool", "import"].into_iter().filter(|t| !have(t)).collect();
     if !missing.is_empty() {
-        println!(
+        // Straight to stderr: the test harness would swallow `println!` of a passing test.
+        let _ = writeln!(
+            std::io::stderr(),
             "skipped: the window test needs {missing:?} (apt-get install xvfb xdotool imagemagick; \
              .ci/run installs them)"
         );

@@ -569,11 +569,11 @@ impl Viewer {
             ),
             (
                 format!(
-                    "fov {:.1}  max depth {}  {}  every {}th ray",
+                    "fov {:.1}  max depth {}  {}  every {} ray",
                     cam.fov,
                     self.scene.settings.max_depth,
                     self.mode.name(),
-                    self.every
+                    ordinal(self.every)
                 ),
                 white,
             ),
@@ -687,6 +687,18 @@ impl Viewer {
     }
 }
 
+/// `1st`, `2nd`, `3rd`, `4th`, ..., `11th`, `21st`.
+fn ordinal(n: u32) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 fn modified(path: &Path) -> Option<SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
@@ -775,6 +787,15 @@ mod tests {
         assert!(!v.handle(Input::Press(Key::NextMode)));
         v.frame(0.0);
         assert!(v.handle(Input::Press(Key::Quit)));
+    }
+
+    #[test]
+    fn ordinals_read_as_english() {
+        let got: Vec<String> = [1, 2, 3, 4, 10, 11, 12, 13, 21, 22, 111].map(ordinal).into();
+        assert_eq!(
+            got,
+            ["1st", "2nd", "3rd", "4th", "10th", "11th", "12th", "13th", "21st", "22nd", "111th"]
+        );
     }
 
     #[test]
