@@ -27,6 +27,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod obj;
 pub mod output;
 pub mod ray_log;
 pub mod render;

@@ -73,7 +73,7 @@ impl Frame {
 
 /// Bound on the relative rounding error of `n` chained f32 operations (pbrt's `gamma`).
 #[inline]
-pub fn gamma(n: i32) -> f32 {
+pub const fn gamma(n: i32) -> f32 {
     let e = f32::EPSILON * 0.5 * n as f32;
     e / (1.0 - e)
 }

@@ -5,17 +5,28 @@
 //! precomputed. The scene answers two queries, the closest hit and any hit (for shadow
 //! rays), which are kept separate so shadow rays stop at their first blocker.
 
-use crate::accel::SpherePackets;
+use crate::accel::{Bvh, SpherePackets};
 use crate::camera::Camera;
 use crate::desc::{
     ColorDesc, IntegratorKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
     ShapeDesc, TextureKind,
 };
-use crate::geometry::{AaBox, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle};
+use crate::geometry::{
+    AaBox, Hit, Mesh, MeshTransform, NO_PART, Plane, Quad, Shape, Sphere, SurfacePoint, Triangle,
+};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Ray, Vec3};
+use crate::obj::{self, ObjMesh};
 use crate::texture::Texture;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Above this many bounded primitives the scene is searched through a BVH; below it a
+/// plain loop (with the spheres four at a time) is faster, and the lecture's scenes of a
+/// handful of spheres stay on it.
+pub const BVH_MIN_PRIMITIVES: usize = 8;
 
 /// One object: its geometry and the index of its material.
 #[derive(Clone, Debug)]
@@ -27,18 +38,21 @@ pub struct Primitive {
 /// The surface a ray starts from, so the scene can leave it out: a ray cannot hit the flat
 /// primitive it leaves, and a ray leaving a closed primitive inward can only hit it where
 /// it exits. This is exact at any scale; the origin offset of [`crate::math::offset_origin`]
-/// then only has to clear *other* primitives touching the point.
+/// then only has to clear *other* primitives touching the point. A mesh is many flat
+/// triangles: a ray leaving one skips only that triangle ([`Hit::part`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Leaving {
     /// Index of the primitive, or `u32::MAX` for a camera ray.
     pub prim: u32,
     /// Whether the ray goes into the primitive (against its outward normal).
     pub inward: bool,
+    /// The part of the primitive the ray leaves: a mesh's triangle slot, else 0.
+    pub part: u32,
 }
 
 impl Leaving {
     /// A ray that starts on no surface.
-    pub const NOTHING: Leaving = Leaving { prim: u32::MAX, inward: false };
+    pub const NOTHING: Leaving = Leaving { prim: u32::MAX, inward: false, part: NO_PART };
 }
 
 /// A ray's closest hit: which primitive, and where on it.
@@ -72,6 +86,19 @@ pub struct Scene {
     spheres: SpherePackets,
     /// Indices of every primitive that is not a sphere.
     others: Vec<u32>,
+    /// The BVH over the bounded primitives, when there are more than
+    /// [`BVH_MIN_PRIMITIVES`]; `spheres` and `others` are then not used.
+    accel: Option<SceneBvh>,
+}
+
+/// A BVH over a scene's bounded primitives (each mesh one item, with a BVH of its own),
+/// and the unbounded ones (planes) on a side list.
+#[derive(Clone, Debug)]
+struct SceneBvh {
+    /// Its `order` holds primitive indices, so a leaf slot names a primitive directly.
+    bvh: Bvh,
+    /// Primitives without bounds (planes), tested one by one before the tree.
+    unbounded: Vec<u32>,
 }
 
 impl Scene {
@@ -130,6 +157,7 @@ impl Scene {
             });
         }
 
+        let mut objs = ObjCache::default();
         let mut primitives = Vec::with_capacity(desc.objects.len());
         let mut labels = Vec::with_capacity(desc.objects.len());
         for obj in &desc.objects {
@@ -157,6 +185,21 @@ impl Scene {
                     "quad",
                 ),
                 ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
+                ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
+                    let obj = objs.load(&desc.file, path).map_err(|e| match e {
+                        LoadError::Read(e) => err(
+                            o.line_of("path"),
+                            format!(
+                                "objects[{}].path: cannot read {:?}: {e}",
+                                o.index,
+                                path.display().to_string()
+                            ),
+                        ),
+                        LoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                    })?;
+                    let transform = MeshTransform { scale, rotate_y, translate };
+                    (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
+                }
             };
             let material =
                 desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
@@ -215,7 +258,78 @@ impl Scene {
         let others = (0..primitives.len() as u32)
             .filter(|&i| !matches!(primitives[i as usize].shape, Shape::Sphere(_)))
             .collect();
-        Scene { primitives, materials, lights, emitters, camera, settings, labels, spheres, others }
+        let bounded = primitives.iter().filter(|p| p.shape.bounds().is_some()).count();
+        let mut scene = Scene {
+            primitives,
+            materials,
+            lights,
+            emitters,
+            camera,
+            settings,
+            labels,
+            spheres,
+            others,
+            accel: None,
+        };
+        scene.set_bvh(bounded > BVH_MIN_PRIMITIVES);
+        scene
+    }
+
+    /// Switches the BVH over the primitives on or off (it is on by default above
+    /// [`BVH_MIN_PRIMITIVES`] bounded primitives). Both ways give the same hits: this is
+    /// for tests and for measuring what the BVH buys.
+    pub fn set_bvh(&mut self, on: bool) {
+        self.accel = on.then(|| {
+            let (mut bounds, mut unbounded) = (Vec::new(), Vec::new());
+            let mut index = Vec::new();
+            for (i, p) in self.primitives.iter().enumerate() {
+                match p.shape.bounds() {
+                    Some(b) => {
+                        bounds.push(b);
+                        index.push(i as u32);
+                    }
+                    None => unbounded.push(i as u32),
+                }
+            }
+            let mut bvh = Bvh::build(&bounds);
+            // Leaves then name primitives directly.
+            for slot in &mut bvh.order {
+                *slot = index[*slot as usize];
+            }
+            // An empty mesh has empty bounds and so no place in the tree: it cannot be hit.
+            SceneBvh { bvh, unbounded }
+        });
+    }
+
+    /// Whether the queries go through a BVH.
+    pub fn has_bvh(&self) -> bool {
+        self.accel.is_some()
+    }
+
+    /// Primitive `i`'s hit, leaving out the surface the ray starts from.
+    #[inline(always)]
+    fn hit_prim(&self, i: u32, ray: &Ray, t_max: f32, from: Leaving) -> Option<Hit> {
+        let shape = &self.primitives[i as usize].shape;
+        if i != from.prim {
+            return shape.intersect(ray, t_max);
+        }
+        match shape {
+            Shape::Mesh(m) => m.intersect(ray, t_max, from.part),
+            _ if from.inward => shape.intersect_exit(ray, t_max),
+            _ => None,
+        }
+    }
+
+    /// Whether primitive `i` blocks the ray, leaving out the surface it starts from.
+    #[inline(always)]
+    fn blocks(&self, i: u32, ray: &Ray, t_max: f32, from: Leaving) -> bool {
+        let shape = &self.primitives[i as usize].shape;
+        let skip = if i == from.prim { from.part } else { NO_PART };
+        match shape {
+            Shape::Mesh(m) => m.occluded(ray, t_max, skip),
+            _ if i != from.prim => shape.intersect(ray, t_max).is_some(),
+            _ => from.inward && shape.intersect_exit(ray, t_max).is_some(),
+        }
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
@@ -224,21 +338,26 @@ impl Scene {
     pub fn intersect(&self, ray: &Ray, t_max: f32, from: Leaving) -> Option<PrimHit> {
         let mut best: Option<PrimHit> = None;
         let mut t_max = t_max;
-        self.spheres.intersect(ray, &mut t_max, from, &mut best);
-        for &i in &self.others {
-            let shape = &self.primitives[i as usize].shape;
-            let hit = if i == from.prim {
-                if !from.inward {
-                    continue;
-                }
-                shape.intersect_exit(ray, t_max)
-            } else {
-                shape.intersect(ray, t_max)
-            };
-            if let Some(hit) = hit {
+        let (linear, accel) = match &self.accel {
+            Some(a) => (&a.unbounded, Some(&a.bvh)),
+            None => {
+                self.spheres.intersect(ray, &mut t_max, from, &mut best);
+                (&self.others, None)
+            }
+        };
+        for &i in linear {
+            if let Some(hit) = self.hit_prim(i, ray, t_max, from) {
                 t_max = hit.t;
                 best = Some(PrimHit { prim: i, hit });
             }
+        }
+        if let Some(bvh) = accel {
+            bvh.intersect(ray, t_max, |slot, t_max| {
+                let i = bvh.order[slot as usize];
+                let hit = self.hit_prim(i, ray, t_max, from)?;
+                best = Some(PrimHit { prim: i, hit });
+                Some(hit.t)
+            });
         }
         best
     }
@@ -246,15 +365,18 @@ impl Scene {
     /// Whether anything lies on the ray with `0 < t < t_max`; `ray.d` must be unit length.
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
-        self.spheres.occluded(ray, t_max, from)
-            || self.others.iter().any(|&i| {
-                let shape = &self.primitives[i as usize].shape;
-                if i == from.prim {
-                    from.inward && shape.intersect_exit(ray, t_max).is_some()
-                } else {
-                    shape.intersect(ray, t_max).is_some()
-                }
-            })
+        match &self.accel {
+            Some(a) => {
+                a.unbounded.iter().any(|&i| self.blocks(i, ray, t_max, from))
+                    || a.bvh.occluded(ray, t_max, |slot, t_max| {
+                        self.blocks(a.bvh.order[slot as usize], ray, t_max, from)
+                    })
+            }
+            None => {
+                self.spheres.occluded(ray, t_max, from)
+                    || self.others.iter().any(|&i| self.blocks(i, ray, t_max, from))
+            }
+        }
     }
 
     /// The full surface record of a hit.
@@ -270,6 +392,41 @@ impl Scene {
     pub fn spawn(&self, it: &Interaction, dir: Vec3) -> (Ray, Leaving) {
         let sp = &it.surface;
         let o = crate::math::offset_origin(sp.p, sp.p_err, sp.ng, dir);
-        (Ray::new(o, dir), Leaving { prim: it.prim, inward: dir.dot(sp.ng) < 0.0 })
+        let inward = dir.dot(sp.ng) < 0.0;
+        (Ray::new(o, dir), Leaving { prim: it.prim, inward, part: it.hit.part })
+    }
+}
+
+/// Why a mesh's OBJ could not be had.
+enum LoadError {
+    Read(std::io::Error),
+    /// The OBJ file (as resolved) and where it is wrong.
+    Obj(PathBuf, obj::ObjError),
+}
+
+/// OBJ files read so far in one build, so that a mesh used by several objects is read
+/// once.
+#[derive(Default)]
+struct ObjCache {
+    files: HashMap<PathBuf, Arc<ObjMesh>>,
+}
+
+impl ObjCache {
+    /// The OBJ at `path`, relative to the directory of the scene file `scene`.
+    fn load(&mut self, scene: &Path, path: &Path) -> Result<Arc<ObjMesh>, LoadError> {
+        let full = match scene.parent() {
+            Some(dir) => dir.join(path),
+            None => path.to_path_buf(),
+        };
+        if let Some(obj) = self.files.get(&full) {
+            return Ok(obj.clone());
+        }
+        let bytes = std::fs::read(&full).map_err(LoadError::Read)?;
+        let text = String::from_utf8_lossy(&bytes);
+        let obj = Arc::new(
+            obj::parse(&text, obj::Records::All).map_err(|e| LoadError::Obj(full.clone(), e))?,
+        );
+        self.files.insert(full, obj.clone());
+        Ok(obj)
     }
 }

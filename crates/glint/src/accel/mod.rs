@@ -1,5 +1,7 @@
 //! Acceleration structures: what makes the closest-hit and any-hit queries fast.
 
+mod bvh;
 mod sphere_packets;
 
+pub use bvh::{BINS, Bvh, Node};
 pub use sphere_packets::SpherePackets;

@@ -225,12 +225,12 @@ mod tests {
         let packets = SpherePackets::new([(5, &s)]);
         let out = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::Z);
         let (mut t, mut best) = (f32::INFINITY, None);
-        packets.intersect(&out, &mut t, Leaving { prim: 5, inward: false }, &mut best);
+        packets.intersect(&out, &mut t, Leaving { prim: 5, inward: false, part: 0 }, &mut best);
         assert!(best.is_none());
-        assert!(!packets.occluded(&out, f32::INFINITY, Leaving { prim: 5, inward: false }));
+        assert!(!packets.occluded(&out, f32::INFINITY, Leaving { prim: 5, inward: false, part: 0 }));
         let into = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::NEG_Z);
-        packets.intersect(&into, &mut t, Leaving { prim: 5, inward: true }, &mut best);
+        packets.intersect(&into, &mut t, Leaving { prim: 5, inward: true, part: 0 }, &mut best);
         assert!((best.unwrap().hit.t - 2.0).abs() < 1e-6);
-        assert!(packets.occluded(&into, f32::INFINITY, Leaving { prim: 5, inward: true }));
+        assert!(packets.occluded(&into, f32::INFINITY, Leaving { prim: 5, inward: true, part: 0 }));
     }
 }

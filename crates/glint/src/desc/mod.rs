@@ -260,4 +260,15 @@ pub enum ShapeDesc {
         min: Vec3,
         max: Vec3,
     },
+    /// A Wavefront OBJ placed by scale, then `rotate_y`, then `translate`.
+    Mesh {
+        /// As written: relative paths are relative to the scene file's directory, and the
+        /// file is read when the scene is built, not here.
+        path: PathBuf,
+        translate: Vec3,
+        /// Per axis, each > 0 (a single number in the file is used on all three).
+        scale: Vec3,
+        /// Degrees about +y, right-handed: a positive angle turns +x toward -z.
+        rotate_y: f32,
+    },
 }

@@ -390,6 +390,7 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
         "triangle" => &["vertices"],
         "quad" => &["corner", "edge_u", "edge_v"],
         "box" => &["min", "max"],
+        "mesh" => &["path", "translate", "scale", "rotate_y"],
         _ => return Err(ty.err(format_args!("{kind:?} is not supported yet"))),
     };
     let fields: Vec<&str> = ["type", "material"].iter().chain(shape_fields).copied().collect();
@@ -419,6 +420,7 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
             edge_u: s.required("edge_u")?.vec3()?,
             edge_v: s.required("edge_v")?.vec3()?,
         },
+        "mesh" => parse_mesh(s)?,
         _ => {
             let min: Vec3 = s.required("min")?.vec3()?;
             let max_field = s.required("max")?;
@@ -430,4 +432,32 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
         }
     };
     Ok(ObjectDesc { shape, material: material.to_string(), origin: s.origin(index) })
+}
+
+/// The fields of a `"mesh"` object (the file itself is read when the scene is built).
+fn parse_mesh(s: &Section<'_, '_>) -> Res<ShapeDesc> {
+    let path_field = s.required("path")?;
+    let path = path_field.str()?;
+    if path.is_empty() {
+        return Err(path_field.err("must not be empty"));
+    }
+    let scale = match s.get("scale") {
+        None => Vec3::ONE,
+        Some(f) => {
+            let v = match f.value.get_ref().as_array() {
+                Some(_) => f.vec3()?,
+                None => Vec3::splat(f.number()?),
+            };
+            if v.min_element() <= 0.0 {
+                return Err(f.err("must be > 0"));
+            }
+            v
+        }
+    };
+    Ok(ShapeDesc::Mesh {
+        path: path.into(),
+        translate: s.vec3_or("translate", Vec3::ZERO)?,
+        scale,
+        rotate_y: s.number_or("rotate_y", 0.0)?,
+    })
 }

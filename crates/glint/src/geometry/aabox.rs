@@ -68,7 +68,7 @@ impl AaBox {
         let p = p.clamp(self.min, self.max);
         let mut ng = Vec3::ZERO;
         ng[axis] = sign;
-        SurfacePoint { p, p_err: p.abs() * gamma(3), ng }
+        SurfacePoint::new(p, p.abs() * gamma(3), ng)
     }
 
     /// On a face of normal axis k, (u, v) are the other two coordinates scaled to [0, 1]

@@ -11,17 +11,22 @@
 mod aabox;
 mod plane;
 mod quad;
+mod mesh;
 mod sphere;
 mod triangle;
+mod watertight;
 
 pub use aabox::AaBox;
+pub use mesh::{Mesh, MeshTransform, NO_PART};
 pub use plane::Plane;
 pub use quad::Quad;
 pub use sphere::Sphere;
 pub use triangle::Triangle;
+pub use watertight::RayTri;
 
 use crate::math::{Aabb, Ray, Vec3};
 use glam::Vec2;
+use std::sync::Arc;
 
 /// The result of a successful intersection test: the least a traversal needs to keep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,12 +36,28 @@ pub struct Hit {
     /// Shape-specific surface parameters (barycentrics b1, b2 for a triangle; s, t on a quad).
     pub a: f32,
     pub b: f32,
+    /// Which part of the shape was hit: the triangle of a mesh (its slot in the mesh's
+    /// BVH order, see [`Mesh::file_index`]); 0 for every other shape.
+    pub part: u32,
 }
 
 impl Hit {
+    /// A hit with surface parameters `a`, `b` on a shape of one part.
     #[inline]
-    pub(crate) fn at(t: f32) -> Hit {
-        Hit { t, a: 0.0, b: 0.0 }
+    pub fn new(t: f32, a: f32, b: f32) -> Hit {
+        Hit { t, a, b, part: 0 }
+    }
+
+    /// A hit whose parameters are not needed (they are recomputed from the point).
+    #[inline]
+    pub fn at(t: f32) -> Hit {
+        Hit::new(t, 0.0, 0.0)
+    }
+
+    /// A hit on part `part` of a shape (a mesh's triangle).
+    #[inline]
+    pub fn with_part(t: f32, a: f32, b: f32, part: u32) -> Hit {
+        Hit { t, a, b, part }
     }
 }
 
@@ -48,6 +69,18 @@ pub struct SurfacePoint {
     pub p_err: Vec3,
     /// Unit geometric normal, front side (outward for closed shapes).
     pub ng: Vec3,
+    /// Unit shading normal, on the same side of the surface as `ng`: the interpolated
+    /// vertex normal of a smooth mesh, `ng` everywhere else. Shading uses it; ray offsets
+    /// and the side a ray leaves to use `ng`.
+    pub ns: Vec3,
+}
+
+impl SurfacePoint {
+    /// A point of a surface without shading normals: `ns = ng`.
+    #[inline]
+    pub fn new(p: Vec3, p_err: Vec3, ng: Vec3) -> SurfacePoint {
+        SurfacePoint { p, p_err, ng, ns: ng }
+    }
 }
 
 /// One primitive's geometry. A closed set, so an enum with one `match` per operation.
@@ -58,6 +91,8 @@ pub enum Shape {
     Triangle(Triangle),
     Quad(Quad),
     Box(AaBox),
+    /// A triangle mesh with its own BVH; shared, since one can be large.
+    Mesh(Arc<Mesh>),
 }
 
 impl Shape {
@@ -70,6 +105,7 @@ impl Shape {
             Shape::Triangle(s) => s.intersect(ray, t_max),
             Shape::Quad(s) => s.intersect(ray, t_max),
             Shape::Box(s) => s.intersect(ray, t_max),
+            Shape::Mesh(m) => m.intersect(ray, t_max, NO_PART),
         }
     }
 
@@ -81,7 +117,7 @@ impl Shape {
         match self {
             Shape::Sphere(s) => s.intersect_exit(ray, t_max),
             Shape::Box(s) => s.intersect_exit(ray, t_max),
-            Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) => None,
+            Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) | Shape::Mesh(_) => None,
         }
     }
 
@@ -94,6 +130,7 @@ impl Shape {
             Shape::Triangle(s) => s.surface(hit),
             Shape::Quad(s) => s.surface(hit),
             Shape::Box(s) => s.surface(ray, hit),
+            Shape::Mesh(m) => m.surface(ray, hit),
         }
     }
 
@@ -104,6 +141,7 @@ impl Shape {
             Shape::Plane(s) => s.uv(sp.p),
             Shape::Triangle(_) | Shape::Quad(_) => Vec2::new(hit.a, hit.b),
             Shape::Box(s) => s.uv(sp.p, sp.ng),
+            Shape::Mesh(m) => m.uv(hit),
         }
     }
 
@@ -115,6 +153,7 @@ impl Shape {
             Shape::Triangle(s) => Some(s.bounds()),
             Shape::Quad(s) => Some(s.bounds()),
             Shape::Box(s) => Some(Aabb { min: s.min, max: s.max }),
+            Shape::Mesh(m) => Some(m.bounds()),
         }
     }
 
@@ -129,6 +168,7 @@ impl Shape {
                 let e = s.max - s.min;
                 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
             }
+            Shape::Mesh(m) => m.area(),
         }
     }
 }

@@ -39,7 +39,7 @@ impl Plane {
         // Project back onto the plane so the error no longer grows with t.
         let p = p - self.normal * (self.normal.dot(p) + self.offset);
         let p_err = (p.abs() + (self.normal * self.offset).abs()) * gamma(8);
-        SurfacePoint { p, p_err, ng: self.normal }
+        SurfacePoint::new(p, p_err, self.normal)
     }
 
     pub fn uv(&self, p: Vec3) -> Vec2 {

@@ -36,13 +36,13 @@ impl Quad {
         let q = ray.at(t) - self.corner;
         let s = self.w.dot(q.cross(self.edge_v));
         let v = self.w.dot(self.edge_u.cross(q));
-        ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&v)).then_some(Hit { t, a: s, b: v })
+        ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&v)).then_some(Hit::new(t, s, v))
     }
 
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let p = self.corner + self.edge_u * hit.a + self.edge_v * hit.b;
         let p_err = super::affine_err(self.corner, self.edge_u, hit.a, self.edge_v, hit.b);
-        SurfacePoint { p, p_err, ng: self.n }
+        SurfacePoint::new(p, p_err, self.n)
     }
 
     pub fn bounds(&self) -> Aabb {

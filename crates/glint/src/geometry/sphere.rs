@@ -62,7 +62,7 @@ impl Sphere {
         let local = if len > 0.0 { local * (self.radius / len) } else { Vec3::Y * self.radius };
         let p = self.center + local;
         let p_err = local.abs() * gamma(5) + p.abs() * gamma(1);
-        SurfacePoint { p, p_err, ng: local / self.radius }
+        SurfacePoint::new(p, p_err, local / self.radius)
     }
 
     pub fn uv(&self, p: Vec3) -> Vec2 {

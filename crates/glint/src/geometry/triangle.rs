@@ -1,9 +1,12 @@
-use super::{Hit, SurfacePoint};
+use super::{Hit, RayTri, SurfacePoint};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 
-/// A triangle `p0, p0 + e1, p0 + e2`; its front is `e1 x e2`.
+/// A triangle `v[0], v[1], v[2]` (`e1 = v[1] - v[0]`, `e2 = v[2] - v[0]`); its front is
+/// `e1 x e2`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Triangle {
+    /// The vertices as written: the watertight test works on them, not on the edges.
+    pub v: [Vec3; 3],
     pub p0: Vec3,
     pub e1: Vec3,
     pub e2: Vec3,
@@ -16,39 +19,21 @@ impl Triangle {
     pub fn new(v: [Vec3; 3]) -> Option<Triangle> {
         let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
         let n = non_degenerate_normal(e1, e2)?;
-        Some(Triangle { p0: v[0], e1, e2, n })
+        Some(Triangle { v, p0: v[0], e1, e2, n })
     }
 
-    /// Moller-Trumbore; returns the barycentrics of vertices 1 and 2.
+    /// The watertight test of [`RayTri`], the one mesh triangles use, so that a
+    /// triangle written in the scene and one read from an OBJ meet rays alike; returns
+    /// the barycentrics of vertices 1 and 2.
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
-        let pv = ray.d.cross(self.e2);
-        let det = self.e1.dot(pv);
-        if det == 0.0 {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let s = ray.o - self.p0;
-        let b1 = s.dot(pv) * inv;
-        if !(0.0..=1.0).contains(&b1) {
-            return None;
-        }
-        let q = s.cross(self.e1);
-        let b2 = ray.d.dot(q) * inv;
-        if b2 < 0.0 || b1 + b2 > 1.0 {
-            return None;
-        }
-        let t = self.e2.dot(q) * inv;
-        (t > 0.0 && t < t_max).then_some(Hit { t, a: b1, b: b2 })
+        RayTri::new(ray).intersect(&self.v, t_max, 0)
     }
 
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let p = self.p0 + self.e1 * hit.a + self.e2 * hit.b;
-        SurfacePoint {
-            p,
-            p_err: super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b),
-            ng: self.n,
-        }
+        let p_err = super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b);
+        SurfacePoint::new(p, p_err, self.n)
     }
 
     pub fn bounds(&self) -> Aabb {

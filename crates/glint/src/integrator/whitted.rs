@@ -107,8 +107,11 @@ impl<O: Observer> Ctx<'_, O> {
         let wo = -ray.d;
         let ng = it.surface.ng;
         let front = ng.dot(wo) > 0.0;
-        // Shading happens on the side the ray arrived from.
+        // Shading happens on the side the ray arrived from, with the shading normal (a
+        // smooth mesh's interpolated one) unless it faces away from the viewer.
         let n = if front { ng } else { -ng };
+        let ns = if front { it.surface.ns } else { -it.surface.ns };
+        let n = if ns.dot(wo) > 0.0 { ns } else { n };
 
         let uv = || prim.shape.uv(&it.surface, &it.hit);
         match material {

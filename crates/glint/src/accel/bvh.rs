@@ -1,0 +1,589 @@
+//! A bounding volume hierarchy as plain data: a flat `Vec` of 32-byte nodes with `u32`
+//! indices, built from bounds alone and traversed with a leaf closure, so one type serves
+//! the triangles of a mesh and the primitives of a scene.
+//!
+//! The build is a binned SAH (Wald 2007): at every node the centroids are dropped into
+//! [`BINS`] bins along each axis and the split plane of least surface area heuristic cost
+//! is taken, or a leaf where splitting would not pay. Items whose bounds are not finite
+//! (a NaN vertex) are left out of the tree: no ray can hit them anyway.
+//!
+//! Traversal is ordered: of two children, the one the ray enters first is visited first
+//! and the other is pushed with its entry distance, so that it is skipped when a closer
+//! hit has been found by the time it is popped. Closest hit and any hit are separate
+//! queries ([`Bvh::intersect`], [`Bvh::occluded`]); the ray's inverse direction is
+//! computed once per query.
+
+use crate::math::{Aabb, Ray, Vec3, gamma};
+
+/// Bins per axis of the SAH build.
+pub const BINS: usize = 16;
+
+/// Most items a leaf holds when splitting would still pay off by the SAH; more are split
+/// even when the SAH would not (a leaf of items with one and the same centroid is split
+/// in the middle of its range).
+const MAX_LEAF: u32 = 8;
+
+/// Deepest node the build makes, so that the fixed traversal stack cannot overflow: a
+/// node this deep becomes a leaf whatever its size.
+const MAX_DEPTH: usize = 60;
+
+/// SAH cost of one traversal step relative to one item test.
+const TRAVERSAL_COST: f32 = 1.0;
+
+/// One node: its bounds, and either its two children (`count == 0`; they sit side by side
+/// at `first` and `first + 1`) or its items (`count > 0`; slots `first..first + count` of
+/// [`Bvh::order`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub struct Node {
+    pub min: [f32; 3],
+    /// Left child (inner node) or first item slot (leaf).
+    pub first: u32,
+    pub max: [f32; 3],
+    /// Items in the leaf; 0 for an inner node.
+    pub count: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<Node>() == 32);
+
+impl Node {
+    fn bounds(&self) -> Aabb {
+        Aabb { min: Vec3::from_array(self.min), max: Vec3::from_array(self.max) }
+    }
+
+    /// Entry distance of the ray into the node's box, or infinity when it misses the box
+    /// or enters it at or beyond `t_max`. The exit distance is rounded up by
+    /// `1 + 2 gamma(3)` (pbrt's conservative slab test), so that rounding never culls a
+    /// box that a watertight triangle test would hit.
+    #[inline(always)]
+    fn entry(&self, o: Vec3, inv_d: Vec3, t_max: f32) -> f32 {
+        let t0 = (Vec3::from_array(self.min) - o) * inv_d;
+        let t1 = (Vec3::from_array(self.max) - o) * inv_d;
+        let near = t0.min(t1).max_element().max(0.0);
+        let far = t0.max(t1).min_element() * ROUND_UP;
+        if near <= far && near < t_max { near } else { f32::INFINITY }
+    }
+}
+
+const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
+
+/// The hierarchy: nodes (root at 0, node 1 unused so that siblings share a 64-byte cache
+/// line) and the item indices in leaf order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bvh {
+    pub nodes: Vec<Node>,
+    /// `order[slot]` is the index (into the bounds given to [`Bvh::build`]) of the item
+    /// at that slot. Leaves refer to slots; items left out of the tree have none.
+    pub order: Vec<u32>,
+}
+
+/// What the build keeps per item.
+struct Item {
+    bounds: Aabb,
+    centroid: Vec3,
+}
+
+/// The best split found for a node.
+struct Split {
+    axis: usize,
+    /// Items in bins `< bin` go left.
+    bin: usize,
+    cost: f32,
+    /// The binning along `axis`: the lowest centroid and bins per unit length.
+    lo: f32,
+    scale: f32,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over `bounds`, one box per item.
+    pub fn build(bounds: &[Aabb]) -> Bvh {
+        let items: Vec<Item> = bounds
+            .iter()
+            .map(|b| Item { bounds: *b, centroid: (b.min + b.max) * 0.5 })
+            .collect();
+        let mut order: Vec<u32> = (0..bounds.len() as u32)
+            .filter(|&i| {
+                let b = &items[i as usize].bounds;
+                b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all()
+            })
+            .collect();
+        if order.is_empty() {
+            return Bvh::default();
+        }
+        let mut nodes = Vec::with_capacity(2 * order.len() + 1);
+        nodes.push(Node { count: order.len() as u32, ..Node::default() });
+        nodes.push(Node::default());
+        let mut todo: Vec<(u32, usize)> = vec![(0, 0)];
+        while let Some((index, depth)) = todo.pop() {
+            let node = &mut nodes[index as usize];
+            let (first, count) = (node.first as usize, node.count as usize);
+            let slots = &mut order[first..first + count];
+            let bounds = slots.iter().fold(Aabb::EMPTY, |b, &i| b.union(items[i as usize].bounds));
+            node.min = bounds.min.to_array();
+            node.max = bounds.max.to_array();
+            if count == 1 || depth >= MAX_DEPTH {
+                continue;
+            }
+            let left_count = match best_split(&items, slots) {
+                Some(split)
+                    if split.cost < count as f32 * half_area(&bounds) || count > MAX_LEAF as usize =>
+                {
+                    partition(&items, slots, &split)
+                }
+                // No plane separates the centroids, or splitting does not pay.
+                _ if count > MAX_LEAF as usize => count / 2,
+                _ => continue,
+            };
+            let left_count = if left_count == 0 || left_count == count { count / 2 } else { left_count };
+            let left = nodes.len() as u32;
+            nodes[index as usize].first = left;
+            nodes[index as usize].count = 0;
+            nodes.push(Node { first: first as u32, count: left_count as u32, ..Node::default() });
+            nodes.push(Node {
+                first: (first + left_count) as u32,
+                count: (count - left_count) as u32,
+                ..Node::default()
+            });
+            todo.push((left, depth + 1));
+            todo.push((left + 1, depth + 1));
+        }
+        nodes.shrink_to_fit();
+        Bvh { nodes, order }
+    }
+
+    /// The bounds of everything in the tree (empty for an empty tree).
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, Node::bounds)
+    }
+
+    /// Bytes of the nodes and the item order.
+    pub fn memory(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node>() + self.order.len() * 4
+    }
+
+    /// The closest hit. `leaf(slot, t_max)` tests the item at `slot` and returns its hit
+    /// distance when it hits within `(0, t_max)`; it is called front to back (by box
+    /// entry), and boxes beyond the closest hit so far are skipped. Returns the closest
+    /// distance found, or the `t_max` given.
+    #[inline]
+    pub fn intersect(
+        &self,
+        ray: &Ray,
+        mut t_max: f32,
+        mut leaf: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> f32 {
+        let Some(root) = self.nodes.first() else { return t_max };
+        let (o, inv_d) = (ray.o, ray.d.recip());
+        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+            return t_max;
+        }
+        let mut stack = [(0u32, 0.0f32); MAX_DEPTH + 4];
+        let mut sp = 0;
+        let mut node = root;
+        loop {
+            if node.count > 0 {
+                for slot in node.first..node.first + node.count {
+                    if let Some(t) = leaf(slot, t_max) {
+                        t_max = t;
+                    }
+                }
+            } else {
+                let (l, r) = (&self.nodes[node.first as usize], &self.nodes[node.first as usize + 1]);
+                let (mut dl, mut dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
+                let (mut near, mut far) = (node.first, node.first + 1);
+                if dr < dl {
+                    std::mem::swap(&mut dl, &mut dr);
+                    std::mem::swap(&mut near, &mut far);
+                }
+                if dl != f32::INFINITY {
+                    if dr != f32::INFINITY {
+                        stack[sp] = (far, dr);
+                        sp += 1;
+                    }
+                    node = &self.nodes[near as usize];
+                    continue;
+                }
+            }
+            // Pop the next node that may still hold something closer than t_max.
+            loop {
+                if sp == 0 {
+                    return t_max;
+                }
+                sp -= 1;
+                let (index, entry) = stack[sp];
+                if entry < t_max {
+                    node = &self.nodes[index as usize];
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Whether any item lies on the ray within `(0, t_max)`: `leaf(slot, t_max)` says
+    /// whether the item at `slot` does. Stops at the first that does.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, t_max: f32, mut leaf: impl FnMut(u32, f32) -> bool) -> bool {
+        let Some(root) = self.nodes.first() else { return false };
+        let (o, inv_d) = (ray.o, ray.d.recip());
+        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+            return false;
+        }
+        let mut stack = [0u32; MAX_DEPTH + 4];
+        let mut sp = 0;
+        let mut node = root;
+        loop {
+            if node.count > 0 {
+                if (node.first..node.first + node.count).any(|slot| leaf(slot, t_max)) {
+                    return true;
+                }
+            } else {
+                let (l, r) = (&self.nodes[node.first as usize], &self.nodes[node.first as usize + 1]);
+                let (dl, dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
+                let (near, far) = if dr < dl { (node.first + 1, node.first) } else { (node.first, node.first + 1) };
+                match (dl != f32::INFINITY, dr != f32::INFINITY) {
+                    (true, true) => {
+                        stack[sp] = far;
+                        sp += 1;
+                        node = &self.nodes[near as usize];
+                        continue;
+                    }
+                    (true, false) | (false, true) => {
+                        node = &self.nodes[near as usize];
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            node = &self.nodes[stack[sp] as usize];
+        }
+    }
+
+    /// Depth of the deepest leaf (1 for a tree that is one leaf, 0 for an empty tree).
+    pub fn depth(&self) -> usize {
+        if self.nodes.is_empty() {
+            return 0;
+        }
+        let mut deepest = 0;
+        let mut todo = vec![(0usize, 1usize)];
+        while let Some((i, d)) = todo.pop() {
+            let n = &self.nodes[i];
+            if n.count > 0 {
+                deepest = deepest.max(d);
+            } else {
+                todo.push((n.first as usize, d + 1));
+                todo.push((n.first as usize + 1, d + 1));
+            }
+        }
+        deepest
+    }
+}
+
+/// Half the surface area: the SAH only compares areas, so the factor 2 is left out.
+#[inline]
+fn half_area(b: &Aabb) -> f32 {
+    let e = (b.max - b.min).max(Vec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+/// The bin of a centroid coordinate, clamped into range (the largest centroid falls on
+/// the upper edge).
+#[inline]
+fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
+    (((c - lo) * scale) as usize).min(BINS - 1)
+}
+
+/// The cheapest binned SAH split of `slots`, `None` when the centroids coincide.
+fn best_split(items: &[Item], slots: &[u32]) -> Option<Split> {
+    let cb = slots.iter().fold(Aabb::EMPTY, |b, &i| b.grow(items[i as usize].centroid));
+    let extent = cb.max - cb.min;
+    let mut best: Option<Split> = None;
+    for axis in 0..3 {
+        if !(extent[axis] > 0.0) {
+            continue;
+        }
+        let scale = BINS as f32 / extent[axis];
+        let mut bins = [(Aabb::EMPTY, 0u32); BINS];
+        for &i in slots {
+            let item = &items[i as usize];
+            let b = &mut bins[bin_of(item.centroid[axis], cb.min[axis], scale)];
+            b.0 = b.0.union(item.bounds);
+            b.1 += 1;
+        }
+        // Sweep from the right, then from the left: cost of splitting before bin k.
+        let mut right_cost = [0.0f32; BINS];
+        let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
+        for k in (1..BINS).rev() {
+            acc = acc.union(bins[k].0);
+            n += bins[k].1;
+            right_cost[k] = if n > 0 { half_area(&acc) * n as f32 } else { 0.0 };
+        }
+        let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
+        for k in 1..BINS {
+            acc = acc.union(bins[k - 1].0);
+            n += bins[k - 1].1;
+            if n == 0 || n as usize == slots.len() {
+                continue;
+            }
+            let cost = half_area(&acc) * n as f32 + right_cost[k];
+            if best.as_ref().is_none_or(|b| cost < b.cost) {
+                best = Some(Split { axis, bin: k, cost, lo: cb.min[axis], scale });
+            }
+        }
+    }
+    // In the units of `count * area`, with the traversal step on top.
+    let node_area =
+        half_area(&slots.iter().fold(Aabb::EMPTY, |b, &i| b.union(items[i as usize].bounds)));
+    best.map(|s| Split { cost: s.cost + TRAVERSAL_COST * node_area, ..s })
+}
+
+/// Moves the items left of `split` to the front of `slots`; returns how many there are.
+fn partition(items: &[Item], slots: &mut [u32], split: &Split) -> usize {
+    let mut left = 0;
+    for k in 0..slots.len() {
+        let c = items[slots[k] as usize].centroid[split.axis];
+        if bin_of(c, split.lo, split.scale) < split.bin {
+            slots.swap(k, left);
+            left += 1;
+        }
+    }
+    left
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{RayTri, Sphere};
+
+    /// xorshift32 in [0, 1): the tests' own random numbers.
+    struct Rng(u32);
+
+    impl Rng {
+        fn next(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 17;
+            self.0 ^= self.0 << 5;
+            (self.0 >> 8) as f32 / (1u32 << 24) as f32
+        }
+        fn vec(&mut self, scale: f32) -> Vec3 {
+            Vec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * scale
+        }
+        fn dir(&mut self) -> Vec3 {
+            loop {
+                let v = self.vec(2.0);
+                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                    return v.normalize();
+                }
+            }
+        }
+    }
+
+    fn tri_bounds(t: &[Vec3; 3]) -> Aabb {
+        Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
+    }
+
+    /// Closest hit (slot, t) and any hit through the tree, for the items `test` tests.
+    fn through_tree(
+        bvh: &Bvh,
+        ray: &Ray,
+        t_max: f32,
+        test: impl Fn(u32, f32) -> Option<f32>,
+    ) -> (Option<(u32, f32)>, bool) {
+        let mut best = None;
+        bvh.intersect(ray, t_max, |slot, t| {
+            let hit = test(bvh.order[slot as usize], t)?;
+            best = Some((bvh.order[slot as usize], hit));
+            Some(hit)
+        });
+        let any = bvh.occluded(ray, t_max, |slot, t| test(bvh.order[slot as usize], t).is_some());
+        (best, any)
+    }
+
+    fn brute_force(n: usize, t_max: f32, test: impl Fn(u32, f32) -> Option<f32>) -> Option<(u32, f32)> {
+        let mut best: Option<(u32, f32)> = None;
+        for i in 0..n as u32 {
+            let limit = best.map_or(t_max, |b| b.1);
+            if let Some(t) = test(i, limit) {
+                best = Some((i, t));
+            }
+        }
+        best
+    }
+
+    /// Checks the tree against a loop over every item, for random rays.
+    fn agrees_with_brute_force(
+        bounds: &[Aabb],
+        rays: impl Iterator<Item = (Ray, f32)>,
+        test: impl Fn(&Ray, u32, f32) -> Option<f32>,
+    ) -> usize {
+        let bvh = Bvh::build(bounds);
+        check_tree(&bvh, bounds);
+        let mut hits = 0;
+        for (ray, t_max) in rays {
+            let (tree, any) = through_tree(&bvh, &ray, t_max, |i, t| test(&ray, i, t));
+            let brute = brute_force(bounds.len(), t_max, |i, t| test(&ray, i, t));
+            // The same distance; the same item unless two items tie at that distance.
+            assert_eq!(tree.map(|h| h.1), brute.map(|h| h.1), "{ray:?} {t_max}");
+            assert_eq!(any, brute.is_some(), "{ray:?} {t_max}");
+            hits += brute.is_some() as usize;
+        }
+        hits
+    }
+
+    /// Every node bounds its items and children; every item with finite bounds is in
+    /// exactly one leaf.
+    fn check_tree(bvh: &Bvh, bounds: &[Aabb]) {
+        let finite = bounds.iter().filter(|b| b.min.is_finite() && b.max.is_finite()).count();
+        assert_eq!(bvh.order.len(), finite);
+        if finite == 0 {
+            assert!(bvh.nodes.is_empty());
+            return;
+        }
+        let mut seen = vec![0u32; bounds.len()];
+        let mut todo = vec![0usize];
+        let inside = |outer: &Aabb, inner: &Aabb| outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all();
+        while let Some(i) = todo.pop() {
+            let n = &bvh.nodes[i];
+            if n.count > 0 {
+                for slot in n.first..n.first + n.count {
+                    let item = bvh.order[slot as usize] as usize;
+                    seen[item] += 1;
+                    assert!(inside(&n.bounds(), &bounds[item]));
+                }
+            } else {
+                for c in [n.first as usize, n.first as usize + 1] {
+                    assert!(inside(&n.bounds(), &bvh.nodes[c].bounds()));
+                    todo.push(c);
+                }
+            }
+        }
+        assert_eq!(seen.iter().filter(|&&k| k == 1).count(), finite);
+        assert!(seen.iter().all(|&k| k <= 1));
+    }
+
+    fn random_triangles(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
+        (0..n)
+            .map(|_| {
+                let c = rng.vec(spread);
+                [c + rng.vec(size), c + rng.vec(size), c + rng.vec(size)]
+            })
+            .collect()
+    }
+
+    fn random_rays(rng: &mut Rng, n: usize, spread: f32) -> Vec<(Ray, f32)> {
+        (0..n)
+            .map(|k| {
+                let t_max = if k % 3 == 0 { f32::INFINITY } else { rng.next() * spread };
+                (Ray::new(rng.vec(spread * 1.5), rng.dir()), t_max)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn triangles_agree_with_brute_force() {
+        let mut rng = Rng(0x2545_f491);
+        for (n, size) in [(1, 2.0), (2, 1.0), (7, 1.0), (300, 0.6), (3000, 0.3)] {
+            let tris = random_triangles(&mut rng, n, 10.0, size);
+            let bounds: Vec<Aabb> = tris.iter().map(tri_bounds).collect();
+            let rays = random_rays(&mut rng, 3000, 10.0);
+            let hits = agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
+                RayTri::new(ray).intersect(&tris[i as usize], t, i).map(|h| h.t)
+            });
+            assert!(n < 300 || hits > 30, "{n} triangles: only {hits} hits");
+        }
+    }
+
+    #[test]
+    fn spheres_agree_with_brute_force() {
+        let mut rng = Rng(0x9e37_79b9);
+        for n in [1, 5, 64, 2000] {
+            let spheres: Vec<Sphere> =
+                (0..n).map(|_| Sphere::new(rng.vec(20.0), 0.05 + rng.next() * 0.8)).collect();
+            let bounds: Vec<Aabb> = spheres.iter().map(Sphere::bounds).collect();
+            let rays = random_rays(&mut rng, 3000, 20.0);
+            agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
+                spheres[i as usize].intersect(ray, t).map(|h| h.t)
+            });
+        }
+    }
+
+    #[test]
+    fn degenerate_inputs() {
+        let mut rng = Rng(77);
+        // Nothing at all.
+        let empty = Bvh::build(&[]);
+        assert!(empty.nodes.is_empty() && empty.depth() == 0);
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        assert_eq!(empty.intersect(&ray, 5.0, |_, _| Some(1.0)), 5.0);
+        assert!(!empty.occluded(&ray, 5.0, |_, _| true));
+
+        // Many triangles with one and the same centroid (a fan turned about its centre).
+        let c = Vec3::new(0.5, -0.25, 1.0);
+        let fan: Vec<[Vec3; 3]> = (0..500)
+            .map(|k| {
+                let a = k as f32 * 0.37;
+                let e = Vec3::new(a.cos(), a.sin(), (a * 0.5).sin()) * 2.0;
+                let f = Vec3::new(-a.sin(), a.cos(), 0.3) * 0.5;
+                [c + e, c - e + f, c - f]
+            })
+            .map(|t| {
+                // Move the triangle so that its centroid (of the bounds) is exactly c.
+                let b = tri_bounds(&t);
+                let shift = c - (b.min + b.max) * 0.5;
+                t.map(|v| v + shift)
+            })
+            .collect();
+        let bounds: Vec<Aabb> = fan.iter().map(tri_bounds).collect();
+        let bvh = Bvh::build(&bounds);
+        assert!(bvh.nodes.iter().all(|n| n.count <= MAX_LEAF), "large leaves despite the split in the middle");
+        let rays = random_rays(&mut rng, 2000, 6.0);
+        agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
+            RayTri::new(ray).intersect(&fan[i as usize], t, i).map(|h| h.t)
+        });
+
+        // Zero-extent bounds: points, and flat axis-aligned triangles.
+        let flat: Vec<[Vec3; 3]> = (0..200)
+            .map(|k| {
+                let z = (k % 10) as f32;
+                let o = Vec3::new(rng.next() * 8.0, rng.next() * 8.0, z);
+                [o, o + Vec3::X, o + Vec3::Y]
+            })
+            .collect();
+        let bounds: Vec<Aabb> = flat.iter().map(tri_bounds).collect();
+        let rays: Vec<(Ray, f32)> = (0..2000)
+            .map(|_| (Ray::new(Vec3::new(4.0, 4.0, -3.0) + rng.vec(6.0), rng.dir()), f32::INFINITY))
+            .collect();
+        agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
+            RayTri::new(ray).intersect(&flat[i as usize], t, i).map(|h| h.t)
+        });
+        let points = vec![Aabb { min: Vec3::ONE, max: Vec3::ONE }; 40];
+        let bvh = Bvh::build(&points);
+        check_tree(&bvh, &points);
+        let toward = Ray::new(Vec3::ZERO, Vec3::ONE.normalize());
+        assert_eq!(bvh.intersect(&toward, f32::INFINITY, |_, _| Some(1.0)), 1.0);
+
+        // One item, and items with NaN bounds left out.
+        let one = Bvh::build(&[Aabb { min: Vec3::ZERO, max: Vec3::ONE }]);
+        assert_eq!((one.nodes.len(), one.depth()), (2, 1));
+        let nan = Aabb { min: Vec3::NAN, max: Vec3::ONE };
+        let mixed = [nan, Aabb { min: Vec3::ZERO, max: Vec3::ONE }, nan];
+        let bvh = Bvh::build(&mixed);
+        check_tree(&bvh, &mixed);
+        assert_eq!(bvh.order, [1]);
+    }
+
+    #[test]
+    fn nodes_are_32_bytes_and_siblings_share_a_cache_line() {
+        assert_eq!(std::mem::size_of::<Node>(), 32);
+        let mut rng = Rng(5);
+        let tris = random_triangles(&mut rng, 1000, 10.0, 0.5);
+        let bvh = Bvh::build(&tris.iter().map(tri_bounds).collect::<Vec<_>>());
+        for n in bvh.nodes.iter().filter(|n| n.count == 0 && n.first != 0) {
+            assert_eq!(n.first % 2, 0);
+        }
+        assert!(bvh.depth() <= MAX_DEPTH + 1);
+    }
+}

@@ -1,0 +1,433 @@
+//! A triangle mesh with its own BVH: the `"mesh"` object of the scene format and the
+//! geometry of `glint bench`.
+//!
+//! The triangles are stored compactly, three world-space vertices each (48 bytes, SIMD
+//! aligned), in the leaf order of the BVH, so that a leaf reads consecutive memory. A
+//! hit's [`Hit::part`] is that slot; [`Mesh::file_index`] turns it back into the
+//! triangle's index in the OBJ (after fanning). Shading data (vertex normals, texture
+//! coordinates) is kept as index triples per slot into shared arrays.
+//!
+//! Every triangle is tested with the watertight test of [`RayTri`]. Triangles with a
+//! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
+
+use super::{Hit, RayTri, SurfacePoint};
+use crate::accel::Bvh;
+use crate::math::{Aabb, Ray, Vec3, gamma};
+use crate::obj::{self, ObjMesh};
+use glam::Vec2;
+use std::fmt;
+
+/// "Skip no triangle", for [`Mesh::intersect`] and [`Mesh::occluded`].
+pub const NO_PART: u32 = u32::MAX;
+
+/// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
+/// translate (the scene format's order).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshTransform {
+    /// Per-axis factors, each > 0.
+    pub scale: Vec3,
+    /// Degrees, right-handed about +y: a positive angle turns +x toward -z.
+    pub rotate_y: f32,
+    pub translate: Vec3,
+}
+
+impl MeshTransform {
+    /// Leaves every vertex where it is, bit for bit.
+    pub const IDENTITY: MeshTransform =
+        MeshTransform { scale: Vec3::ONE, rotate_y: 0.0, translate: Vec3::ZERO };
+
+    /// `(cos, sin)` of the rotation.
+    fn rotation(&self) -> (f32, f32) {
+        let r = self.rotate_y.to_radians();
+        (r.cos(), r.sin())
+    }
+
+    fn point(&self, p: Vec3, (c, s): (f32, f32)) -> Vec3 {
+        let q = p * self.scale;
+        Vec3::new(q.x * c + q.z * s, q.y, q.z * c - q.x * s) + self.translate
+    }
+
+    /// Normals transform by the inverse transpose: divide by the scale, rotate alike.
+    fn normal(&self, n: Vec3, (c, s): (f32, f32)) -> Vec3 {
+        let q = n / self.scale;
+        Vec3::new(q.x * c + q.z * s, q.y, q.z * c - q.x * s).normalize_or_zero()
+    }
+}
+
+/// A triangle mesh, ready to intersect.
+#[derive(Clone, Default, PartialEq)]
+pub struct Mesh {
+    /// World-space vertices of each triangle, in BVH slot order.
+    tris: Vec<[Vec3; 3]>,
+    /// The OBJ (file order) index of the triangle at each slot.
+    file_index: Vec<u32>,
+    bvh: Bvh,
+    /// Unit world-space vertex normals, and per slot the three indices into them; empty
+    /// when no triangle has normals at all. A triangle without them has [`obj::NONE`].
+    normals: Vec<Vec3>,
+    normal_idx: Vec<[u32; 3]>,
+    uvs: Vec<Vec2>,
+    uv_idx: Vec<[u32; 3]>,
+    area: f32,
+}
+
+impl fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Mesh")
+            .field("triangles", &self.tris.len())
+            .field("bvh_nodes", &self.bvh.nodes.len())
+            .field("smooth", &!self.normal_idx.is_empty())
+            .field("uv", &!self.uv_idx.is_empty())
+            .finish()
+    }
+}
+
+impl Mesh {
+    /// A mesh of bare triangles (flat shaded, barycentric uv), kept in the order given
+    /// as their file index.
+    pub fn from_triangles(tris: &[[Vec3; 3]]) -> Mesh {
+        Mesh::assemble(tris, None, None)
+    }
+
+    /// A mesh from OBJ geometry placed by `transform`. Corners with normals give smooth
+    /// shading on triangles whose three corners all have one, texture coordinates
+    /// likewise.
+    pub fn from_obj(obj: &ObjMesh, transform: &MeshTransform) -> Mesh {
+        let rot = transform.rotation();
+        let identity = *transform == MeshTransform::IDENTITY;
+        let positions: Vec<Vec3> = if identity {
+            obj.positions.clone()
+        } else {
+            obj.positions.iter().map(|&p| transform.point(p, rot)).collect()
+        };
+        // Indices are in range by the OBJ reader's checks; `get` keeps a stray one from
+        // panicking anyway.
+        let at = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::NAN);
+        let tris: Vec<[Vec3; 3]> =
+            obj.triangles.iter().map(|t| [at(t[0].v), at(t[1].v), at(t[2].v)]).collect();
+        let indices = |pick: fn(&obj::Corner) -> u32, len: usize| -> Option<Vec<[u32; 3]>> {
+            let valid = |i: u32| (i as usize) < len;
+            let idx: Vec<[u32; 3]> = obj
+                .triangles
+                .iter()
+                .map(|t| {
+                    let i = [pick(&t[0]), pick(&t[1]), pick(&t[2])];
+                    if i.iter().all(|&i| valid(i)) { i } else { [obj::NONE; 3] }
+                })
+                .collect();
+            idx.iter().any(|i| i[0] != obj::NONE).then_some(idx)
+        };
+        let normals: Vec<Vec3> = obj.normals.iter().map(|&n| transform.normal(n, rot)).collect();
+        let normal_idx = indices(|c| c.n, normals.len());
+        let uv_idx = indices(|c| c.t, obj.uvs.len());
+        let mut mesh = Mesh::assemble(&tris, normal_idx, uv_idx);
+        if !mesh.normal_idx.is_empty() {
+            mesh.normals = normals;
+        }
+        if !mesh.uv_idx.is_empty() {
+            mesh.uvs = obj.uvs.clone();
+        }
+        mesh
+    }
+
+    /// Builds the BVH and lays the triangles (and their shading indices) out in its
+    /// slot order.
+    fn assemble(
+        tris: &[[Vec3; 3]],
+        normal_idx: Option<Vec<[u32; 3]>>,
+        uv_idx: Option<Vec<[u32; 3]>>,
+    ) -> Mesh {
+        let bounds: Vec<Aabb> = tris
+            .iter()
+            .map(|t| {
+                if t.iter().all(|v| v.is_finite()) {
+                    Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
+                } else {
+                    // `min`/`max` would drop a NaN; the BVH leaves this item out.
+                    Aabb { min: Vec3::NAN, max: Vec3::NAN }
+                }
+            })
+            .collect();
+        let bvh = Bvh::build(&bounds);
+        let reorder = |idx: Option<Vec<[u32; 3]>>| -> Vec<[u32; 3]> {
+            idx.map_or_else(Vec::new, |idx| bvh.order.iter().map(|&i| idx[i as usize]).collect())
+        };
+        let slot_tris: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
+        let area = slot_tris.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()).sum();
+        Mesh {
+            tris: slot_tris,
+            file_index: bvh.order.clone(),
+            normal_idx: reorder(normal_idx),
+            uv_idx: reorder(uv_idx),
+            bvh,
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            area,
+        }
+    }
+
+    /// Triangles in the mesh (those with a non-finite vertex are not counted).
+    pub fn len(&self) -> usize {
+        self.tris.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tris.is_empty()
+    }
+
+    /// The BVH over the triangles.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// The vertices of the triangle at `slot` (a [`Hit::part`]).
+    pub fn triangle(&self, slot: u32) -> Option<&[Vec3; 3]> {
+        self.tris.get(slot as usize)
+    }
+
+    /// The index in the OBJ file (after fanning) of the triangle at `slot`.
+    pub fn file_index(&self, slot: u32) -> u32 {
+        self.file_index.get(slot as usize).copied().unwrap_or(u32::MAX)
+    }
+
+    /// Bytes of the triangles, the BVH and the shading data.
+    pub fn memory(&self) -> usize {
+        use std::mem::size_of;
+        self.tris.len() * size_of::<[Vec3; 3]>()
+            + self.file_index.len() * 4
+            + self.bvh.memory()
+            + (self.normal_idx.len() + self.uv_idx.len()) * 12
+            + self.normals.len() * size_of::<Vec3>()
+            + self.uvs.len() * size_of::<Vec2>()
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    pub fn area(&self) -> f32 {
+        self.area
+    }
+
+    /// The closest hit with `0 < t < t_max`, leaving out the triangle at slot `skip`
+    /// (the one a ray starts from; [`NO_PART`] for none).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32, skip: u32) -> Option<Hit> {
+        let rt = RayTri::new(ray);
+        let mut best = None;
+        self.bvh.intersect(ray, t_max, |slot, t_max| {
+            if slot == skip {
+                return None;
+            }
+            let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
+            best = Some(hit);
+            Some(hit.t)
+        });
+        best
+    }
+
+    /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
+        let rt = RayTri::new(ray);
+        self.bvh.occluded(ray, t_max, |slot, t_max| {
+            slot != skip && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+        })
+    }
+
+    /// Position, error bound and normals at a hit found by [`Mesh::intersect`].
+    pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        let Some(v) = self.tris.get(hit.part as usize) else {
+            // Not a hit of this mesh: the best answer without a triangle.
+            return SurfacePoint::new(ray.at(hit.t), Vec3::ZERO, -ray.d.normalize_or(Vec3::Z));
+        };
+        let (b1, b2) = (hit.a, hit.b);
+        let b0 = 1.0 - b1 - b2;
+        let (w0, w1, w2) = (v[0] * b0, v[1] * b1, v[2] * b2);
+        let p = w0 + w1 + w2;
+        let p_err = (w0.abs() + w1.abs() + w2.abs()) * gamma(7);
+        let ng = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or(-ray.d.normalize_or(Vec3::Z));
+        let mut sp = SurfacePoint::new(p, p_err, ng);
+        if let Some(&[i0, i1, i2]) = self.normal_idx.get(hit.part as usize)
+            && i0 != obj::NONE
+        {
+            let n = |i: u32| self.normals.get(i as usize).copied().unwrap_or(ng);
+            let ns = (n(i0) * b0 + n(i1) * b1 + n(i2) * b2).normalize_or(ng);
+            // On the side of the geometric front, whichever way the file wound it.
+            sp.ns = if ns.dot(ng) < 0.0 { -ns } else { ns };
+        }
+        sp
+    }
+
+    /// The interpolated OBJ `vt` at a hit, or its barycentrics `(b1, b2)` where the
+    /// triangle has none.
+    pub fn uv(&self, hit: &Hit) -> Vec2 {
+        if let Some(&[i0, i1, i2]) = self.uv_idx.get(hit.part as usize)
+            && i0 != obj::NONE
+        {
+            let t = |i: u32| self.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO);
+            return t(i0) * (1.0 - hit.a - hit.b) + t(i1) * hit.a + t(i2) * hit.b;
+        }
+        Vec2::new(hit.a, hit.b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::obj::{Corner, NONE, Records};
+
+    fn corner(v: u32) -> Corner {
+        Corner { v, t: NONE, n: NONE }
+    }
+
+    /// A closed latitude-longitude sphere of radius 1 with shared vertices, wound outward;
+    /// the poles are single vertices with a fan around each.
+    fn closed_sphere(rings: u32, segments: u32) -> ObjMesh {
+        let mut m = ObjMesh::default();
+        m.positions.push(Vec3::Y);
+        for r in 1..rings {
+            let theta = r as f32 / rings as f32 * std::f32::consts::PI;
+            for s in 0..segments {
+                let phi = s as f32 / segments as f32 * std::f32::consts::TAU;
+                m.positions.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()));
+            }
+        }
+        m.positions.push(-Vec3::Y);
+        let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+        let bottom = m.positions.len() as u32 - 1;
+        for s in 0..segments {
+            m.triangles.push([corner(0), corner(ring(1, s)), corner(ring(1, s + 1))]);
+            for r in 1..rings - 1 {
+                let (a, b, c, d) = (ring(r, s), ring(r, s + 1), ring(r + 1, s), ring(r + 1, s + 1));
+                m.triangles.push([corner(a), corner(c), corner(d)]);
+                m.triangles.push([corner(a), corner(d), corner(b)]);
+            }
+            m.triangles.push([corner(bottom), corner(ring(rings - 1, s + 1)), corner(ring(rings - 1, s))]);
+        }
+        m
+    }
+
+    struct Rng(u32);
+
+    impl Rng {
+        fn next(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 17;
+            self.0 ^= self.0 << 5;
+            (self.0 >> 8) as f32 / (1u32 << 24) as f32
+        }
+    }
+
+    /// The watertight test's promise: no ray from inside a closed mesh escapes through
+    /// an edge or a vertex. A million rays, from random points inside (and from the
+    /// centre, where many rays pass exactly through vertices), all hit, and the any-hit
+    /// query agrees.
+    #[test]
+    fn a_million_rays_from_inside_a_closed_mesh_all_hit() {
+        let obj = closed_sphere(24, 48);
+        // Moved off the origin and turned, so that no coordinate is conveniently round.
+        let transform = MeshTransform {
+            scale: Vec3::new(3.0, 2.0, 2.5),
+            rotate_y: 33.0,
+            translate: Vec3::new(1e3, -7.0, 0.5),
+        };
+        let mesh = Mesh::from_obj(&obj, &transform);
+        let centre = transform.translate;
+        let mut rng = Rng(0xdead_beef);
+        let mut misses = 0;
+        for k in 0..1_000_000 {
+            let o = if k % 4 == 0 {
+                centre
+            } else {
+                centre + Vec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0
+            };
+            let d = loop {
+                let v = Vec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5);
+                if v.length_squared() > 1e-6 {
+                    break v.normalize();
+                }
+            };
+            let ray = Ray::new(o, d);
+            if mesh.intersect(&ray, f32::INFINITY, NO_PART).is_none()
+                || !mesh.occluded(&ray, f32::INFINITY, NO_PART)
+            {
+                misses += 1;
+            }
+        }
+        assert_eq!(misses, 0);
+    }
+
+    fn quad_obj(text_extra: &str) -> ObjMesh {
+        let text = format!("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n{text_extra}");
+        obj::parse(&text, Records::All).unwrap()
+    }
+
+    #[test]
+    fn transform_scales_then_rotates_then_translates() {
+        let obj = quad_obj("f 1 2 3 4\n");
+        let t = MeshTransform { scale: Vec3::splat(2.0), rotate_y: 90.0, translate: Vec3::Y * 5.0 };
+        let mesh = Mesh::from_obj(&obj, &t);
+        // +x turns toward -z: the corner (1, 0, 0) scaled to (2, 0, 0) lands at (0, 5, -2).
+        let b = mesh.bounds();
+        assert!((b.min - Vec3::new(0.0, 5.0, -2.0)).abs().max_element() < 1e-5, "{b:?}");
+        assert!((b.max - Vec3::new(0.0, 7.0, 0.0)).abs().max_element() < 1e-5, "{b:?}");
+        let ray = Ray::new(Vec3::new(5.0, 6.0, -1.0), -Vec3::X);
+        let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART).unwrap();
+        assert!((hit.t - 5.0).abs() < 1e-5);
+        let sp = mesh.surface(&ray, &hit);
+        // The front (counter-clockwise seen from +z) now faces +x.
+        assert!((sp.ng - Vec3::X).length() < 1e-5 && sp.ns == sp.ng);
+        assert_eq!(mesh.len(), 2);
+        assert!((mesh.area() - 4.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn vertex_normals_and_texture_coordinates_are_interpolated() {
+        let obj = quad_obj(
+            "vn -1 0 1\nvn 1 0 1\nvt 0 0\nvt 2 0\nvt 2 2\nvt 0 2\n\
+             f 1/1/1 2/2/2 3/3/2 4/4/1\nv 0 0 -1\nv 1 0 -1\nv 0 1 -1\nf 5 6 7\n",
+        );
+        let mesh = Mesh::from_obj(&obj, &MeshTransform::IDENTITY);
+        let ray = Ray::new(Vec3::new(0.75, 0.5, 1.0), -Vec3::Z);
+        let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART).unwrap();
+        let sp = mesh.surface(&ray, &hit);
+        assert_eq!(sp.ng, Vec3::Z);
+        let expected = Vec3::new(0.5, 0.0, 1.0).normalize();
+        assert!((sp.ns - expected).length() < 1e-5, "{:?}", sp.ns);
+        let uv = mesh.uv(&hit);
+        assert!((uv - Vec2::new(1.5, 1.0)).length() < 1e-5, "{uv}");
+        // The plain `f 5 6 7` has neither: flat, with barycentric uv.
+        let flat = (0..3u32).find(|&s| mesh.file_index(s) == 2).unwrap();
+        let h = Hit::with_part(1.0, 0.25, 0.5, flat);
+        assert_eq!(mesh.surface(&ray, &h).ns, Vec3::Z);
+        assert_eq!(mesh.uv(&h), Vec2::new(0.25, 0.5));
+    }
+
+    #[test]
+    fn the_triangle_a_ray_leaves_is_skipped_and_nan_vertices_are_left_out() {
+        let obj = obj::parse(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 -1\nv 1 0 -1\nv 0 1 -1\nf 1 2 3\nf 4 5 6\n",
+            Records::All,
+        )
+        .unwrap();
+        let mesh = Mesh::from_obj(&obj, &MeshTransform::IDENTITY);
+        let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z);
+        let near = mesh.intersect(&ray, f32::INFINITY, NO_PART).unwrap();
+        assert_eq!(mesh.file_index(near.part), 0);
+        let far = mesh.intersect(&ray, f32::INFINITY, near.part).unwrap();
+        assert_eq!(mesh.file_index(far.part), 1);
+        assert!(!mesh.occluded(&ray, 1.5, near.part));
+        assert!(mesh.occluded(&ray, 1.5, NO_PART));
+
+        let mut bad = obj.clone();
+        bad.positions[1] = Vec3::new(f32::NAN, 0.0, 0.0);
+        let mesh = Mesh::from_obj(&bad, &MeshTransform::IDENTITY);
+        assert_eq!(mesh.len(), 1);
+        let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART).unwrap();
+        assert_eq!(mesh.file_index(hit.part), 1);
+        // A bogus hit does not panic.
+        let _ = mesh.surface(&ray, &Hit::with_part(1.0, 0.0, 0.0, 99));
+        let _ = mesh.uv(&Hit::with_part(1.0, 0.0, 0.0, 99));
+    }
+}
