@@ -19,6 +19,7 @@
 //! ```
 
 pub mod accel;
+pub mod bench;
 pub mod camera;
 pub mod desc;
 pub mod film;

@@ -292,8 +292,35 @@ const CASES: &[(&str, &str)] = &[
         "scene.toml:6: objects[0].type \"torus\" is not supported yet",
     ),
     (
-        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"bunny.obj\"\n"),
-        "scene.toml:6: objects[0].type \"mesh\" is not supported yet",
+        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"bunny.obj\"\nscale = 0\n"),
+        "scene.toml:9: objects[0].scale must be > 0",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"a.obj\"\n\
+             scale = [1, -1, 1]\n"
+        ),
+        "scene.toml:9: objects[0].scale must be > 0",
+    ),
+    (
+        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"\"\n"),
+        "scene.toml:8: objects[0].path must not be empty",
+    ),
+    (
+        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\n"),
+        "scene.toml:5: objects[0].path is required",
+    ),
+    (
+        with_m!(
+            "[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"a.obj\"\n\
+             rotate_y = inf\n"
+        ),
+        "scene.toml:9: objects[0].rotate_y must be finite",
+    ),
+    (
+        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"a.obj\"\nsize = 1\n"),
+        "scene.toml:9: objects[0].size: unknown field (expected one of: type, material, path, \
+         translate, scale, rotate_y)",
     ),
     (
         with_m!("[[objects]]\ntype = \"cylinder\"\nmaterial = \"m\"\n"),

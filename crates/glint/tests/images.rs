@@ -115,6 +115,10 @@ fn scaled(mut desc: SceneDesc, s: f32) -> SceneDesc {
                 *min *= s;
                 *max *= s;
             }
+            ShapeDesc::Mesh { translate, scale, .. } => {
+                *translate *= s;
+                *scale *= s;
+            }
         }
     }
     for l in &mut desc.lights {
