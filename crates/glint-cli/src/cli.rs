@@ -22,6 +22,7 @@ Examples:
   glint render                          render the built-in default scene to glint.png
   glint render scenes/cornell.toml -o cornell.exr
   glint render scene.toml --width 1920 --height 1080 --samples 64 --threads 8
+  glint bench bunny.obj --threads 2     time rays on a mesh
 
 Exit status: 0 on success, 1 when the scene, the render or the image fails,
 2 when the command line itself is wrong.";
@@ -46,6 +47,91 @@ pub enum Command {
     /// Render a scene file (or the built-in default scene) to an image file.
     #[command(long_about = RENDER_LONG_ABOUT, after_long_help = RENDER_AFTER_LONG_HELP)]
     Render(RenderArgs),
+    /// Time primary, shadow and diffuse rays on one OBJ mesh, as shared/bench-rays.md
+    /// defines them, and print the checksums that show which geometry was hit.
+    #[command(long_about = BENCH_LONG_ABOUT)]
+    Bench(BenchArgs),
+}
+
+const BENCH_LONG_ABOUT: &str = "\
+Time primary, shadow and diffuse rays on one triangle mesh (Wavefront OBJ; only its v \
+and f records count), exactly as the mesh benchmark's definition says, so that the \
+figures can be set beside any other ray tracer's casting the same rays.
+
+Prints the triangle count, the BVH build time (median of 3) and memory, Mrays/s for each \
+kind of ray (rays of one frame over the median time of the timed frames, after one \
+warm-up frame, on 16x16 tiles handed out to the threads one at a time), and the \
+checksums: primary hits, sum of their triangle ids, occluded shadow rays, diffuse hits \
+and the sum of their ids (frame 0).";
+
+/// `glint bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The mesh (Wavefront OBJ).
+    #[arg(value_name = "MESH.obj")]
+    pub mesh: PathBuf,
+
+    /// Image width in pixels (1 to 32768).
+    #[arg(long, value_name = "PIXELS", default_value_t = 512,
+          value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub width: u32,
+
+    /// Image height in pixels (1 to 32768).
+    #[arg(long, value_name = "PIXELS", default_value_t = 512,
+          value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub height: u32,
+
+    /// Vertical field of view in degrees, > 0 and < 180.
+    #[arg(long, value_name = "DEGREES", default_value_t = 45.0, value_parser = parse_fov)]
+    pub fov: f32,
+
+    /// Camera position and target, instead of framing the mesh from +z.
+    #[arg(long, value_name = "PX,PY,PZ,TX,TY,TZ", allow_hyphen_values = true,
+          value_parser = parse_numbers::<6>)]
+    pub camera: Option<[f32; 6]>,
+
+    /// Position of the point light, instead of above the mesh.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true,
+          value_parser = parse_numbers::<3>)]
+    pub light: Option<[f32; 3]>,
+
+    /// Timed frames of each kind of ray, after one warm-up frame.
+    #[arg(long, value_name = "N", default_value_t = 16,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+
+    /// Worker threads, at least 1. By default glint uses every core.
+    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    pub threads: Option<usize>,
+
+    /// Print the results as one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `N` finite numbers separated by commas.
+fn parse_numbers<const N: usize>(text: &str) -> Result<[f32; N], String> {
+    let parts: Vec<&str> = text.split(',').collect();
+    if parts.len() != N {
+        return Err(format!("expected {N} numbers separated by commas, got '{text}'"));
+    }
+    let mut out = [0.0f32; N];
+    for (o, p) in out.iter_mut().zip(parts) {
+        *o = p.trim().parse().map_err(|_| format!("'{p}' is not a number"))?;
+        if !o.is_finite() {
+            return Err(format!("'{p}' is not a finite number"));
+        }
+    }
+    Ok(out)
+}
+
+fn parse_fov(text: &str) -> Result<f32, String> {
+    let fov: f32 = text.parse().map_err(|_| format!("'{text}' is not a number"))?;
+    if fov > 0.0 && fov < 180.0 {
+        Ok(fov)
+    } else {
+        Err(format!("the field of view must be > 0 and < 180 degrees, got '{text}'"))
+    }
 }
 
 const RENDER_LONG_ABOUT: &str = "\
@@ -136,6 +222,15 @@ mod tests {
     #[test]
     fn the_command_line_is_consistent() {
         Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn bench_numbers_are_checked() {
+        assert_eq!(parse_numbers::<3>("1,-2, 3.5"), Ok([1.0, -2.0, 3.5]));
+        assert!(parse_numbers::<3>("1,2").is_err());
+        assert!(parse_numbers::<3>("1,2,x").is_err());
+        assert!(parse_numbers::<3>("1,2,inf").is_err());
+        assert!(parse_fov("0").is_err() && parse_fov("180").is_err() && parse_fov("45").is_ok());
     }
 
     #[test]

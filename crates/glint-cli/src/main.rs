@@ -1,5 +1,6 @@
 //! `glint`: the command line of the glint ray tracer.
 
+mod bench_cmd;
 mod cli;
 mod progress;
 mod render_cmd;
@@ -12,6 +13,7 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Render(args) => render_cmd::run(&args),
+        cli::Command::Bench(args) => bench_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -86,6 +86,7 @@ pub struct BenchSetup {
     up: Vec3,
     tan_half: f32,
     aspect: f32,
+    fov: f32,
 }
 
 /// Where a primary ray hit: the point and the unit geometric normal facing the camera.
@@ -132,7 +133,13 @@ impl BenchSetup {
             up,
             tan_half,
             aspect,
+            fov: options.fov,
         }
+    }
+
+    /// The vertical field of view, degrees.
+    pub fn fov(&self) -> f32 {
+        self.fov
     }
 
     /// The primary ray through pixel `(x, y)`, `y = 0` at the top.

@@ -14,6 +14,7 @@
 //! computed once per query.
 
 use crate::math::{Aabb, Ray, Vec3, gamma};
+use glam::Vec4;
 
 /// Bins per axis of the SAH build.
 pub const BINS: usize = 16;
@@ -33,22 +34,46 @@ const TRAVERSAL_COST: f32 = 1.0;
 /// One node: its bounds, and either its two children (`count == 0`; they sit side by side
 /// at `first` and `first + 1`) or its items (`count > 0`; slots `first..first + count` of
 /// [`Bvh::order`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+///
+/// Stored as two SIMD vectors, `(min.x, min.y, min.z, first)` and `(max.x, max.y, max.z,
+/// count)`, the integers kept bit for bit in the fourth lanes: a box is then two aligned
+/// loads, and the node is 32 bytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
 pub struct Node {
-    pub min: [f32; 3],
-    /// Left child (inner node) or first item slot (leaf).
-    pub first: u32,
-    pub max: [f32; 3],
-    /// Items in the leaf; 0 for an inner node.
-    pub count: u32,
+    lo: Vec4,
+    hi: Vec4,
 }
 
 const _: () = assert!(std::mem::size_of::<Node>() == 32);
 
+impl Default for Node {
+    fn default() -> Self {
+        Node::new(Aabb::EMPTY, 0, 0)
+    }
+}
+
 impl Node {
-    fn bounds(&self) -> Aabb {
-        Aabb { min: Vec3::from_array(self.min), max: Vec3::from_array(self.max) }
+    fn new(b: Aabb, first: u32, count: u32) -> Node {
+        Node { lo: b.min.extend(f32::from_bits(first)), hi: b.max.extend(f32::from_bits(count)) }
+    }
+
+    /// Left child (inner node) or first item slot (leaf).
+    #[inline(always)]
+    pub fn first(&self) -> u32 {
+        self.lo.w.to_bits()
+    }
+
+    /// Items in the leaf; 0 for an inner node.
+    #[inline(always)]
+    pub fn count(&self) -> u32 {
+        self.hi.w.to_bits()
+    }
+
+    /// The node's box.
+    #[inline(always)]
+    pub fn bounds(&self) -> Aabb {
+        Aabb { min: Vec3::from_vec4(self.lo), max: Vec3::from_vec4(self.hi) }
     }
 
     /// Entry distance of the ray into the node's box, or infinity when it misses the box
@@ -57,8 +82,8 @@ impl Node {
     /// box that a watertight triangle test would hit.
     #[inline(always)]
     fn entry(&self, o: Vec3, inv_d: Vec3, t_max: f32) -> f32 {
-        let t0 = (Vec3::from_array(self.min) - o) * inv_d;
-        let t1 = (Vec3::from_array(self.max) - o) * inv_d;
+        let t0 = (Vec3::from_vec4(self.lo) - o) * inv_d;
+        let t1 = (Vec3::from_vec4(self.hi) - o) * inv_d;
         let near = t0.min(t1).max_element().max(0.0);
         let far = t0.max(t1).min_element() * ROUND_UP;
         if near <= far && near < t_max { near } else { f32::INFINITY }
@@ -111,20 +136,19 @@ impl Bvh {
             return Bvh::default();
         }
         let mut nodes = Vec::with_capacity(2 * order.len() + 1);
-        nodes.push(Node { count: order.len() as u32, ..Node::default() });
+        nodes.push(Node::new(Aabb::EMPTY, 0, order.len() as u32));
         nodes.push(Node::default());
         let mut todo: Vec<(u32, usize)> = vec![(0, 0)];
         while let Some((index, depth)) = todo.pop() {
-            let node = &mut nodes[index as usize];
-            let (first, count) = (node.first as usize, node.count as usize);
+            let node = nodes[index as usize];
+            let (first, count) = (node.first() as usize, node.count() as usize);
             let slots = &mut order[first..first + count];
             let bounds = slots.iter().fold(Aabb::EMPTY, |b, &i| b.union(items[i as usize].bounds));
-            node.min = bounds.min.to_array();
-            node.max = bounds.max.to_array();
+            nodes[index as usize] = Node::new(bounds, first as u32, count as u32);
             if count == 1 || depth >= MAX_DEPTH {
                 continue;
             }
-            let left_count = match best_split(&items, slots) {
+            let left_count = match best_split(&items, slots, &bounds) {
                 Some(split)
                     if split.cost < count as f32 * half_area(&bounds) || count > MAX_LEAF as usize =>
                 {
@@ -136,14 +160,9 @@ impl Bvh {
             };
             let left_count = if left_count == 0 || left_count == count { count / 2 } else { left_count };
             let left = nodes.len() as u32;
-            nodes[index as usize].first = left;
-            nodes[index as usize].count = 0;
-            nodes.push(Node { first: first as u32, count: left_count as u32, ..Node::default() });
-            nodes.push(Node {
-                first: (first + left_count) as u32,
-                count: (count - left_count) as u32,
-                ..Node::default()
-            });
+            nodes[index as usize] = Node::new(bounds, left, 0);
+            nodes.push(Node::new(Aabb::EMPTY, first as u32, left_count as u32));
+            nodes.push(Node::new(Aabb::EMPTY, (first + left_count) as u32, (count - left_count) as u32));
             todo.push((left, depth + 1));
             todo.push((left + 1, depth + 1));
         }
@@ -181,16 +200,16 @@ impl Bvh {
         let mut sp = 0;
         let mut node = root;
         loop {
-            if node.count > 0 {
-                for slot in node.first..node.first + node.count {
+            if node.count() > 0 {
+                for slot in node.first()..node.first() + node.count() {
                     if let Some(t) = leaf(slot, t_max) {
                         t_max = t;
                     }
                 }
             } else {
-                let (l, r) = (&self.nodes[node.first as usize], &self.nodes[node.first as usize + 1]);
+                let (l, r) = (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
                 let (mut dl, mut dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
-                let (mut near, mut far) = (node.first, node.first + 1);
+                let (mut near, mut far) = (node.first(), node.first() + 1);
                 if dr < dl {
                     std::mem::swap(&mut dl, &mut dr);
                     std::mem::swap(&mut near, &mut far);
@@ -232,14 +251,14 @@ impl Bvh {
         let mut sp = 0;
         let mut node = root;
         loop {
-            if node.count > 0 {
-                if (node.first..node.first + node.count).any(|slot| leaf(slot, t_max)) {
+            if node.count() > 0 {
+                if (node.first()..node.first() + node.count()).any(|slot| leaf(slot, t_max)) {
                     return true;
                 }
             } else {
-                let (l, r) = (&self.nodes[node.first as usize], &self.nodes[node.first as usize + 1]);
+                let (l, r) = (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
                 let (dl, dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
-                let (near, far) = if dr < dl { (node.first + 1, node.first) } else { (node.first, node.first + 1) };
+                let (near, far) = if dr < dl { (node.first() + 1, node.first()) } else { (node.first(), node.first() + 1) };
                 match (dl != f32::INFINITY, dr != f32::INFINITY) {
                     (true, true) => {
                         stack[sp] = far;
@@ -271,11 +290,11 @@ impl Bvh {
         let mut todo = vec![(0usize, 1usize)];
         while let Some((i, d)) = todo.pop() {
             let n = &self.nodes[i];
-            if n.count > 0 {
+            if n.count() > 0 {
                 deepest = deepest.max(d);
             } else {
-                todo.push((n.first as usize, d + 1));
-                todo.push((n.first as usize + 1, d + 1));
+                todo.push((n.first() as usize, d + 1));
+                todo.push((n.first() as usize + 1, d + 1));
             }
         }
         deepest
@@ -297,7 +316,7 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
 }
 
 /// The cheapest binned SAH split of `slots`, `None` when the centroids coincide.
-fn best_split(items: &[Item], slots: &[u32]) -> Option<Split> {
+fn best_split(items: &[Item], slots: &[u32], node_bounds: &Aabb) -> Option<Split> {
     let cb = slots.iter().fold(Aabb::EMPTY, |b, &i| b.grow(items[i as usize].centroid));
     let extent = cb.max - cb.min;
     let mut best: Option<Split> = None;
@@ -335,8 +354,7 @@ fn best_split(items: &[Item], slots: &[u32]) -> Option<Split> {
         }
     }
     // In the units of `count * area`, with the traversal step on top.
-    let node_area =
-        half_area(&slots.iter().fold(Aabb::EMPTY, |b, &i| b.union(items[i as usize].bounds)));
+    let node_area = half_area(node_bounds);
     best.map(|s| Split { cost: s.cost + TRAVERSAL_COST * node_area, ..s })
 }
 
@@ -447,14 +465,14 @@ mod tests {
         let inside = |outer: &Aabb, inner: &Aabb| outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all();
         while let Some(i) = todo.pop() {
             let n = &bvh.nodes[i];
-            if n.count > 0 {
-                for slot in n.first..n.first + n.count {
+            if n.count() > 0 {
+                for slot in n.first()..n.first() + n.count() {
                     let item = bvh.order[slot as usize] as usize;
                     seen[item] += 1;
                     assert!(inside(&n.bounds(), &bounds[item]));
                 }
             } else {
-                for c in [n.first as usize, n.first as usize + 1] {
+                for c in [n.first() as usize, n.first() as usize + 1] {
                     assert!(inside(&n.bounds(), &bvh.nodes[c].bounds()));
                     todo.push(c);
                 }
@@ -538,7 +556,7 @@ mod tests {
             .collect();
         let bounds: Vec<Aabb> = fan.iter().map(tri_bounds).collect();
         let bvh = Bvh::build(&bounds);
-        assert!(bvh.nodes.iter().all(|n| n.count <= MAX_LEAF), "large leaves despite the split in the middle");
+        assert!(bvh.nodes.iter().all(|n| n.count() <= MAX_LEAF), "large leaves despite the split in the middle");
         let rays = random_rays(&mut rng, 2000, 6.0);
         agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
             RayTri::new(ray).intersect(&fan[i as usize], t, i).map(|h| h.t)
@@ -581,8 +599,8 @@ mod tests {
         let mut rng = Rng(5);
         let tris = random_triangles(&mut rng, 1000, 10.0, 0.5);
         let bvh = Bvh::build(&tris.iter().map(tri_bounds).collect::<Vec<_>>());
-        for n in bvh.nodes.iter().filter(|n| n.count == 0 && n.first != 0) {
-            assert_eq!(n.first % 2, 0);
+        for n in bvh.nodes.iter().filter(|n| n.count() == 0) {
+            assert_eq!(n.first() % 2, 0);
         }
         assert!(bvh.depth() <= MAX_DEPTH + 1);
     }
