@@ -11,8 +11,8 @@ use std::io::Write;
 
 /// Runs `glint bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
-    let bytes =
-        std::fs::read(&args.mesh).with_context(|| format!("cannot read {}", args.mesh.display()))?;
+    let bytes = std::fs::read(&args.mesh)
+        .with_context(|| format!("cannot read {}", args.mesh.display()))?;
     let text = String::from_utf8_lossy(&bytes);
     let mesh = obj::parse(&text, Records::PositionsOnly)
         .map_err(|e| anyhow::anyhow!("{}:{}: {}", args.mesh.display(), e.line, e.message))?;

@@ -2,6 +2,7 @@
 //!
 //! `cargo bench -p glint --bench frame [-- SCENE.toml [RUNS [THREADS]]]`; the default is
 //! `scenes/default.toml` at its own 512x512, 1 sample, max_depth 8, 25 runs, every core.
+//! With `GLINT_NO_BVH=1` the scene is searched without its BVH, to measure what it buys.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,7 +16,10 @@ fn main() {
     let threads: Option<usize> = args.get(2).and_then(|s| s.parse().ok());
 
     let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| panic!("{e}"));
-    let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
+    let mut scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
+    if std::env::var_os("GLINT_NO_BVH").is_some_and(|v| v != "0") {
+        scene.set_bvh(false);
+    }
     let options = glint::RenderOptions { threads, progress: None };
     // Warm-up: page in the film and start the threads.
     let (_, stats) = glint::render(&scene, &options).unwrap();
@@ -30,14 +34,15 @@ fn main() {
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     println!(
-        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs",
+        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, BVH {}",
         scene_path.display(),
         desc.render.width,
         desc.render.height,
         desc.render.samples,
         desc.render.max_depth,
         threads.map_or_else(|| rayon::current_num_threads().to_string(), |t| t.to_string()),
-        runs
+        runs,
+        if scene.has_bvh() { "on" } else { "off" }
     );
     println!(
         "median {:.2} ms ({:.1} frames/s; min {:.2} ms, max {:.2} ms), {} rays/frame, {:.1} Mrays/s",

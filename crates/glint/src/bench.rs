@@ -175,7 +175,8 @@ impl BenchSetup {
     #[inline]
     pub fn diffuse(&self, hit: &PrimaryHit, frame: u32, x: u32, y: u32) -> Ray {
         let (w, h) = (self.width, self.height);
-        let s = frame.wrapping_mul(w).wrapping_mul(h).wrapping_add(y.wrapping_mul(w)).wrapping_add(x);
+        let s =
+            frame.wrapping_mul(w).wrapping_mul(h).wrapping_add(y.wrapping_mul(w)).wrapping_add(x);
         let u1 = (pcg(s.wrapping_mul(2)) >> 8) as f32 * (1.0 / (1u32 << 24) as f32);
         let u2 = (pcg(s.wrapping_mul(2).wrapping_add(1)) >> 8) as f32 * (1.0 / (1u32 << 24) as f32);
         let r = u1.sqrt();
@@ -224,14 +225,18 @@ fn closest(mesh: &Mesh, ray: &Ray) -> Option<Hit> {
 }
 
 /// The primary hits of every pixel, row-major.
-fn primary_hits(mesh: &Mesh, setup: &BenchSetup, pixels: &mut [Option<PrimaryHit>], rows: (u32, u32)) {
+fn primary_hits(
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    pixels: &mut [Option<PrimaryHit>],
+    rows: (u32, u32),
+) {
     for y in rows.0..rows.1 {
         for x in 0..setup.width {
             let ray = setup.primary(x, y);
             let i = ((y - rows.0) * setup.width + x) as usize;
-            pixels[i] = closest(mesh, &ray).and_then(|h| {
-                Some(setup.primary_hit(&ray, h.t, mesh.triangle(h.part)?))
-            });
+            pixels[i] = closest(mesh, &ray)
+                .and_then(|h| Some(setup.primary_hit(&ray, h.t, mesh.triangle(h.part)?)));
         }
     }
 }
@@ -507,7 +512,8 @@ mod tests {
         };
         let setup = BenchSetup::new(vertex_bounds(&obj), &options);
         let sums = checksums(&mesh, &setup);
-        let tris: Vec<[Vec3; 3]> = (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        let tris: Vec<[Vec3; 3]> =
+            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
         let brute = |ray: &Ray, t_max: f32| {
             tris.iter()
                 .filter_map(|t| crate::geometry::RayTri::new(ray).intersect(t, t_max, 0))

@@ -169,8 +169,7 @@ fn corner(tok: &str, mesh: &ObjMesh, records: Records) -> Result<Corner, String>
 /// A 1-based (or negative, counting back from the last of `count` read so far) index,
 /// returned 0-based.
 fn index(tok: &str, count: usize, what: &str) -> Result<u32, String> {
-    let out_of_range =
-        || format!("f: {what} index {tok} is out of range ({count} read so far)");
+    let out_of_range = || format!("f: {what} index {tok} is out of range ({count} read so far)");
     let i: i64 = match tok.parse() {
         Ok(i) => i,
         Err(_) => {
@@ -224,8 +223,9 @@ mod tests {
 
     #[test]
     fn positions_only_ignores_texture_and_normal_records_and_indices() {
-        let m = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn x\nf 1/9/9 2/9/9 3/9/9\n", Records::PositionsOnly)
-            .unwrap();
+        let m =
+            parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn x\nf 1/9/9 2/9/9 3/9/9\n", Records::PositionsOnly)
+                .unwrap();
         assert_eq!(m.triangles, [[c(0, NONE, NONE), c(1, NONE, NONE), c(2, NONE, NONE)]]);
     }
 
@@ -245,7 +245,10 @@ mod tests {
                 "line 2: f: vertex index 99999999999999999999999 is out of range (1 read so far)",
             ),
             ("v 0 0 0\nf 1 1 a\n", "line 2: f: vertex index \"a\" is not an integer"),
-            ("v 0 0 0\nf 1/1 1 1\n", "line 2: f: texture coordinate index 1 is out of range (0 read so far)"),
+            (
+                "v 0 0 0\nf 1/1 1 1\n",
+                "line 2: f: texture coordinate index 1 is out of range (0 read so far)",
+            ),
             ("v 0 0 0\nf 1//1 1 1\n", "line 2: f: normal index 1 is out of range (0 read so far)"),
             ("v 0 0 0\nf 1/// 1 1\n", "line 2: f: corner \"1///\" has more than 3 indices"),
         ];

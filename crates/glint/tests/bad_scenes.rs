@@ -292,7 +292,9 @@ const CASES: &[(&str, &str)] = &[
         "scene.toml:6: objects[0].type \"torus\" is not supported yet",
     ),
     (
-        with_m!("[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"bunny.obj\"\nscale = 0\n"),
+        with_m!(
+            "[[objects]]\ntype = \"mesh\"\nmaterial = \"m\"\npath = \"bunny.obj\"\nscale = 0\n"
+        ),
         "scene.toml:9: objects[0].scale must be > 0",
     ),
     (

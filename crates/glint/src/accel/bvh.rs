@@ -122,10 +122,8 @@ struct Split {
 impl Bvh {
     /// Builds the hierarchy over `bounds`, one box per item.
     pub fn build(bounds: &[Aabb]) -> Bvh {
-        let items: Vec<Item> = bounds
-            .iter()
-            .map(|b| Item { bounds: *b, centroid: (b.min + b.max) * 0.5 })
-            .collect();
+        let items: Vec<Item> =
+            bounds.iter().map(|b| Item { bounds: *b, centroid: (b.min + b.max) * 0.5 }).collect();
         let mut order: Vec<u32> = (0..bounds.len() as u32)
             .filter(|&i| {
                 let b = &items[i as usize].bounds;
@@ -150,7 +148,8 @@ impl Bvh {
             }
             let left_count = match best_split(&items, slots, &bounds) {
                 Some(split)
-                    if split.cost < count as f32 * half_area(&bounds) || count > MAX_LEAF as usize =>
+                    if split.cost < count as f32 * half_area(&bounds)
+                        || count > MAX_LEAF as usize =>
                 {
                     partition(&items, slots, &split)
                 }
@@ -158,11 +157,16 @@ impl Bvh {
                 _ if count > MAX_LEAF as usize => count / 2,
                 _ => continue,
             };
-            let left_count = if left_count == 0 || left_count == count { count / 2 } else { left_count };
+            let left_count =
+                if left_count == 0 || left_count == count { count / 2 } else { left_count };
             let left = nodes.len() as u32;
             nodes[index as usize] = Node::new(bounds, left, 0);
             nodes.push(Node::new(Aabb::EMPTY, first as u32, left_count as u32));
-            nodes.push(Node::new(Aabb::EMPTY, (first + left_count) as u32, (count - left_count) as u32));
+            nodes.push(Node::new(
+                Aabb::EMPTY,
+                (first + left_count) as u32,
+                (count - left_count) as u32,
+            ));
             todo.push((left, depth + 1));
             todo.push((left + 1, depth + 1));
         }
@@ -207,7 +211,8 @@ impl Bvh {
                     }
                 }
             } else {
-                let (l, r) = (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
+                let (l, r) =
+                    (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
                 let (mut dl, mut dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
                 let (mut near, mut far) = (node.first(), node.first() + 1);
                 if dr < dl {
@@ -256,9 +261,14 @@ impl Bvh {
                     return true;
                 }
             } else {
-                let (l, r) = (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
+                let (l, r) =
+                    (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
                 let (dl, dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
-                let (near, far) = if dr < dl { (node.first() + 1, node.first()) } else { (node.first(), node.first() + 1) };
+                let (near, far) = if dr < dl {
+                    (node.first() + 1, node.first())
+                } else {
+                    (node.first(), node.first() + 1)
+                };
                 match (dl != f32::INFINITY, dr != f32::INFINITY) {
                     (true, true) => {
                         stack[sp] = far;
@@ -420,7 +430,11 @@ mod tests {
         (best, any)
     }
 
-    fn brute_force(n: usize, t_max: f32, test: impl Fn(u32, f32) -> Option<f32>) -> Option<(u32, f32)> {
+    fn brute_force(
+        n: usize,
+        t_max: f32,
+        test: impl Fn(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
         let mut best: Option<(u32, f32)> = None;
         for i in 0..n as u32 {
             let limit = best.map_or(t_max, |b| b.1);
@@ -462,7 +476,9 @@ mod tests {
         }
         let mut seen = vec![0u32; bounds.len()];
         let mut todo = vec![0usize];
-        let inside = |outer: &Aabb, inner: &Aabb| outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all();
+        let inside = |outer: &Aabb, inner: &Aabb| {
+            outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all()
+        };
         while let Some(i) = todo.pop() {
             let n = &bvh.nodes[i];
             if n.count() > 0 {
@@ -556,7 +572,10 @@ mod tests {
             .collect();
         let bounds: Vec<Aabb> = fan.iter().map(tri_bounds).collect();
         let bvh = Bvh::build(&bounds);
-        assert!(bvh.nodes.iter().all(|n| n.count() <= MAX_LEAF), "large leaves despite the split in the middle");
+        assert!(
+            bvh.nodes.iter().all(|n| n.count() <= MAX_LEAF),
+            "large leaves despite the split in the middle"
+        );
         let rays = random_rays(&mut rng, 2000, 6.0);
         agrees_with_brute_force(&bounds, rays.into_iter(), |ray, i, t| {
             RayTri::new(ray).intersect(&fan[i as usize], t, i).map(|h| h.t)

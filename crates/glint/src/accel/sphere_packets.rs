@@ -227,7 +227,11 @@ mod tests {
         let (mut t, mut best) = (f32::INFINITY, None);
         packets.intersect(&out, &mut t, Leaving { prim: 5, inward: false, part: 0 }, &mut best);
         assert!(best.is_none());
-        assert!(!packets.occluded(&out, f32::INFINITY, Leaving { prim: 5, inward: false, part: 0 }));
+        assert!(!packets.occluded(
+            &out,
+            f32::INFINITY,
+            Leaving { prim: 5, inward: false, part: 0 }
+        ));
         let into = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::NEG_Z);
         packets.intersect(&into, &mut t, Leaving { prim: 5, inward: true, part: 0 }, &mut best);
         assert!((best.unwrap().hit.t - 2.0).abs() < 1e-6);

@@ -290,7 +290,11 @@ mod tests {
             let theta = r as f32 / rings as f32 * std::f32::consts::PI;
             for s in 0..segments {
                 let phi = s as f32 / segments as f32 * std::f32::consts::TAU;
-                m.positions.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()));
+                m.positions.push(Vec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.cos(),
+                    -theta.sin() * phi.sin(),
+                ));
             }
         }
         m.positions.push(-Vec3::Y);
@@ -303,7 +307,11 @@ mod tests {
                 m.triangles.push([corner(a), corner(c), corner(d)]);
                 m.triangles.push([corner(a), corner(d), corner(b)]);
             }
-            m.triangles.push([corner(bottom), corner(ring(rings - 1, s + 1)), corner(ring(rings - 1, s))]);
+            m.triangles.push([
+                corner(bottom),
+                corner(ring(rings - 1, s + 1)),
+                corner(ring(rings - 1, s)),
+            ]);
         }
         m
     }

@@ -9,9 +9,9 @@
 //! closed shapes); `t` is the ray parameter, so the hit is `o + t * d`.
 
 mod aabox;
+mod mesh;
 mod plane;
 mod quad;
-mod mesh;
 mod sphere;
 mod triangle;
 mod watertight;

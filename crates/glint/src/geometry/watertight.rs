@@ -29,7 +29,13 @@ impl RayTri {
     pub fn new(ray: &Ray) -> RayTri {
         let d = ray.d;
         let a = d.abs();
-        let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
+        let kz = if a.x > a.y {
+            if a.x > a.z { 0 } else { 2 }
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        };
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
         // Keep the winding: a negative z would mirror the sheared space.
@@ -93,24 +99,24 @@ mod tests {
         Ray::new(Vec3::from(o), Vec3::from(d))
     }
 
-    const TRI: [Vec3; 3] = [
-        Vec3::new(0.0, 0.0, -2.0),
-        Vec3::new(1.0, 0.0, -2.0),
-        Vec3::new(0.0, 1.0, -2.0),
-    ];
+    const TRI: [Vec3; 3] =
+        [Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)];
 
     #[test]
     fn known_hit_and_barycentrics_along_every_axis() {
-        let h = RayTri::new(&ray([0.25, 0.5, 0.0], [0.0, 0.0, -1.0])).intersect(&TRI, 9.0, 7).unwrap();
+        let h =
+            RayTri::new(&ray([0.25, 0.5, 0.0], [0.0, 0.0, -1.0])).intersect(&TRI, 9.0, 7).unwrap();
         assert!((h.t - 2.0).abs() < 1e-6 && (h.a - 0.25).abs() < 1e-6 && (h.b - 0.5).abs() < 1e-6);
         assert_eq!(h.part, 7);
         // The same triangle turned so that x, then y, is the dominant ray axis.
         let rot = |p: Vec3| Vec3::new(p.z, p.x, p.y);
         let t2 = TRI.map(rot);
-        let h = RayTri::new(&ray([0.0, 0.25, 0.5], [-1.0, 0.0, 0.0])).intersect(&t2, 9.0, 0).unwrap();
+        let h =
+            RayTri::new(&ray([0.0, 0.25, 0.5], [-1.0, 0.0, 0.0])).intersect(&t2, 9.0, 0).unwrap();
         assert!((h.t - 2.0).abs() < 1e-6 && (h.a - 0.25).abs() < 1e-6 && (h.b - 0.5).abs() < 1e-6);
         let t3 = t2.map(rot);
-        let h = RayTri::new(&ray([0.5, 0.0, 0.25], [0.0, -1.0, 0.0])).intersect(&t3, 9.0, 0).unwrap();
+        let h =
+            RayTri::new(&ray([0.5, 0.0, 0.25], [0.0, -1.0, 0.0])).intersect(&t3, 9.0, 0).unwrap();
         assert!((h.t - 2.0).abs() < 1e-6 && (h.a - 0.25).abs() < 1e-6 && (h.b - 0.5).abs() < 1e-6);
     }
 
@@ -126,7 +132,9 @@ mod tests {
         let parallel = RayTri::new(&ray([0.0, 0.0, -2.0], [1.0, 1.0, 0.0]));
         assert!(parallel.intersect(&TRI, 9.0, 0).is_none());
         let nan = [TRI[0], Vec3::new(f32::NAN, 0.0, -2.0), TRI[2]];
-        assert!(RayTri::new(&ray([0.1, 0.1, 0.0], [0.0, 0.0, -1.0])).intersect(&nan, 9.0, 0).is_none());
+        assert!(
+            RayTri::new(&ray([0.1, 0.1, 0.0], [0.0, 0.0, -1.0])).intersect(&nan, 9.0, 0).is_none()
+        );
     }
 
     /// A ray exactly through the shared edge of two triangles hits one of them, and a ray
@@ -139,7 +147,10 @@ mod tests {
         for i in 0..=100 {
             let s = i as f32 / 100.0 * 1.8 - 0.9;
             let r = RayTri::new(&ray([0.0; 3], [s, s, -3.0]));
-            assert!(r.intersect(&t1, 9.0, 0).is_some() || r.intersect(&t2, 9.0, 0).is_some(), "{s}");
+            assert!(
+                r.intersect(&t1, 9.0, 0).is_some() || r.intersect(&t2, 9.0, 0).is_some(),
+                "{s}"
+            );
         }
         let c = Vec3::new(0.3, 0.2, -5.0);
         let ring: Vec<Vec3> = (0..7)
@@ -149,7 +160,8 @@ mod tests {
             })
             .collect();
         let r = RayTri::new(&Ray::new(Vec3::ZERO, c));
-        let hits = (0..7).filter(|&k| r.intersect(&[c, ring[k], ring[(k + 1) % 7]], 9.0, 0).is_some());
+        let hits =
+            (0..7).filter(|&k| r.intersect(&[c, ring[k], ring[(k + 1) % 7]], 9.0, 0).is_some());
         assert!(hits.count() >= 1);
     }
 }
