@@ -39,7 +39,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// `x` with 9 significant digits, as C's `%.9g` writes it.
+/// `x` with 9 significant digits, as C's `%.9g` writes it (but with the exponent unpadded).
 pub fn g9(x: f32) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
@@ -186,7 +186,7 @@ mod tests {
         assert_eq!(g9(0.1), "0.100000001");
         assert_eq!(g9(123456.79), "123456.789");
         assert_eq!(g9(1e10), "1e10");
-        assert_eq!(g9(1.5e-7), "1.5e-7");
+        assert_eq!(g9(1.5e-7), "1.50000005e-7");
         assert_eq!(json_str("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
     }
 }

@@ -112,6 +112,7 @@ mod tests {
         let cli = Cli::try_parse_from(["glint", "render"].iter().chain(argv)).unwrap();
         match cli.command {
             Command::Render(args) => args,
+            other => panic!("not a render command: {other:?}"),
         }
     }
 

@@ -329,3 +329,45 @@ fn read_default_samples() -> u32 {
         .expect("the built-in scene parses");
     desc.render.samples
 }
+
+#[test]
+fn bench_prints_checksums_as_text_and_as_json() {
+    let dir = TestDir::new("bench");
+    let obj = dir.0.join("quad.obj");
+    std::fs::write(&obj, "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n").unwrap();
+    let args = ["bench", obj.to_str().unwrap(), "--width", "32", "--height", "32"];
+    let out = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .args(["--frames", "2", "--threads", "2"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains(": 2 triangles"), "{text}");
+    assert!(text.contains("primary") && text.contains("Mrays/s"), "{text}");
+    assert!(text.contains("checksums: primary hits "), "{text}");
+    let out = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .args(["--frames", "1", "--json", "--camera", "0,0,5,0,0,0", "--light", "0,3,3"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json = String::from_utf8(out.stdout).unwrap();
+    assert!(json.starts_with('{') && json.trim_end().ends_with('}'), "{json}");
+    assert!(json.contains("\"triangles\": 2") && json.contains("\"primary_hits\": "), "{json}");
+    assert!(json.contains("\"position\": [0, 0, 5]"), "{json}");
+
+    // A bad OBJ names its line; a missing one names the file; a bad option is a usage error.
+    std::fs::write(&obj, "v 0 0 0\nf 1 1 2\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_glint")).args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("quad.obj:2: f: vertex index 2"));
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_glint")).args(["bench", "nowhere.obj"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let out = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(["bench", "x.obj", "--camera", "1,2,3"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -331,7 +331,8 @@ fn best_split(items: &[Item], slots: &[u32], node_bounds: &Aabb) -> Option<Split
     let extent = cb.max - cb.min;
     let mut best: Option<Split> = None;
     for axis in 0..3 {
-        if !(extent[axis] > 0.0) {
+        // Also skips a NaN extent.
+        if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let scale = BINS as f32 / extent[axis];
