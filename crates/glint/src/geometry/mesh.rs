@@ -210,8 +210,10 @@ impl Mesh {
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the triangle at slot `skip`
-    /// (the one a ray starts from; [`NO_PART`] for none).
-    #[inline]
+    /// (the one a ray starts from; [`NO_PART`] for none). Not inlined: a whole traversal
+    /// would bloat every `Shape::intersect` call site, the scalar loop of the small scenes
+    /// included.
+    #[inline(never)]
     pub fn intersect(&self, ray: &Ray, t_max: f32, skip: u32) -> Option<Hit> {
         let rt = RayTri::new(ray);
         let mut best = None;
@@ -227,7 +229,7 @@ impl Mesh {
     }
 
     /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
-    #[inline]
+    #[inline(never)]
     pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
         let rt = RayTri::new(ray);
         self.bvh.occluded(ray, t_max, |slot, t_max| {

@@ -162,7 +162,7 @@ impl Shape {
         match self {
             Shape::Sphere(s) => 4.0 * std::f32::consts::PI * s.radius * s.radius,
             Shape::Plane(_) => f32::INFINITY,
-            Shape::Triangle(s) => 0.5 * s.e1.cross(s.e2).length(),
+            Shape::Triangle(s) => s.area(),
             Shape::Quad(s) => s.edge_u.cross(s.edge_v).length(),
             Shape::Box(s) => {
                 let e = s.max - s.min;

@@ -1,15 +1,11 @@
 use super::{Hit, RayTri, SurfacePoint};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 
-/// A triangle `v[0], v[1], v[2]` (`e1 = v[1] - v[0]`, `e2 = v[2] - v[0]`); its front is
-/// `e1 x e2`.
+/// A triangle `v[0], v[1], v[2]`; its front is `(v[1] - v[0]) x (v[2] - v[0])`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Triangle {
-    /// The vertices as written: the watertight test works on them, not on the edges.
+    /// The vertices as written: the watertight test works on them, not on edges.
     pub v: [Vec3; 3],
-    pub p0: Vec3,
-    pub e1: Vec3,
-    pub e2: Vec3,
     /// Unit geometric normal.
     pub n: Vec3,
 }
@@ -19,7 +15,7 @@ impl Triangle {
     pub fn new(v: [Vec3; 3]) -> Option<Triangle> {
         let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
         let n = non_degenerate_normal(e1, e2)?;
-        Some(Triangle { v, p0: v[0], e1, e2, n })
+        Some(Triangle { v, n })
     }
 
     /// The watertight test of [`RayTri`], the one mesh triangles use, so that a
@@ -31,13 +27,17 @@ impl Triangle {
     }
 
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
-        let p = self.p0 + self.e1 * hit.a + self.e2 * hit.b;
-        let p_err = super::affine_err(self.p0, self.e1, hit.a, self.e2, hit.b);
-        SurfacePoint::new(p, p_err, self.n)
+        let (p0, e1, e2) = (self.v[0], self.v[1] - self.v[0], self.v[2] - self.v[0]);
+        let p = p0 + e1 * hit.a + e2 * hit.b;
+        SurfacePoint::new(p, super::affine_err(p0, e1, hit.a, e2, hit.b), self.n)
+    }
+
+    pub fn area(&self) -> f32 {
+        0.5 * (self.v[1] - self.v[0]).cross(self.v[2] - self.v[0]).length()
     }
 
     pub fn bounds(&self) -> Aabb {
-        Aabb { min: self.p0, max: self.p0 }.grow(self.p0 + self.e1).grow(self.p0 + self.e2)
+        Aabb { min: self.v[0], max: self.v[0] }.grow(self.v[1]).grow(self.v[2])
     }
 }
 
