@@ -187,11 +187,10 @@ fn camera_dot(img: &image::RgbImage) -> Option<(f32, f32)> {
 
 /// Pixels of the 3D view showing the default scene's sky (its background colour).
 fn sky_pixels(img: &image::RgbImage) -> usize {
-    let sky = [
-        glint::output::srgb_encode(0.32),
-        glint::output::srgb_encode(0.45),
-        glint::output::srgb_encode(0.7),
-    ];
+    // The default scene's background, as the window shows it.
+    let desc = glint::desc::parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
+    let bg = desc.render.background;
+    let sky = [bg.x, bg.y, bg.z].map(glint::output::srgb_encode);
     img.enumerate_pixels()
         .filter(|(x, _, p)| *x < 512 && p.0.iter().zip(sky).all(|(&a, b)| a.abs_diff(b) <= 2))
         .count()

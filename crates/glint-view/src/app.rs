@@ -358,7 +358,19 @@ impl Viewer {
                 self.mode = self.mode.next();
                 self.restart();
             }
-            Key::PathTracing => self.note("path tracing not available yet: Whitted only"),
+            Key::PathTracing => {
+                use glint::desc::IntegratorKind;
+                let next = match self.scene.settings.integrator {
+                    IntegratorKind::Whitted => IntegratorKind::Path,
+                    IntegratorKind::Path => IntegratorKind::Whitted,
+                };
+                self.scene.settings.integrator = next;
+                self.note(match next {
+                    IntegratorKind::Path => "path tracing (P: back to Whitted)",
+                    IntegratorKind::Whitted => "Whitted (P: path tracing)",
+                });
+                self.restart();
+            }
             Key::Help => {
                 self.help = !self.help;
                 self.dirty_3d = true;
@@ -763,6 +775,22 @@ pub fn headless(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn p_switches_between_whitted_and_path_tracing_and_starts_over() {
+        use glint::desc::IntegratorKind;
+        let mut v = Viewer::new(None, Some(2)).unwrap();
+        v.frame(0.0);
+        v.frame(0.0);
+        assert_eq!(v.scene().settings.integrator, IntegratorKind::Whitted);
+        v.handle(Input::Press(Key::PathTracing));
+        assert_eq!(v.scene().settings.integrator, IntegratorKind::Path);
+        assert_eq!(v.samples(), 0, "the accumulation restarts");
+        v.frame(0.0);
+        assert_eq!(v.samples(), 1);
+        v.handle(Input::Press(Key::PathTracing));
+        assert_eq!(v.scene().settings.integrator, IntegratorKind::Whitted);
+    }
 
     #[test]
     fn a_still_camera_accumulates_and_moving_restarts_at_a_lower_resolution_when_slow() {

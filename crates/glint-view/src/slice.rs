@@ -61,24 +61,60 @@ pub fn slice(scene: &Scene, h: f32) -> Vec<SliceItem> {
                 push(Outline::Line { point, dir });
             }
             Shape::Triangle(t) => {
-                polygon(&[t.p0, t.p0 + t.e1, t.p0 + t.e2], h, &mut push);
+                polygon(&t.v, h, &mut push);
             }
             Shape::Quad(q) => {
                 let (c, u, v) = (q.corner, q.edge_u, q.edge_v);
                 polygon(&[c, c + u, c + u + v, c + v], h, &mut push);
             }
-            Shape::Box(b) => {
-                if b.min.y <= h && h <= b.max.y {
-                    let (a, c) = (flat(b.min), flat(b.max));
-                    let corners = [a, Vec2::new(c.x, a.y), c, Vec2::new(a.x, c.y)];
-                    for k in 0..4 {
-                        push(Outline::Segment(corners[k], corners[(k + 1) % 4]));
+            Shape::Box(b) => rectangle(b.min, b.max, h, &mut push),
+            // Upright cylinders and tori cut exact circles; tilted ones are drawn as the
+            // slice of their bounds, and so is the sponge (whose slice is its cube's square
+            // with holes).
+            Shape::Cylinder(c) if c.axis.y.abs() > 0.999_999 => {
+                let (y0, y1) = (
+                    c.base.y.min(c.base.y + c.axis.y * c.height),
+                    c.base.y.max(c.base.y + c.axis.y * c.height),
+                );
+                if y0 <= h && h <= y1 {
+                    push(Outline::Circle { center: flat(c.base), radius: c.radius });
+                }
+            }
+            Shape::Torus(t) if t.axis.y.abs() > 0.999_999 => {
+                let dy = h - t.center.y;
+                let w2 = t.minor_radius * t.minor_radius - dy * dy;
+                if w2 >= 0.0 {
+                    let w = w2.sqrt();
+                    push(Outline::Circle { center: flat(t.center), radius: t.major_radius + w });
+                    push(Outline::Circle { center: flat(t.center), radius: t.major_radius - w });
+                }
+            }
+            Shape::Cylinder(_) | Shape::Torus(_) | Shape::Fractal(_) => {
+                if let Some(b) = p.shape.bounds() {
+                    rectangle(b.min, b.max, h, &mut push);
+                }
+            }
+            Shape::Mesh(m) => {
+                for slot in 0..m.len() as u32 {
+                    if let Some(v) = m.triangle(slot) {
+                        polygon(v, h, &mut push);
                     }
                 }
             }
         }
     }
     items
+}
+
+/// The cut of an axis-aligned box with `y = h`: its four sides, when it reaches the plane.
+fn rectangle(min: Vec3, max: Vec3, h: f32, push: &mut impl FnMut(Outline)) {
+    if min.y <= h && h <= max.y {
+        let (a, c) = (flat(min), flat(max));
+        let corners = [a, Vec2::new(c.x, a.y), c, Vec2::new(a.x, c.y)];
+        for k in 0..4 {
+            push(Outline::Segment(corners[k], corners[(k + 1) % 4]));
+        }
+    }
 }
 
 /// The cut of a convex planar polygon with `y = h`: one segment, or its outline when it

@@ -72,7 +72,7 @@ pub fn sample(shape: &Shape, r: Vec3, u: Vec2) -> Option<EmitterSample> {
         Shape::Quad(q) => (q.corner + q.edge_u * u.x + q.edge_v * u.y, q.n),
         Shape::Triangle(t) => {
             let b = uniform_triangle(u);
-            (t.p0 + t.e1 * b.x + t.e2 * b.y, t.n)
+            (t.v[0] + (t.v[1] - t.v[0]) * b.x + (t.v[2] - t.v[0]) * b.y, t.n)
         }
         Shape::Box(b) => {
             // A face with probability by its area, then uniform on it.

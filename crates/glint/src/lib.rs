@@ -19,6 +19,7 @@
 //! ```
 
 pub mod accel;
+pub mod bench;
 pub mod camera;
 pub mod desc;
 pub mod emitter;
@@ -28,6 +29,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod obj;
 pub mod output;
 pub mod ray_log;
 pub mod render;

@@ -129,6 +129,10 @@ fn scaled(mut desc: SceneDesc, s: f32) -> SceneDesc {
                 *center *= s;
                 *scale *= s;
             }
+            ShapeDesc::Mesh { translate, scale, .. } => {
+                *translate *= s;
+                *scale *= s;
+            }
         }
     }
     for l in &mut desc.lights {

@@ -315,6 +315,17 @@ pub enum ShapeDesc {
         /// Levels of detail, at most [`crate::geometry::MAX_FRACTAL_ITERATIONS`].
         iterations: u32,
     },
+    /// A Wavefront OBJ placed by scale, then `rotate_y`, then `translate`.
+    Mesh {
+        /// As written: relative paths are relative to the scene file's directory, and the
+        /// file is read when the scene is built, not here.
+        path: PathBuf,
+        translate: Vec3,
+        /// Per axis, each > 0 (a single number in the file is used on all three).
+        scale: Vec3,
+        /// Degrees about +y, right-handed: a positive angle turns +x toward -z.
+        rotate_y: f32,
+    },
 }
 
 /// Which fractal a `"fractal"` object is.

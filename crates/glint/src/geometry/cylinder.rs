@@ -103,14 +103,14 @@ impl Cylinder {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let ((near, near_part), (far, far_part)) = self.interval(ray)?;
         let (t, part) = if near > 0.0 { (near, near_part) } else { (far, far_part) };
-        (t > 0.0 && t < t_max).then_some(Hit { t, a: part, b: 0.0 })
+        (t > 0.0 && t < t_max).then_some(Hit::new(t, part, 0.0))
     }
 
     /// The exit only: the ray starts on the cylinder and goes in.
     #[inline]
     pub fn intersect_exit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let (_, (far, part)) = self.interval(ray)?;
-        (far > 0.0 && far < t_max).then_some(Hit { t: far, a: part, b: 0.0 })
+        (far > 0.0 && far < t_max).then_some(Hit::new(far, part, 0.0))
     }
 
     /// The hit point re-projected onto the side or cap it is on, and the outward normal.
@@ -134,7 +134,7 @@ impl Cylinder {
         };
         let p = self.base + local;
         let p_err = (self.base.abs() + local.abs()) * gamma(7);
-        SurfacePoint { p, p_err, ng }
+        SurfacePoint::new(p, p_err, ng)
     }
 
     /// `u` is the angle around the axis over 2 pi, from [`reference_direction`] toward
@@ -303,7 +303,7 @@ mod tests {
     #[test]
     fn uv_angle_height_and_cap_radius() {
         let c = upright();
-        let side = Hit { t: 1.0, a: SIDE, b: 0.0 };
+        let side = Hit::new(1.0, SIDE, 0.0);
         // +x is u = 0, -z a quarter turn (as the sphere), half way up v = 0.5.
         let uv = c.uv(Vec3::new(0.5, 1.0, -3.0), &side);
         assert_relative_eq!(uv.x, 0.0);
@@ -311,7 +311,7 @@ mod tests {
         let uv = c.uv(Vec3::new(0.0, 0.5, -3.5), &side);
         assert_relative_eq!(uv.x, 0.25, max_relative = 1e-6);
         assert_relative_eq!(uv.y, 0.25);
-        let cap = Hit { t: 1.0, a: TOP_CAP, b: 0.0 };
+        let cap = Hit::new(1.0, TOP_CAP, 0.0);
         let uv = c.uv(Vec3::new(-0.25, 2.0, -3.0), &cap);
         assert_relative_eq!(uv.x, 0.5, max_relative = 1e-6);
         assert_relative_eq!(uv.y, 0.5, max_relative = 1e-6);

@@ -185,7 +185,7 @@ impl Fractal {
         let world = self.center + p * self.scale;
         // The point is within the hit threshold of the surface, plus rounding.
         let p_err = Vec3::splat(self.hit_epsilon()) + (world.abs() + self.center.abs()) * gamma(4);
-        SurfacePoint { p: world, p_err, ng: n }
+        SurfacePoint::new(world, p_err, n)
     }
 
     /// As the box: on a surface whose normal is mostly along axis k, `(u, v)` are the

@@ -11,24 +11,29 @@
 mod aabox;
 mod cylinder;
 mod fractal;
+mod mesh;
 mod plane;
 mod poly;
 mod quad;
 mod sphere;
 mod torus;
 mod triangle;
+mod watertight;
 
 pub use aabox::AaBox;
 pub use cylinder::Cylinder;
 pub use fractal::{Fractal, MAX_ITERATIONS as MAX_FRACTAL_ITERATIONS};
+pub use mesh::{Mesh, MeshTransform, NO_PART};
 pub use plane::Plane;
 pub use quad::Quad;
 pub use sphere::Sphere;
 pub use torus::Torus;
 pub use triangle::Triangle;
+pub use watertight::RayTri;
 
 use crate::math::{Aabb, Ray, Vec3};
 use glam::Vec2;
+use std::sync::Arc;
 
 /// The result of a successful intersection test: the least a traversal needs to keep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,12 +44,28 @@ pub struct Hit {
     /// in `a`, which part of a cylinder: side, base cap or top cap).
     pub a: f32,
     pub b: f32,
+    /// Which part of the shape was hit: the triangle of a mesh (its slot in the mesh's
+    /// BVH order, see [`Mesh::file_index`]); 0 for every other shape.
+    pub part: u32,
 }
 
 impl Hit {
+    /// A hit with surface parameters `a`, `b` on a shape of one part.
     #[inline]
-    pub(crate) fn at(t: f32) -> Hit {
-        Hit { t, a: 0.0, b: 0.0 }
+    pub fn new(t: f32, a: f32, b: f32) -> Hit {
+        Hit { t, a, b, part: 0 }
+    }
+
+    /// A hit whose parameters are not needed (they are recomputed from the point).
+    #[inline]
+    pub fn at(t: f32) -> Hit {
+        Hit::new(t, 0.0, 0.0)
+    }
+
+    /// A hit on part `part` of a shape (a mesh's triangle).
+    #[inline]
+    pub fn with_part(t: f32, a: f32, b: f32, part: u32) -> Hit {
+        Hit { t, a, b, part }
     }
 }
 
@@ -56,6 +77,18 @@ pub struct SurfacePoint {
     pub p_err: Vec3,
     /// Unit geometric normal, front side (outward for closed shapes).
     pub ng: Vec3,
+    /// Unit shading normal, on the same side of the surface as `ng`: the interpolated
+    /// vertex normal of a smooth mesh, `ng` everywhere else. Shading uses it; ray offsets
+    /// and the side a ray leaves to use `ng`.
+    pub ns: Vec3,
+}
+
+impl SurfacePoint {
+    /// A point of a surface without shading normals: `ns = ng`.
+    #[inline]
+    pub fn new(p: Vec3, p_err: Vec3, ng: Vec3) -> SurfacePoint {
+        SurfacePoint { p, p_err, ng, ns: ng }
+    }
 }
 
 /// One primitive's geometry. A closed set, so an enum with one `match` per operation.
@@ -69,6 +102,8 @@ pub enum Shape {
     Cylinder(Cylinder),
     Torus(Torus),
     Fractal(Fractal),
+    /// A triangle mesh with its own BVH; shared, since one can be large.
+    Mesh(Arc<Mesh>),
 }
 
 impl Shape {
@@ -84,6 +119,7 @@ impl Shape {
             Shape::Cylinder(s) => s.intersect(ray, t_max),
             Shape::Torus(s) => s.intersect(ray, t_max),
             Shape::Fractal(s) => s.intersect(ray, t_max),
+            Shape::Mesh(m) => m.intersect(ray, t_max, NO_PART),
         }
     }
 
@@ -98,7 +134,7 @@ impl Shape {
             Shape::Cylinder(s) => s.intersect_exit(ray, t_max),
             Shape::Torus(s) => s.intersect_exit(ray, t_max),
             Shape::Fractal(s) => s.intersect_leaving(ray, t_max, true),
-            Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) => None,
+            Shape::Plane(_) | Shape::Triangle(_) | Shape::Quad(_) | Shape::Mesh(_) => None,
         }
     }
 
@@ -130,6 +166,7 @@ impl Shape {
             Shape::Cylinder(s) => s.surface(ray, hit),
             Shape::Torus(s) => s.surface(ray, hit),
             Shape::Fractal(s) => s.surface(ray, hit),
+            Shape::Mesh(m) => m.surface(ray, hit),
         }
     }
 
@@ -143,6 +180,7 @@ impl Shape {
             Shape::Cylinder(s) => s.uv(sp.p, hit),
             Shape::Torus(s) => s.uv(sp.p),
             Shape::Fractal(s) => s.uv(sp.p, sp.ng),
+            Shape::Mesh(m) => m.uv(hit),
         }
     }
 
@@ -157,6 +195,7 @@ impl Shape {
             Shape::Cylinder(s) => Some(s.bounds()),
             Shape::Torus(s) => Some(s.bounds()),
             Shape::Fractal(s) => Some(s.bounds()),
+            Shape::Mesh(m) => Some(m.bounds()),
         }
     }
 
@@ -165,7 +204,7 @@ impl Shape {
         match self {
             Shape::Sphere(s) => 4.0 * std::f32::consts::PI * s.radius * s.radius,
             Shape::Plane(_) => f32::INFINITY,
-            Shape::Triangle(s) => 0.5 * s.e1.cross(s.e2).length(),
+            Shape::Triangle(s) => s.area(),
             Shape::Quad(s) => s.edge_u.cross(s.edge_v).length(),
             Shape::Box(s) => {
                 let e = s.max - s.min;
@@ -174,6 +213,7 @@ impl Shape {
             Shape::Cylinder(s) => s.area(),
             Shape::Torus(s) => s.area(),
             Shape::Fractal(s) => s.area(),
+            Shape::Mesh(m) => m.area(),
         }
     }
 }

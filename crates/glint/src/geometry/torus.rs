@@ -202,7 +202,7 @@ impl Torus {
         let ng = self.to_world(n).normalize().as_vec3a();
         let extent = Vec3::splat(self.major_radius + self.minor_radius);
         let p_err = (p.abs() + self.center.abs() + extent) * gamma(6);
-        SurfacePoint { p, p_err, ng }
+        SurfacePoint::new(p, p_err, ng)
     }
 
     /// `u` is the angle around the axis over 2 pi, from the frame's x (the cylinder's

@@ -82,7 +82,7 @@ pub fn uv_density(shape: &Shape, sp: &SurfacePoint) -> f32 {
             let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt().max(1e-4);
             1.0 / (PI * s.radius * (2.0 * sin_theta).sqrt())
         }
-        Shape::Triangle(t) => 1.0 / t.e1.cross(t.e2).length().sqrt(),
+        Shape::Triangle(t) => 1.0 / (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).length().sqrt(),
         Shape::Quad(q) => 1.0 / q.edge_u.cross(q.edge_v).length().sqrt(),
         Shape::Box(b) => {
             let e = b.max - b.min;
@@ -125,7 +125,7 @@ pub fn uv_tangents(shape: &Shape, sp: &SurfacePoint) -> Option<(Vec3, Vec3)> {
             let d = (sp.p - s.center) / s.radius;
             (Vec3::new(d.z, 0.0, -d.x), Vec3::new(d.y * d.x, d.y * d.y - 1.0, d.y * d.z))
         }
-        Shape::Triangle(t) => (t.e1, t.e2),
+        Shape::Triangle(t) => (t.v[1] - t.v[0], t.v[2] - t.v[0]),
         Shape::Quad(q) => (q.edge_u, q.edge_v),
         Shape::Box(_) => {
             let (a, c) = box_face_axes(sp.ng);
