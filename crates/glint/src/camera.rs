@@ -28,6 +28,8 @@ pub struct Camera {
     up_extent: Vec3,
     /// `2 / width`, `2 / height`.
     pixel_scale: Vec2,
+    /// `atan(2 tan(fov / 2) / height)`, kept so a camera ray does not pay for an `atan`.
+    spread: f32,
 }
 
 impl Camera {
@@ -54,13 +56,14 @@ impl Camera {
             right_extent: right * (tan_half * aspect),
             up_extent: up * tan_half,
             pixel_scale: Vec2::new(2.0 / width as f32, 2.0 / height as f32),
+            spread: (2.0 * tan_half / height as f32).atan(),
         }
     }
 
     /// The angle one pixel subtends at the image centre, `atan(2 tan(fov / 2) / height)`:
     /// the spread of a camera ray's cone (see [`crate::texture::Cone`]).
     pub fn pixel_spread(&self) -> f32 {
-        (2.0 * self.tan_half / self.height as f32).atan()
+        self.spread
     }
 
     /// The unnormalised direction through image position `(px, py)` in pixels (pixel
