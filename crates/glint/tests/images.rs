@@ -154,19 +154,6 @@ fn scaled(mut desc: SceneDesc, s: f32) -> SceneDesc {
     desc
 }
 
-/// Fraction of pixels whose channels differ by more than `tol` (absolute or relative).
-fn fraction_different(a: &glint::Film, b: &glint::Film, tol: f32) -> f64 {
-    let bad = a
-        .pixels
-        .iter()
-        .zip(&b.pixels)
-        .filter(|(p, q)| {
-            ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0
-        })
-        .count();
-    bad as f64 / a.pixels.len() as f64
-}
-
 #[test]
 fn the_image_does_not_change_when_the_scene_is_scaled_by_1e3_or_1e_minus_3() {
     let desc = busy_scene(160, 120).desc;

@@ -137,19 +137,6 @@ fn shapes_scene(s: f32) -> SceneDesc {
     b.desc
 }
 
-/// Fraction of pixels whose channels differ by more than `tol` (absolute or relative).
-fn fraction_different(a: &glint::Film, b: &glint::Film, tol: f32) -> f64 {
-    let bad = a
-        .pixels
-        .iter()
-        .zip(&b.pixels)
-        .filter(|(p, q)| {
-            ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0
-        })
-        .count();
-    bad as f64 / a.pixels.len() as f64
-}
-
 #[test]
 fn the_new_shapes_look_the_same_at_1e3_and_1e_minus_3_times_the_size() {
     let render = |d: &SceneDesc| {

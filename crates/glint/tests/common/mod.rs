@@ -73,3 +73,16 @@ pub fn assert_rel(actual: f32, expected: f32, rel: f32) {
     let err = (actual - expected).abs() / expected.abs().max(1e-30);
     assert!(err <= rel, "got {actual}, expected {expected} (relative error {err:e} > {rel:e})");
 }
+
+/// Fraction of pixels whose channels differ by more than `tol` (absolute or relative).
+pub fn fraction_different(a: &glint::Film, b: &glint::Film, tol: f32) -> f64 {
+    let bad = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(p, q)| {
+            ((**p - **q).abs() - (p.abs().max(q.abs()) * tol + tol)).max_element() > 0.0
+        })
+        .count();
+    bad as f64 / a.pixels.len() as f64
+}
