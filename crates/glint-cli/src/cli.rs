@@ -51,7 +51,7 @@ pub enum Command {
     /// Open the interactive viewer: the scene ray traced live beside a 2D debug slice.
     #[command(long_about = VIEW_LONG_ABOUT, after_long_help = view_after_long_help())]
     View(ViewArgs),
-    /// Time primary, shadow and diffuse rays on one OBJ mesh, as shared/bench-rays.md
+    /// Time primary, shadow and diffuse rays on one OBJ mesh, as docs/bench-rays.md
     /// defines them, and print the checksums that show which geometry was hit.
     #[command(long_about = BENCH_LONG_ABOUT)]
     Bench(BenchArgs),
