@@ -125,24 +125,35 @@ mod tests {
     fn a_picked_pixel_on_the_glass_sphere_has_the_expected_segments() {
         let scene = default_scene();
         let cam = &scene.camera;
-        // objects[4] is the glass sphere at (1.0, -0.45, -3.6), radius 0.55.
-        let (px, py) = pixel_towards(cam, glint::math::Vec3::new(1.0, -0.45, -3.6));
+        // The default scene's glass sphere, wherever the scene file puts it.
+        let (glass, centre, radius) = scene
+            .primitives
+            .iter()
+            .enumerate()
+            .find_map(|(i, p)| match (&p.shape, &scene.materials[p.material as usize]) {
+                (
+                    glint::geometry::Shape::Sphere(s),
+                    glint::material::Material::Dielectric { .. },
+                ) => Some((i as u32, s.center, s.radius)),
+                _ => None,
+            })
+            .expect("the default scene has a glass sphere");
+        let (px, py) = pixel_towards(cam, centre);
         let tree = pick(&scene, cam, px, py);
         let segs = &tree.log.segments;
         assert_eq!(segs[0].kind, RayKind::Camera);
         assert_eq!(segs[0].parent, None);
         let hit = segs[0].hit.expect("the camera ray hits the glass");
-        assert_eq!(hit.prim, 4);
+        assert_eq!(hit.prim, glass);
         // The hit lies on the sphere, at the distance the ray travelled.
-        let centre = glint::math::Vec3::new(1.0, -0.45, -3.6);
-        assert!(((hit.p - centre).length() - 0.55).abs() < 1e-4);
+        assert!(((hit.p - centre).length() - radius).abs() < 1e-4);
         assert!((segs[0].origin + segs[0].dir * segs[0].t - hit.p).length() < 1e-4);
         // Glass: a reflected and a refracted child of the camera ray, and the refracted
         // ray leaves the sphere through its far side (hits prim 4 again from inside).
         let children: Vec<_> = segs.iter().filter(|s| s.parent == Some(0)).collect();
         let kinds: Vec<_> = children.iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [RayKind::Reflected, RayKind::Refracted]);
-        assert_eq!(children[1].hit.map(|h| h.prim), Some(4));
+        assert_eq!(children[1].hit.map(|h| h.prim), Some(glass));
         // Every parent index points backwards and every direction is unit length.
         for (i, s) in segs.iter().enumerate() {
             assert!(s.parent.is_none_or(|p| p < i));
@@ -150,7 +161,8 @@ mod tests {
         }
         let lines = listing(&tree, &scene.labels, &[]);
         assert_eq!(lines.len(), 1 + 2 * segs.len());
-        assert!(lines[2].contains("hit objects[4] (sphere)"), "{lines:?}");
+        let label = format!("hit objects[{glass}] (sphere)");
+        assert!(lines[2].contains(&label), "{lines:?}");
         assert!(lines.iter().all(|l| l.len() <= 72), "{lines:?}");
     }
 

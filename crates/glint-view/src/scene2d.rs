@@ -362,7 +362,16 @@ mod tests {
                 _ => None,
             })
             .collect();
-        assert_eq!(circles.len(), 4, "all four spheres cross the camera's height");
+        let crossing = scene
+            .primitives
+            .iter()
+            .filter(|p| match &p.shape {
+                Shape::Sphere(s) => (s.center.y - cam.position.y).abs() < s.radius,
+                _ => false,
+            })
+            .count();
+        assert!(crossing >= 2, "the default scene has spheres at the camera's height");
+        assert_eq!(circles.len(), crossing, "every sphere crossing the slice is a circle");
         let mut checked = 0;
         for it in &list.items {
             let (Style::Primary, Geom::Line(a, b), Some(prim)) = (it.style, it.geom, it.prim)
