@@ -35,6 +35,8 @@ pub mod ray_log;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+#[cfg(test)]
+mod test_rng;
 pub mod texture;
 
 pub use desc::{SceneDesc, SceneError};

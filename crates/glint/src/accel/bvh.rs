@@ -386,29 +386,7 @@ fn partition(items: &[Item], slots: &mut [u32], split: &Split) -> usize {
 mod tests {
     use super::*;
     use crate::geometry::{RayTri, Sphere};
-
-    /// xorshift32 in [0, 1): the tests' own random numbers.
-    struct Rng(u32);
-
-    impl Rng {
-        fn next(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 17;
-            self.0 ^= self.0 << 5;
-            (self.0 >> 8) as f32 / (1u32 << 24) as f32
-        }
-        fn vec(&mut self, scale: f32) -> Vec3 {
-            Vec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * scale
-        }
-        fn dir(&mut self) -> Vec3 {
-            loop {
-                let v = self.vec(2.0);
-                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                    return v.normalize();
-                }
-            }
-        }
-    }
+    use crate::test_rng::Rng;
 
     fn tri_bounds(t: &[Vec3; 3]) -> Aabb {
         Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])

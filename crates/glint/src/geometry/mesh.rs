@@ -278,6 +278,7 @@ impl Mesh {
 mod tests {
     use super::*;
     use crate::obj::{Corner, NONE, Records};
+    use crate::test_rng::Rng;
 
     fn corner(v: u32) -> Corner {
         Corner { v, t: NONE, n: NONE }
@@ -316,17 +317,6 @@ mod tests {
             ]);
         }
         m
-    }
-
-    struct Rng(u32);
-
-    impl Rng {
-        fn next(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 17;
-            self.0 ^= self.0 << 5;
-            (self.0 >> 8) as f32 / (1u32 << 24) as f32
-        }
     }
 
     /// The watertight test's promise: no ray from inside a closed mesh escapes through
