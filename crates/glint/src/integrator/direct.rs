@@ -13,13 +13,21 @@ pub(crate) struct Candidate {
     pub shadow: Ray,
     pub from: Leaving,
     pub t_max: f32,
-    /// `BRDF * E * cos` for a point or directional light; `BRDF * Le * cos / pdf` for an
-    /// emitter sample.
-    pub contribution: Rgb,
+    /// `E * cos` for a point or directional light, `Le * cos / pdf` for an emitter sample:
+    /// the BRDF is left out so that it is evaluated only for unblocked lights.
+    pub incident: Rgb,
     /// Solid-angle density of the light sample (emitters only; 0 for delta lights).
     pub pdf: f32,
     /// The direction toward the light.
     pub wi: Vec3,
+}
+
+impl Candidate {
+    /// What the light adds at `at` once its shadow ray is known to be unblocked.
+    #[inline]
+    pub fn contribution(&self, at: &Receiver) -> Rgb {
+        eval_brdf(at.material, at.albedo, at.n, at.wo, self.wi) * self.incident
+    }
 }
 
 /// The surface being lit.
@@ -41,9 +49,9 @@ pub(crate) fn delta_light(scene: &Scene, light: &Light, at: &Receiver) -> Option
         return None;
     }
     let (shadow, from) = scene.spawn(at.it, ls.wi);
-    let contribution = eval_brdf(at.material, at.albedo, at.n, at.wo, ls.wi) * ls.irradiance * cos;
+    let incident = ls.irradiance * cos;
     // The light is a point (or at infinity): nothing beyond it can block it.
-    Some(Candidate { shadow, from, t_max: ls.distance, contribution, pdf: 0.0, wi: ls.wi })
+    Some(Candidate { shadow, from, t_max: ls.distance, incident, pdf: 0.0, wi: ls.wi })
 }
 
 /// One sample of the emissive primitive `prim`, from two uniform numbers.
@@ -62,12 +70,11 @@ pub(crate) fn emitter_light(scene: &Scene, prim: u32, at: &Receiver, u: Vec2) ->
     let (shadow, from) = scene.spawn(at.it, s.wi);
     // Stop short of the emitter itself, by pbrt's relative shadow epsilon.
     let t_max = s.distance * (1.0 - 1e-4);
-    let f = eval_brdf(at.material, at.albedo, at.n, at.wo, s.wi);
     Some(Candidate {
         shadow,
         from,
         t_max,
-        contribution: f * radiance * (cos / s.pdf),
+        incident: radiance * (cos / s.pdf),
         pdf: s.pdf,
         wi: s.wi,
     })

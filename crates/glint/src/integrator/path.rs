@@ -98,7 +98,7 @@ impl Integrator for PathTracer {
                         if let Some(c) = delta_light(scene, light, &at) {
                             counters.rays += 1;
                             if !scene.occluded(&c.shadow, c.t_max, c.from) {
-                                l += throughput * c.contribution;
+                                l += throughput * c.contribution(&at);
                             }
                         }
                     }
@@ -109,7 +109,7 @@ impl Integrator for PathTracer {
                             if !scene.occluded(&c.shadow, c.t_max, c.from) {
                                 let w =
                                     power_heuristic(c.pdf, brdf_pdf(material, albedo, n, wo, c.wi));
-                                l += throughput * c.contribution * w;
+                                l += throughput * c.contribution(&at) * w;
                             }
                         }
                     }

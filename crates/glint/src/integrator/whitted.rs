@@ -191,14 +191,14 @@ impl<O: Observer> Ctx<'_, O> {
         let mut sum = Rgb::ZERO;
         for (index, light) in scene.lights.iter().enumerate() {
             if let Some(c) = delta_light(scene, light, &at) {
-                sum += self.unless_blocked(&c, Some(index), id);
+                sum += self.unless_blocked(&c, &at, Some(index), id);
             }
         }
         if scene.settings.area_lights {
             for &e in &scene.emitters {
                 let u = self.rng.next2();
                 if let Some(c) = emitter_light(scene, e, &at, u) {
-                    sum += self.unless_blocked(&c, None, id);
+                    sum += self.unless_blocked(&c, &at, None, id);
                 }
             }
         }
@@ -209,6 +209,7 @@ impl<O: Observer> Ctx<'_, O> {
     fn unless_blocked(
         &mut self,
         c: &Candidate,
+        at: &Receiver,
         light: Option<usize>,
         parent: Option<usize>,
     ) -> Rgb {
@@ -216,7 +217,7 @@ impl<O: Observer> Ctx<'_, O> {
         if O::ENABLED {
             self.log_shadow(&c.shadow, c.t_max, c.from, light, parent);
         }
-        if self.scene.occluded(&c.shadow, c.t_max, c.from) { Rgb::ZERO } else { c.contribution }
+        if self.scene.occluded(&c.shadow, c.t_max, c.from) { Rgb::ZERO } else { c.contribution(at) }
     }
 
     /// Records a shadow ray with what blocks it, found by a closest-hit query (only when
