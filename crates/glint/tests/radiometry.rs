@@ -186,28 +186,18 @@ fn emitters_show_their_front_only_unless_two_sided() {
     // Front +z faces the camera at the origin.
     let front = Builder::new(1, 1).emissive("e", Rgb::splat(3.0)).object(quad(-2.0), "e").render();
     assert_eq!(front.pixel(0, 0), Rgb::splat(3.0));
-    let back = Builder::new(1, 1)
-        .emissive("e", Rgb::splat(3.0))
-        .object(
-            ShapeDesc::Quad {
-                corner: v(-1.0, -1.0, -2.0),
-                edge_u: v(0.0, 2.0, 0.0),
-                edge_v: v(2.0, 0.0, 0.0),
-            },
-            "e",
-        )
-        .render();
+    // The same quad with its edges swapped faces away from the camera.
+    let backward = ShapeDesc::Quad {
+        corner: v(-1.0, -1.0, -2.0),
+        edge_u: v(0.0, 2.0, 0.0),
+        edge_v: v(2.0, 0.0, 0.0),
+    };
+    let back =
+        Builder::new(1, 1).emissive("e", Rgb::splat(3.0)).object(backward.clone(), "e").render();
     assert_eq!(back.pixel(0, 0), Rgb::ZERO);
     let two = Builder::new(1, 1)
         .material("e", MaterialKind::Emissive { radiance: Rgb::splat(3.0), two_sided: true })
-        .object(
-            ShapeDesc::Quad {
-                corner: v(-1.0, -1.0, -2.0),
-                edge_u: v(0.0, 2.0, 0.0),
-                edge_v: v(2.0, 0.0, 0.0),
-            },
-            "e",
-        )
+        .object(backward.clone(), "e")
         .render();
     assert_eq!(two.pixel(0, 0), Rgb::splat(3.0));
 }
