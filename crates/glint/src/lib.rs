@@ -22,7 +22,6 @@ pub mod accel;
 pub mod bench;
 pub mod camera;
 pub mod desc;
-pub mod emitter;
 pub mod film;
 pub mod geometry;
 pub mod integrator;

@@ -110,3 +110,96 @@ fn quad_area_light_matches_the_rectangle_form_factor() {
     let got = mean(&b.render());
     assert!((got - expected).abs() < 0.02 * expected, "{got} vs {expected}");
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("glint-path-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A flat two-triangle mesh whose vertex normals all lean toward +x by `lean` radians,
+/// lit by a directional light from straight above. Nothing else is in the scene and the
+/// background is black, so every bounce escapes and the pixel is exactly the Lambert
+/// term with the *shading* normal: `a / pi * E * cos(lean)`. With the geometric normal
+/// it would be `a / pi * E`.
+fn tilted_normals_quad(integrator: IntegratorKind, lean: f32) -> f32 {
+    let dir = temp_dir(&format!("tilted-{integrator:?}"));
+    let (s, c) = lean.sin_cos();
+    let obj = format!(
+        "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nvn {s} {c} 0\n\
+         f 1//1 3//1 2//1\nf 1//1 4//1 3//1\n"
+    );
+    std::fs::write(dir.join("quad.obj"), obj).unwrap();
+    let mut b = floor_under_camera(3);
+    b.desc.file = dir.join("test.toml");
+    b.desc.objects.clear();
+    b = b
+        .object(
+            ShapeDesc::Mesh {
+                path: "quad.obj".into(),
+                translate: v(0.0, 0.0, 0.0),
+                scale: v(1.0, 1.0, 1.0),
+                rotate_y: 0.0,
+            },
+            "d",
+        )
+        .light(LightDesc::Directional {
+            direction: v(0.0, -1.0, 0.0),
+            irradiance: Rgb::splat(2.0),
+        });
+    b.desc.render.integrator = integrator;
+    b.desc.render.samples = 4;
+    b.render().pixel(1, 1).x
+}
+
+#[test]
+fn path_tracing_shades_a_smooth_mesh_with_its_interpolated_normals() {
+    let lean = 0.6f32;
+    let expected = 0.6 / PI * 2.0 * lean.cos();
+    assert_rel(tilted_normals_quad(IntegratorKind::Path, lean), expected, 1e-4);
+    assert_rel(tilted_normals_quad(IntegratorKind::Whitted, lean), expected, 1e-4);
+}
+
+/// A coarse octahedron with its vertex normals pointing out from the centre (a sphere
+/// seen through eight faces), path traced one event deep under a directional light from
+/// +y: the pixel is the Lambert term with the normal interpolated by hand.
+#[test]
+fn a_path_traced_smooth_octahedron_takes_its_light_through_the_interpolated_normal() {
+    let dir = temp_dir("octa");
+    let obj = "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n\
+               vn 1 0 0\nvn -1 0 0\nvn 0 1 0\nvn 0 -1 0\nvn 0 0 1\nvn 0 0 -1\n\
+               f 1//1 3//3 5//5\nf 3//3 2//2 5//5\nf 2//2 4//4 5//5\nf 4//4 1//1 5//5\n\
+               f 3//3 1//1 6//6\nf 2//2 3//3 6//6\nf 4//4 2//2 6//6\nf 1//1 4//4 6//6\n";
+    std::fs::write(dir.join("octa.obj"), obj).unwrap();
+    // A narrow camera on the +z side looks at the point p = (0.2, 0.3, 0.5) of the face
+    // (+x, +y, +z), along the face's normal, so the ray hits p itself.
+    let p = v(0.2, 0.3, 0.5);
+    let face_n = v(1.0, 1.0, 1.0).normalize();
+    let mut b = Builder::new(1, 1)
+        .camera(p + face_n * 3.0, p, v(0.0, 1.0, 0.0), 0.01)
+        .diffuse("d", Rgb::splat(0.5));
+    b.desc.file = dir.join("test.toml");
+    b = b
+        .object(
+            ShapeDesc::Mesh {
+                path: "octa.obj".into(),
+                translate: v(0.0, 0.0, 0.0),
+                scale: v(1.0, 1.0, 1.0),
+                rotate_y: 0.0,
+            },
+            "d",
+        )
+        .light(LightDesc::Directional {
+            direction: v(0.0, -1.0, 0.0),
+            irradiance: Rgb::splat(3.0),
+        });
+    b.desc.render.integrator = IntegratorKind::Path;
+    b.desc.render.samples = 1;
+    b.desc.render.max_depth = 1;
+    // Barycentrics of p on the face (1,0,0), (0,1,0), (0,0,1) are its coordinates, so the
+    // interpolated normal is normalize(0.2 x + 0.3 y + 0.5 z).
+    let ns = p.normalize();
+    let expected = 0.5 / PI * 3.0 * ns.y;
+    // max_depth 1: the direct light at the first hit only.
+    assert_rel(b.render().pixel(0, 0).x, expected, 2e-3);
+}

@@ -68,7 +68,41 @@ impl AaBox {
         let p = p.clamp(self.min, self.max);
         let mut ng = Vec3::ZERO;
         ng[axis] = sign;
-        SurfacePoint::new(p, p.abs() * gamma(3), ng)
+        let (a, c) = face_axes(axis);
+        let e = self.max - self.min;
+        let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
+        dpdu[a] = e[a];
+        dpdv[c] = e[c];
+        SurfacePoint::new(p, p.abs() * gamma(3), ng).with_uv(self.uv(p, ng), dpdu, dpdv)
+    }
+
+    pub fn area(&self) -> f32 {
+        let e = self.max - self.min;
+        2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+    }
+
+    /// A point uniform by area and its outward normal: a face with probability by its
+    /// area, then uniform on it.
+    pub fn sample_area(&self, u: Vec2) -> (Vec3, Vec3) {
+        let e = self.max - self.min;
+        let areas = [e.y * e.z, e.x * e.z, e.x * e.y];
+        let total = areas[0] + areas[1] + areas[2];
+        let mut pick = u.x * 2.0 * total;
+        let mut face = 0;
+        while face < 5 && pick >= areas[face / 2] {
+            pick -= areas[face / 2];
+            face += 1;
+        }
+        let axis = face / 2;
+        let v = ((pick / areas[axis]).clamp(0.0, 1.0), u.y);
+        let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut p = self.min;
+        p[axis] = if face % 2 == 1 { self.max[axis] } else { self.min[axis] };
+        p[a1] = self.min[a1] + e[a1] * v.0;
+        p[a2] = self.min[a2] + e[a2] * v.1;
+        let mut n = Vec3::ZERO;
+        n[axis] = if face % 2 == 1 { 1.0 } else { -1.0 };
+        (p, n)
     }
 
     /// On a face of normal axis k, (u, v) are the other two coordinates scaled to [0, 1]
@@ -82,6 +116,16 @@ impl AaBox {
         } else {
             Vec2::new(rel.x, rel.y)
         }
+    }
+}
+
+/// The axes (u, v) follow on a face whose normal is along `axis`: (z, y) on the x faces,
+/// (x, z) on the y faces, (x, y) on the z faces, as [`AaBox::uv`].
+fn face_axes(axis: usize) -> (usize, usize) {
+    match axis {
+        0 => (2, 1),
+        1 => (0, 2),
+        _ => (0, 1),
     }
 }
 

@@ -3,10 +3,7 @@ use crate::math::{Aabb, Ray, Vec3, gamma};
 use glam::Vec2;
 use std::f32::consts::PI;
 
-/// Which part of a cylinder a hit is on, kept in [`Hit::a`].
-const SIDE: f32 = 0.0;
-const BASE_CAP: f32 = 1.0;
-const TOP_CAP: f32 = 2.0;
+use super::part::{CYLINDER_BASE as BASE_CAP, CYLINDER_SIDE as SIDE, CYLINDER_TOP as TOP_CAP};
 
 /// A capped cylinder around the segment from `base` to `top`: a convex solid, correct for
 /// rays from outside and from inside.
@@ -53,7 +50,7 @@ impl Cylinder {
     /// Entry and exit of the line `o + t d` through the solid, with the part of each, or
     /// `None` when the line misses it.
     #[inline]
-    fn interval(&self, ray: &Ray) -> Option<((f32, f32), (f32, f32))> {
+    fn interval(&self, ray: &Ray) -> Option<((f32, u32), (f32, u32))> {
         let oc = ray.o - self.base;
         let oa = oc.dot(self.axis);
         let da = ray.d.dot(self.axis);
@@ -103,14 +100,14 @@ impl Cylinder {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let ((near, near_part), (far, far_part)) = self.interval(ray)?;
         let (t, part) = if near > 0.0 { (near, near_part) } else { (far, far_part) };
-        (t > 0.0 && t < t_max).then_some(Hit::new(t, part, 0.0))
+        (t > 0.0 && t < t_max).then_some(Hit::with_part(t, 0.0, 0.0, part))
     }
 
     /// The exit only: the ray starts on the cylinder and goes in.
     #[inline]
     pub fn intersect_exit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let (_, (far, part)) = self.interval(ray)?;
-        (far > 0.0 && far < t_max).then_some(Hit::new(far, part, 0.0))
+        (far > 0.0 && far < t_max).then_some(Hit::with_part(far, 0.0, 0.0, part))
     }
 
     /// The hit point re-projected onto the side or cap it is on, and the outward normal.
@@ -119,14 +116,14 @@ impl Cylinder {
         let along = q.dot(self.axis);
         let across = q - self.axis * along;
         // Re-project onto the part that was hit, so the error no longer grows with t.
-        let (local, ng) = if hit.a == SIDE {
+        let (local, ng) = if hit.part == SIDE {
             let len = across.length();
             let n = if len > 0.0 { across / len } else { self.u_ref };
             (self.axis * along.clamp(0.0, self.height) + n * self.radius, n)
         } else {
             let len = across.length();
             let across = if len > self.radius { across * (self.radius / len) } else { across };
-            if hit.a == TOP_CAP {
+            if hit.part == TOP_CAP {
                 (self.axis * self.height + across, self.axis)
             } else {
                 (across, -self.axis)
@@ -134,7 +131,19 @@ impl Cylinder {
         };
         let p = self.base + local;
         let p_err = (self.base.abs() + local.abs()) * gamma(7);
-        SurfacePoint::new(p, p_err, ng)
+        let uv = self.uv(p, hit);
+        // The radial direction at the point; u turns it by 2 pi toward `axis x radial`.
+        let across = local - self.axis * local.dot(self.axis);
+        let rho = across.length();
+        let radial = if rho > 0.0 { across / rho } else { self.u_ref };
+        let around = self.axis.cross(radial);
+        let (dpdu, dpdv) = if hit.part == SIDE {
+            (around * (2.0 * PI * self.radius), self.axis * self.height)
+        } else {
+            // v is the distance from the axis over the radius.
+            (around * (2.0 * PI * rho), radial * self.radius)
+        };
+        SurfacePoint::new(p, p_err, ng).with_uv(uv, dpdu, dpdv)
     }
 
     /// `u` is the angle around the axis over 2 pi, from [`reference_direction`] toward
@@ -149,7 +158,7 @@ impl Cylinder {
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
-        let v = if hit.a == SIDE {
+        let v = if hit.part == SIDE {
             q.dot(self.axis) / self.height
         } else {
             (x * x + y * y).sqrt() / self.radius
@@ -303,7 +312,7 @@ mod tests {
     #[test]
     fn uv_angle_height_and_cap_radius() {
         let c = upright();
-        let side = Hit::new(1.0, SIDE, 0.0);
+        let side = Hit::with_part(1.0, 0.0, 0.0, SIDE);
         // +x is u = 0, -z a quarter turn (as the sphere), half way up v = 0.5.
         let uv = c.uv(Vec3::new(0.5, 1.0, -3.0), &side);
         assert_relative_eq!(uv.x, 0.0);
@@ -311,7 +320,7 @@ mod tests {
         let uv = c.uv(Vec3::new(0.0, 0.5, -3.5), &side);
         assert_relative_eq!(uv.x, 0.25, max_relative = 1e-6);
         assert_relative_eq!(uv.y, 0.25);
-        let cap = Hit::new(1.0, TOP_CAP, 0.0);
+        let cap = Hit::with_part(1.0, 0.0, 0.0, TOP_CAP);
         let uv = c.uv(Vec3::new(-0.25, 2.0, -3.0), &cap);
         assert_relative_eq!(uv.x, 0.5, max_relative = 1e-6);
         assert_relative_eq!(uv.y, 0.5, max_relative = 1e-6);

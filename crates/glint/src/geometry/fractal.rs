@@ -185,7 +185,12 @@ impl Fractal {
         let world = self.center + p * self.scale;
         // The point is within the hit threshold of the surface, plus rounding.
         let p_err = Vec3::splat(self.hit_epsilon()) + (world.abs() + self.center.abs()) * gamma(4);
-        SurfacePoint::new(world, p_err, n)
+        // As the box: (u, v) are two coordinates over the cube's edge of 2 * scale.
+        let (a, c) = face_axes(n);
+        let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
+        dpdu[a] = 2.0 * self.scale;
+        dpdv[c] = 2.0 * self.scale;
+        SurfacePoint::new(world, p_err, n).with_uv(self.uv(world, n), dpdu, dpdv)
     }
 
     /// As the box: on a surface whose normal is mostly along axis k, `(u, v)` are the
@@ -194,14 +199,8 @@ impl Fractal {
     pub fn uv(&self, p: Vec3, ng: Vec3) -> Vec2 {
         let rel =
             ((p - self.center) / self.scale * 0.5 + Vec3::splat(0.5)).clamp(Vec3::ZERO, Vec3::ONE);
-        let n = ng.abs();
-        if n.x >= n.y && n.x >= n.z {
-            Vec2::new(rel.z, rel.y)
-        } else if n.y >= n.z {
-            Vec2::new(rel.x, rel.z)
-        } else {
-            Vec2::new(rel.x, rel.y)
-        }
+        let (a, c) = face_axes(ng);
+        Vec2::new(rel[a], rel[c])
     }
 
     /// The sponge's cube.
@@ -215,6 +214,19 @@ impl Fractal {
         let edge = 2.0 * self.scale;
         let n = self.iterations as i32;
         edge * edge * (2.0 * (20.0f32 / 9.0).powi(n) + 4.0 * (8.0f32 / 9.0).powi(n))
+    }
+}
+
+/// The coordinates (u, v) follow on a surface whose normal is mostly along axis k: (z, y)
+/// facing x, (x, z) facing y, (x, y) facing z.
+fn face_axes(ng: Vec3) -> (usize, usize) {
+    let n = ng.abs();
+    if n.x >= n.y && n.x >= n.z {
+        (2, 1)
+    } else if n.y >= n.z {
+        (0, 2)
+    } else {
+        (0, 1)
     }
 }
 

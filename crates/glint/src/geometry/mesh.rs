@@ -258,7 +258,33 @@ impl Mesh {
             // On the side of the geometric front, whichever way the file wound it.
             sp.ns = if ns.dot(ng) < 0.0 { -ns } else { ns };
         }
-        sp
+        let (uv, dpdu, dpdv) = self.uv_frame(v, hit);
+        sp.with_uv(uv, dpdu, dpdv)
+    }
+
+    /// The uv of a hit on triangle `v` and its tangents: with OBJ `vt`, `dp/du` and
+    /// `dp/dv` solve `p_i - p_2 = (u_i - u_2) dp/du + (v_i - v_2) dp/dv` for i = 0, 1
+    /// (pbrt's triangle); without, or where the `vt` are degenerate, uv are the
+    /// barycentrics `(b1, b2)` and the tangents the edges from vertex 0.
+    fn uv_frame(&self, v: &[Vec3; 3], hit: &Hit) -> (Vec2, Vec3, Vec3) {
+        let edges = (v[1] - v[0], v[2] - v[0]);
+        if let Some(&[i0, i1, i2]) = self.uv_idx.get(hit.part as usize)
+            && i0 != obj::NONE
+        {
+            let t = |i: u32| self.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO);
+            let (t0, t1, t2) = (t(i0), t(i1), t(i2));
+            let uv = t0 * (1.0 - hit.a - hit.b) + t1 * hit.a + t2 * hit.b;
+            let (d02, d12) = (t0 - t2, t1 - t2);
+            let (p02, p12) = (v[0] - v[2], v[1] - v[2]);
+            let det = d02.x * d12.y - d02.y * d12.x;
+            let dpdu = (p02 * d12.y - p12 * d02.y) / det;
+            let dpdv = (p12 * d02.x - p02 * d12.x) / det;
+            if det != 0.0 && dpdu.is_finite() && dpdv.is_finite() {
+                return (uv, dpdu, dpdv);
+            }
+            return (uv, edges.0, edges.1);
+        }
+        (Vec2::new(hit.a, hit.b), edges.0, edges.1)
     }
 
     /// The interpolated OBJ `vt` at a hit, or its barycentrics `(b1, b2)` where the

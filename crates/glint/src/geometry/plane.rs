@@ -39,7 +39,8 @@ impl Plane {
         // Project back onto the plane so the error no longer grows with t.
         let p = p - self.normal * (self.normal.dot(p) + self.offset);
         let p_err = (p.abs() + (self.normal * self.offset).abs()) * gamma(8);
-        SurfacePoint::new(p, p_err, self.normal)
+        // u and v are linear in P along orthonormal axes, which are then dp/du and dp/dv.
+        SurfacePoint::new(p, p_err, self.normal).with_uv(self.uv(p), self.u_axis, self.v_axis)
     }
 
     pub fn uv(&self, p: Vec3) -> Vec2 {

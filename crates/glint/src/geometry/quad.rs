@@ -1,6 +1,7 @@
 use super::triangle::non_degenerate_normal;
 use super::{Hit, SurfacePoint};
 use crate::math::{Aabb, Ray, Vec3};
+use glam::Vec2;
 
 /// The parallelogram `corner + s * edge_u + t * edge_v`, `s, t` in [0, 1]; front
 /// `edge_u x edge_v`.
@@ -42,7 +43,21 @@ impl Quad {
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let p = self.corner + self.edge_u * hit.a + self.edge_v * hit.b;
         let p_err = super::affine_err(self.corner, self.edge_u, hit.a, self.edge_v, hit.b);
-        SurfacePoint::new(p, p_err, self.n)
+        // (u, v) = (s, t), so dp/du and dp/dv are the edges.
+        SurfacePoint::new(p, p_err, self.n).with_uv(
+            Vec2::new(hit.a, hit.b),
+            self.edge_u,
+            self.edge_v,
+        )
+    }
+
+    pub fn area(&self) -> f32 {
+        self.edge_u.cross(self.edge_v).length()
+    }
+
+    /// A point uniform by area, from two uniform numbers.
+    pub fn sample_area(&self, u: Vec2) -> Vec3 {
+        self.corner + self.edge_u * u.x + self.edge_v * u.y
     }
 
     pub fn bounds(&self) -> Aabb {

@@ -1,5 +1,6 @@
-use super::{Hit, SurfacePoint};
-use crate::math::{Aabb, Ray, Vec3, gamma};
+use super::{Hit, ShapeSample, SurfacePoint};
+use crate::math::{Aabb, Frame, Ray, Vec3, gamma};
+use crate::sampling::uniform_cone;
 use glam::Vec2;
 use std::f32::consts::PI;
 
@@ -62,7 +63,55 @@ impl Sphere {
         let local = if len > 0.0 { local * (self.radius / len) } else { Vec3::Y * self.radius };
         let p = self.center + local;
         let p_err = local.abs() * gamma(5) + p.abs() * gamma(1);
-        SurfacePoint::new(p, p_err, local / self.radius)
+        let d = local / self.radius;
+        let uv = self.uv(p);
+        // d = (sin t cos f, cos t, -sin t sin f) with f = 2 pi u, t = pi v, so
+        // dp/du = 2 pi r dd/df and dp/dv = pi r dd/dt.
+        let (sin_t, cos_t) = (uv.y * PI).sin_cos();
+        let (sin_f, cos_f) = (uv.x * 2.0 * PI).sin_cos();
+        let dpdu = Vec3::new(d.z, 0.0, -d.x) * (2.0 * PI * self.radius);
+        let dpdv = Vec3::new(cos_t * cos_f, -sin_t, -cos_t * sin_f) * (PI * self.radius);
+        SurfacePoint::new(p, p_err, d).with_uv(uv, dpdu, dpdv)
+    }
+
+    pub fn area(&self) -> f32 {
+        4.0 * PI * self.radius * self.radius
+    }
+
+    /// A point of the sphere for the reference point `r`: seen from outside, uniform in the
+    /// cone of directions that hit it (pbrt's method: no sample is wasted on the far side);
+    /// from inside or on it, uniform by area.
+    pub fn sample(&self, r: Vec3, u: Vec2) -> Option<ShapeSample> {
+        let to_c = self.center - r;
+        let d2 = to_c.length_squared();
+        let r2 = self.radius * self.radius;
+        if d2 > r2 {
+            let d = d2.sqrt();
+            let sin2_max = r2 / d2;
+            let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+            let local = uniform_cone(u, cos_max);
+            let wi = Frame::from_z(to_c / d).to_world(local);
+            // Distance to the near intersection along wi, from the triangle (r, c, p).
+            let cos = local.z;
+            let along = d * cos - (r2 - d2 * (1.0 - cos * cos)).max(0.0).sqrt();
+            let p = r + wi * along;
+            let n = (p - self.center).normalize_or(-wi);
+            let pdf = 1.0 / cone_solid_angle(sin2_max);
+            return Some(ShapeSample { p, n, wi, distance: along, pdf });
+        }
+        let z = 1.0 - 2.0 * u.x;
+        let sin = (1.0 - z * z).max(0.0).sqrt();
+        let phi = 2.0 * PI * u.y;
+        let n = Vec3::new(sin * phi.cos(), sin * phi.sin(), z);
+        ShapeSample::by_area(r, self.center + n * self.radius, n, self.area())
+    }
+
+    /// The density [`Sphere::sample`] gives every direction of the cone from `r`, or `None`
+    /// from inside the sphere (where it samples by area).
+    pub fn cone_pdf(&self, r: Vec3) -> Option<f32> {
+        let d2 = (self.center - r).length_squared();
+        let r2 = self.radius * self.radius;
+        (d2 > r2).then(|| 1.0 / cone_solid_angle(r2 / d2))
     }
 
     pub fn uv(&self, p: Vec3) -> Vec2 {
@@ -80,6 +129,17 @@ impl Sphere {
             max: self.center + Vec3::splat(self.radius),
         }
     }
+}
+
+/// Below this `sin^2` of a sphere's half-angle, `1 - cos` is taken from its series: the
+/// direct difference loses every digit for small or distant spheres.
+const SMALL_SIN2: f32 = 1e-4;
+
+/// The solid angle of a cone of half-angle `asin(sqrt(sin2_max))`.
+fn cone_solid_angle(sin2_max: f32) -> f32 {
+    let one_minus_cos =
+        if sin2_max < SMALL_SIN2 { 0.5 * sin2_max } else { 1.0 - (1.0 - sin2_max).max(0.0).sqrt() };
+    2.0 * PI * one_minus_cos
 }
 
 #[cfg(test)]

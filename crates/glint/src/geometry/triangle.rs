@@ -1,5 +1,7 @@
 use super::{Hit, RayTri, SurfacePoint};
 use crate::math::{Aabb, Ray, Vec3, gamma};
+use crate::sampling::uniform_triangle;
+use glam::Vec2;
 
 /// A triangle `v[0], v[1], v[2]`; its front is `(v[1] - v[0]) x (v[2] - v[0])`.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,7 +31,18 @@ impl Triangle {
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let (p0, e1, e2) = (self.v[0], self.v[1] - self.v[0], self.v[2] - self.v[0]);
         let p = p0 + e1 * hit.a + e2 * hit.b;
-        SurfacePoint::new(p, super::affine_err(p0, e1, hit.a, e2, hit.b), self.n)
+        // (u, v) are the barycentrics of vertices 1 and 2, so dp/du and dp/dv are the edges.
+        SurfacePoint::new(p, super::affine_err(p0, e1, hit.a, e2, hit.b), self.n).with_uv(
+            Vec2::new(hit.a, hit.b),
+            e1,
+            e2,
+        )
+    }
+
+    /// A point uniform by area, from two uniform numbers.
+    pub fn sample_area(&self, u: Vec2) -> Vec3 {
+        let b = uniform_triangle(u);
+        self.v[0] + (self.v[1] - self.v[0]) * b.x + (self.v[2] - self.v[0]) * b.y
     }
 
     pub fn area(&self) -> f32 {

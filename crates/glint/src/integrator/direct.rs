@@ -1,7 +1,6 @@
 //! Direct light at a diffuse or phong hit, shared by both integrators: what one light
 //! would add, and the shadow ray that decides whether it does.
 
-use crate::emitter;
 use crate::light::Light;
 use crate::material::{Material, eval_brdf};
 use crate::math::{Ray, Rgb, Vec3};
@@ -61,7 +60,7 @@ pub(crate) fn emitter_light(scene: &Scene, prim: u32, at: &Receiver, u: Vec2) ->
     let Material::Emissive { radiance, two_sided } = scene.materials[p.material as usize] else {
         return None;
     };
-    let s = emitter::sample(&p.shape, at.it.surface.p, u)?;
+    let s = p.shape.sample(at.it.surface.p, u)?;
     let cos = at.n.dot(s.wi);
     // Emitters shine from their front only, unless two-sided.
     if cos <= 0.0 || s.pdf <= 0.0 || !(two_sided || s.n.dot(s.wi) < 0.0) {

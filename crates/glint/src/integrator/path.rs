@@ -8,7 +8,6 @@
 
 use super::direct::{Receiver, delta_light, emitter_light};
 use super::{Counters, Integrator};
-use crate::emitter;
 use crate::material::{Material, brdf_pdf, fresnel_dielectric, reflect, refract, sample_brdf};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampling::SampleStream;
@@ -69,13 +68,17 @@ impl Integrator for PathTracer {
             let wo = -ray.d;
             let ng = it.surface.ng;
             let front = ng.dot(wo) > 0.0;
+            // As Whitted: shade on the side the ray arrived from, with the shading normal
+            // (a smooth mesh's interpolated one) unless it faces away from the viewer.
             let n = if front { ng } else { -ng };
+            let ns = if front { it.surface.ns } else { -it.surface.ns };
+            let n = if ns.dot(wo) > 0.0 { ns } else { n };
 
             if let Material::Emissive { radiance, two_sided } = material {
                 if front || *two_sided {
                     let weight = match arrival {
-                        Arrival::Brdf { p, pdf } if emitter::is_sampleable(&prim.shape) => {
-                            power_heuristic(pdf, emitter::pdf(&prim.shape, p, it.surface.p, ng))
+                        Arrival::Brdf { p, pdf } if prim.shape.is_sampleable() => {
+                            power_heuristic(pdf, prim.shape.pdf(p, it.surface.p, ng))
                         }
                         _ => 1.0,
                     };

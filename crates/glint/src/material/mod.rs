@@ -44,7 +44,9 @@ impl Material {
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
             Material::Diffuse { albedo } | Material::Phong { albedo, .. } => Some(albedo),
-            _ => None,
+            Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => {
+                None
+            }
         }
     }
 
@@ -80,7 +82,11 @@ pub fn eval_brdf(material: &Material, albedo: Rgb, n: Vec3, wo: Vec3, wi: Vec3) 
             let cos_alpha = reflect(wi, n).dot(wo).max(0.0);
             diffuse + specular * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent))
         }
-        _ => diffuse,
+        Material::Diffuse { .. } => diffuse,
+        // Not lit by direct light: their scattering is a delta (or none at all).
+        Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => {
+            Rgb::ZERO
+        }
     }
 }
 

@@ -22,7 +22,9 @@ fn diffuse_probability(material: &Material, albedo: Rgb) -> f32 {
             let (d, s) = (luminance(albedo), luminance(specular));
             if d + s > 0.0 { d / (d + s) } else { 1.0 }
         }
-        _ => 1.0,
+        Material::Diffuse { .. } => 1.0,
+        // Never sampled here (the integrators scatter them themselves): no diffuse lobe.
+        Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => 0.0,
     }
 }
 

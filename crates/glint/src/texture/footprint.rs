@@ -12,22 +12,24 @@
 //! coordinates is `cone width * uv density / |cos(incidence)|`, the `1 / cos` stretching
 //! the footprint along the direction the surface is seen at a slant. The uv density
 //! (texture coordinates per unit of length) is the square root of the uv-to-world area
-//! ratio: 1 on a plane, `1 / sqrt(|edge_u x edge_v|)` on a quad or triangle,
-//! `1 / (pi r sqrt(2 sin(theta)))` on a sphere, `1 / sqrt(a b)` on a box face of sides
-//! `a`, `b`. A trilinear texture then reads the MIP level `log2(width * scale *
-//! sqrt(w h))`. All of it is computed only for materials with a trilinear texture.
+//! ratio, `1 / sqrt(|dp/du x dp/dv|)` from the tangents every shape's surface query gives
+//! ([`SurfacePoint::uv_density`]): 1 on a plane, `1 / sqrt(|edge_u x edge_v|)` on a quad
+//! or triangle, `1 / (pi r sqrt(2 sin(theta)))` on a sphere, `1 / sqrt(a b)` on a box face
+//! of sides `a`, `b`, and on a mesh with `vt` the ratio of its triangle's uv area to its
+//! area. A trilinear texture then reads the MIP level `log2(width * scale * sqrt(w h))`.
+//! All of it is computed only for materials with a trilinear texture.
 //!
 //! **Normal maps** are tangent space: a texel's RGB in [0, 1] maps to `2 * rgb - 1`, with
-//! x along the direction of growing u, y along growing v (both from the primitive's
-//! parameterisation, made orthonormal to the normal) and z out of the surface (the
-//! geometric normal's front side). A flat normal map is `(0.5, 0.5, 1)`.
+//! x along the direction of growing u, y along growing v (`dp/du` and `dp/dv` of the
+//! primitive's surface query, made orthonormal to the normal) and z out of the surface
+//! (the shading normal's front side). A flat normal map is `(0.5, 0.5, 1)`.
 
 use crate::camera::Camera;
-use crate::geometry::{Shape, SurfacePoint};
+#[cfg(doc)]
+use crate::geometry::SurfacePoint;
 use crate::math::{Frame, Rgb, Vec3};
 use crate::scene::{Interaction, Scene};
 use glam::Vec2;
-use std::f32::consts::PI;
 
 /// A ray cone: the ray's footprint grows as `width + spread * t`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -71,76 +73,6 @@ pub struct TexCoord {
 /// covers the whole texture.
 const MIN_COS: f32 = 1e-4;
 
-/// Texture coordinates per unit of length on the surface at `sp`: the square root of the
-/// ratio of uv area to surface area.
-pub fn uv_density(shape: &Shape, sp: &SurfacePoint) -> f32 {
-    let density = match shape {
-        Shape::Plane(_) => 1.0,
-        Shape::Sphere(s) => {
-            // du = dphi / 2pi over a latitude circle of radius r sin(theta), dv = dtheta / pi.
-            let d = (sp.p - s.center) / s.radius;
-            let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt().max(1e-4);
-            1.0 / (PI * s.radius * (2.0 * sin_theta).sqrt())
-        }
-        Shape::Triangle(t) => 1.0 / (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).length().sqrt(),
-        Shape::Quad(q) => 1.0 / q.edge_u.cross(q.edge_v).length().sqrt(),
-        Shape::Box(b) => {
-            let e = b.max - b.min;
-            let (a, c) = box_face_axes(sp.ng);
-            1.0 / (e[a] * e[c]).sqrt()
-        }
-        // Shapes this module does not know yet: one texture unit per unit of length,
-        // until they give their own.
-        #[allow(unreachable_patterns)]
-        _ => 1.0,
-    };
-    if density.is_finite() { density } else { 0.0 }
-}
-
-/// The axes (u, v) follow on the box face with normal `ng`: (z, y) on the x faces, (x, z)
-/// on the y faces, (x, y) on the z faces (see the README).
-fn box_face_axes(ng: Vec3) -> (usize, usize) {
-    if ng.x != 0.0 {
-        (2, 1)
-    } else if ng.y != 0.0 {
-        (0, 2)
-    } else {
-        (0, 1)
-    }
-}
-
-/// The directions of growing u and of growing v on the surface (`dp/du`, `dp/dv`, not
-/// normalised), or `None` where the parameterisation is degenerate (a sphere's poles).
-pub fn uv_tangents(shape: &Shape, sp: &SurfacePoint) -> Option<(Vec3, Vec3)> {
-    let (du, dv) = match shape {
-        Shape::Plane(plane) => {
-            // u and v are linear in P with no constant term, so their gradients are the
-            // plane's texture axes.
-            let grad = |axis: Vec3| plane.uv(axis);
-            let (gx, gy, gz) = (grad(Vec3::X), grad(Vec3::Y), grad(Vec3::Z));
-            (Vec3::new(gx.x, gy.x, gz.x), Vec3::new(gx.y, gy.y, gz.y))
-        }
-        Shape::Sphere(s) => {
-            // u = phi / 2pi with phi = atan2(-d.z, d.x), v = theta / pi with theta = acos(d.y).
-            let d = (sp.p - s.center) / s.radius;
-            (Vec3::new(d.z, 0.0, -d.x), Vec3::new(d.y * d.x, d.y * d.y - 1.0, d.y * d.z))
-        }
-        Shape::Triangle(t) => (t.v[1] - t.v[0], t.v[2] - t.v[0]),
-        Shape::Quad(q) => (q.edge_u, q.edge_v),
-        Shape::Box(_) => {
-            let (a, c) = box_face_axes(sp.ng);
-            let mut du = Vec3::ZERO;
-            let mut dv = Vec3::ZERO;
-            du[a] = 1.0;
-            dv[c] = 1.0;
-            (du, dv)
-        }
-        #[allow(unreachable_patterns)]
-        _ => return None,
-    };
-    (du.length_squared() > 0.0 && dv.length_squared() > 0.0).then_some((du, dv))
-}
-
 /// An orthonormal frame with `z = n` (unit), `x` along `du` and `y` toward `dv` as far as
 /// they allow; any frame around `n` where they are degenerate.
 pub fn tangent_frame(n: Vec3, tangents: Option<(Vec3, Vec3)>) -> Frame {
@@ -179,12 +111,12 @@ impl Scene {
         if !material.needs_uv() && normal_map.is_none() {
             return TexCoord::default();
         }
-        let uv = prim.shape.uv(&it.surface, &it.hit);
+        let uv = it.surface.uv;
         let needs_width =
             material.needs_footprint() || normal_map.is_some_and(|m| m.needs_footprint());
         let width = if needs_width {
             let cos = d.dot(it.surface.ng).abs().max(MIN_COS);
-            cone.width_at(it.hit.t) * uv_density(&prim.shape, &it.surface) / cos
+            cone.width_at(it.hit.t) * it.surface.uv_density() / cos
         } else {
             0.0
         };
@@ -208,7 +140,7 @@ impl Scene {
             return n;
         };
         let ng = it.surface.ng;
-        let tilted = perturb_normal(ng, uv_tangents(&prim.shape, &it.surface), map.eval_at(tc));
+        let tilted = perturb_normal(ng, it.surface.uv_tangents(), map.eval_at(tc));
         let ns = if n.dot(ng) >= 0.0 { tilted } else { -tilted };
         if ns.dot(wo) > 0.0 { ns } else { n }
     }
@@ -218,8 +150,10 @@ impl Scene {
 mod tests {
     use super::*;
     use crate::desc::CameraDesc;
-    use crate::geometry::{AaBox, Plane, Quad, Sphere};
+    use crate::geometry::{AaBox, Plane, Quad, Shape, Sphere, SurfacePoint};
+    use crate::texture::{ImageTexture, Texture};
     use approx::assert_relative_eq;
+    use std::f32::consts::PI;
 
     /// The surface point where a ray from `o` along `d` meets `shape`.
     fn hit(shape: &Shape, o: Vec3, d: Vec3) -> SurfacePoint {
@@ -242,20 +176,20 @@ mod tests {
     fn uv_density_follows_the_parameterisations() {
         let down = Vec3::NEG_Y;
         let plane = Shape::Plane(Plane::new(Vec3::Y, 0.0));
-        assert_eq!(uv_density(&plane, &hit(&plane, Vec3::Y, down)), 1.0);
+        assert_eq!(hit(&plane, Vec3::Y, down).uv_density(), 1.0);
         let q = Shape::Quad(Quad::new(Vec3::ZERO, Vec3::Z * 9.0, Vec3::X * 4.0).unwrap());
         let at = hit(&q, Vec3::new(1.0, 1.0, 1.0), down);
-        assert_relative_eq!(uv_density(&q, &at), 1.0 / 6.0);
+        assert_relative_eq!(at.uv_density(), 1.0 / 6.0);
         let b = Shape::Box(AaBox::new(Vec3::ZERO, Vec3::new(1.0, 4.0, 9.0)));
         // An x face: (u, v) = (z, y) over 9 and 4.
         let at = hit(&b, Vec3::new(3.0, 1.0, 1.0), Vec3::NEG_X);
         assert_eq!(at.ng, Vec3::X);
-        assert_relative_eq!(uv_density(&b, &at), 1.0 / 6.0);
+        assert_relative_eq!(at.uv_density(), 1.0 / 6.0);
         // On the equator of a sphere of radius 2: du/ds = 1 / (4 pi), dv/ds = 1 / (2 pi).
         let s = Shape::Sphere(Sphere::new(Vec3::ZERO, 2.0));
         let expected = (1.0 / (4.0 * PI) * 1.0 / (2.0 * PI)).sqrt();
         let at = hit(&s, Vec3::X * 5.0, Vec3::NEG_X);
-        assert_relative_eq!(uv_density(&s, &at), expected, max_relative = 1e-5);
+        assert_relative_eq!(at.uv_density(), expected, max_relative = 1e-5);
     }
 
     #[test]
@@ -264,16 +198,16 @@ mod tests {
         let s = Sphere::new(Vec3::ZERO, 1.0);
         let shape = Shape::Sphere(s.clone());
         let at = hit(&shape, Vec3::X * 3.0, Vec3::NEG_X);
-        let (du, dv) = uv_tangents(&shape, &at).unwrap();
+        let (du, dv) = at.uv_tangents().unwrap();
         let eps = 1e-3;
         let step = |dir: Vec3| s.uv((Vec3::X + dir * eps).normalize()) - s.uv(Vec3::X);
         assert!(step(du.normalize()).x > 0.0 && step(dv.normalize()).y > 0.0);
         // Plane with normal +y: U = +x, V = +z.
         let plane = Shape::Plane(Plane::new(Vec3::Y, 0.0));
-        let (du, dv) = uv_tangents(&plane, &hit(&plane, Vec3::Y, Vec3::NEG_Y)).unwrap();
+        let (du, dv) = hit(&plane, Vec3::Y, Vec3::NEG_Y).uv_tangents().unwrap();
         assert_eq!((du, dv), (Vec3::X, Vec3::Z));
         // A sphere's pole has no u direction.
-        assert!(uv_tangents(&shape, &hit(&shape, Vec3::Y * 3.0, Vec3::NEG_Y)).is_none());
+        assert!(hit(&shape, Vec3::Y * 3.0, Vec3::NEG_Y).uv_tangents().is_none());
     }
 
     #[test]
@@ -291,5 +225,153 @@ mod tests {
         assert_eq!(perturb_normal(Vec3::Y, t, Rgb::new(0.5, 0.5, 0.0)), Vec3::Y);
         assert_eq!(perturb_normal(Vec3::Y, t, Rgb::new(0.5, 0.5, 0.5)), Vec3::Y);
         assert_eq!(perturb_normal(Vec3::Y, None, Rgb::splat(f32::NAN)), Vec3::Y);
+    }
+
+    /// A scene of one primitive of diffuse material with an optional normal map.
+    fn one_shape_scene(shape: Shape, albedo: Texture, normal_map: Option<Texture>) -> Scene {
+        use crate::scene::Primitive;
+        let camera = Camera::new(&CameraDesc::default(), 100, 50);
+        let material = crate::material::Material::Diffuse { albedo };
+        let mut scene = Scene::assemble(
+            vec![Primitive { shape, material: 0 }],
+            vec![material],
+            vec![],
+            camera,
+            crate::desc::RenderDesc::default(),
+            vec!["test".into()],
+        );
+        scene.normal_maps = vec![normal_map];
+        scene
+    }
+
+    fn mesh(obj: &str) -> Shape {
+        use crate::geometry::{Mesh, MeshTransform};
+        let obj = crate::obj::parse(obj, crate::obj::Records::All).unwrap();
+        Shape::Mesh(std::sync::Arc::new(Mesh::from_obj(&obj, &MeshTransform::IDENTITY)))
+    }
+
+    /// A 2 x 2 square at y = 0 whose `vt` run once over [0, 1]^2: half a texture unit per
+    /// unit of length.
+    const SQUARE_OBJ: &str = "v -1 0 1\nv 1 0 1\nv 1 0 -1\nv -1 0 -1\n\
+                              vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+
+    #[test]
+    fn a_mesh_reads_the_mip_level_of_its_own_uv_density() {
+        use crate::texture::image::{Filter, Image, Wrap};
+        let image = Image::from_rows_top_down(64, 64, vec![[0.5; 3]; 64 * 64]).unwrap();
+        let tex = ImageTexture::new(image, Wrap::Repeat, Filter::Trilinear, 1.0);
+        let scene = one_shape_scene(mesh(SQUARE_OBJ), Texture::Image(tex.clone()), None);
+        // Straight down from height 4: the cone is spread * 4 wide, and uv change by 1/2 per
+        // unit, so the footprint is 2 * spread in uv, 128 * spread texels of the 64 x 64
+        // image; the camera's spread is atan(2 tan(45 deg) / 50).
+        let ray = crate::math::Ray::new(Vec3::new(0.1, 4.0, 0.2), Vec3::NEG_Y);
+        let hit = scene.intersect(&ray, f32::INFINITY, crate::scene::Leaving::NOTHING).unwrap();
+        let it = scene.interaction(&ray, hit);
+        let tc = scene.tex_coord(&it, ray.d, Cone::camera(&scene.camera));
+        let spread = (2.0f32 / 50.0).atan();
+        assert_relative_eq!(tc.width, 2.0 * spread, max_relative = 1e-5);
+        let level = tex.mip.level(tc.width * tex.scale * tex.mip.texels_per_unit());
+        assert_relative_eq!(level, (128.0 * spread).log2(), max_relative = 1e-5);
+        // (0.1, 0.2) is at u = 0.55, v = 0.4 of the square (v grows toward -z).
+        assert_relative_eq!(tc.uv.x, 0.55, max_relative = 1e-5);
+        assert_relative_eq!(tc.uv.y, 0.4, max_relative = 1e-5);
+    }
+
+    /// Every shape that has uv, hit by a ray from `o` along `d`: its `dp/du` and `dp/dv`
+    /// move the point by one unit of u (resp. v) and none of the other, found by stepping
+    /// along them and intersecting the surface again; and a normal map texel that leans 45
+    /// degrees toward +u turns the normal toward the direction u grows in, as measured.
+    fn check_uv_frame(name: &str, shape: Shape, o: Vec3, d: Vec3, step: f32) {
+        let ray = crate::math::Ray::new(o, d.normalize());
+        let h = shape.intersect(&ray, f32::INFINITY).expect("the test ray hits");
+        let sp = shape.surface(&ray, &h);
+        let (du, dv) = sp.uv_tangents().unwrap_or_else(|| panic!("{name}: no tangents"));
+        // The rate of change of uv along `dir` (central differences), each point found back
+        // on the surface along the normal.
+        let uv_at = |at: Vec3| {
+            let back = crate::math::Ray::new(at + sp.ng * 0.05, -sp.ng);
+            let h = shape.intersect(&back, f32::INFINITY).expect("the step stays on the shape");
+            shape.surface(&back, &h).uv
+        };
+        let rate = |dir: Vec3| (uv_at(sp.p + dir * step) - uv_at(sp.p - dir * step)) / (2.0 * step);
+        for (dir, unit) in [(du, Vec2::X), (dv, Vec2::Y)] {
+            let r = rate(dir);
+            assert!((r - unit).length() < 0.02, "{name}: {r} per unit along dp, expected {unit}");
+        }
+        // The surface gradients of u and v, from their rates along two unit tangents.
+        let f = crate::math::Frame::from_z(sp.ng);
+        let (a, b) = (f.x, f.y);
+        let (ga, gb) = (rate(a * 10.0) / 10.0, rate(b * 10.0) / 10.0);
+        // u's gradient on the surface: (du/da) a + (du/db) b, v's likewise.
+        let grad_u = a * ga.x + b * gb.x;
+        // Normal map x is along dp/du made orthogonal to n: the direction in the tangent
+        // plane where v stays put, the one orthogonal to grad v, turned toward grad u.
+        let grad_v = a * ga.y + b * gb.y;
+        let mut x = sp.ng.cross(grad_v).normalize();
+        if x.dot(grad_u) < 0.0 {
+            x = -x;
+        }
+        let expected = (sp.ng + x).normalize();
+        let scene = one_shape_scene(
+            shape.clone(),
+            Texture::Constant(Rgb::ONE),
+            Some(Texture::Constant(Rgb::new(1.0, 0.5, 1.0))),
+        );
+        let it = Interaction { prim: 0, hit: h, surface: sp };
+        let tc = scene.tex_coord(&it, ray.d, Cone::default());
+        let n = scene.shading_normal(&it, &tc, sp.ng, -ray.d);
+        assert!((n - expected).length() < 0.02, "{name}: normal {n}, expected {expected}");
+    }
+
+    #[test]
+    fn every_shape_with_uv_has_tangents_and_takes_normal_maps() {
+        use crate::geometry::{Cylinder, Fractal, Torus, Triangle};
+        let tri = Triangle::new([Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.5, 0.0, -1.5)]);
+        let checks = [
+            ("plane", Shape::Plane(Plane::new(Vec3::new(0.3, 1.0, 0.2), 0.5)), Vec3::Y * 3.0),
+            ("sphere", Shape::Sphere(Sphere::new(Vec3::ZERO, 2.0)), Vec3::new(3.0, 1.5, -3.0)),
+            ("triangle", Shape::Triangle(tri.unwrap()), Vec3::new(0.8, 2.0, -0.5)),
+            (
+                "quad",
+                Shape::Quad(Quad::new(Vec3::ZERO, Vec3::new(2.0, 0.0, 0.5), -Vec3::Z).unwrap()),
+                Vec3::new(0.9, 2.0, -0.4),
+            ),
+            (
+                "box",
+                Shape::Box(AaBox::new(Vec3::ZERO, Vec3::new(1.0, 4.0, 9.0))),
+                Vec3::new(3.0, 1.3, 4.2),
+            ),
+            (
+                "cylinder side",
+                Shape::Cylinder(Cylinder::new(Vec3::ZERO, Vec3::new(0.0, 3.0, 0.0), 1.0).unwrap()),
+                Vec3::new(2.0, 1.2, 1.1),
+            ),
+            (
+                "cylinder cap",
+                Shape::Cylinder(Cylinder::new(Vec3::ZERO, Vec3::new(0.0, 3.0, 0.0), 1.0).unwrap()),
+                Vec3::new(0.3, 5.0, 0.4),
+            ),
+            (
+                "torus",
+                Shape::Torus(Torus::new(Vec3::ZERO, Vec3::Y, 2.0, 0.5).unwrap()),
+                Vec3::new(4.0, 0.8, 1.5),
+            ),
+            (
+                "fractal",
+                Shape::Fractal(Fractal::menger(Vec3::ZERO, 1.0, 1).unwrap()),
+                Vec3::new(3.0, 0.7, 0.75),
+            ),
+            ("mesh", mesh(SQUARE_OBJ), Vec3::new(0.3, 2.0, -0.2)),
+        ];
+        for (name, shape, o) in checks {
+            // Aim at the shape's "near" side: straight at the point o is above of.
+            let target = match name {
+                "sphere" | "torus" => Vec3::new(o.x * 0.5, o.y * 0.3, o.z * 0.5),
+                "cylinder side" => Vec3::new(0.0, o.y, 0.0),
+                "box" | "fractal" => Vec3::new(0.5, o.y, o.z.min(0.75)),
+                _ => Vec3::new(o.x, 0.0, o.z),
+            };
+            check_uv_frame(name, shape, o, target - o, 1e-3);
+        }
     }
 }
