@@ -1,9 +1,9 @@
 //! The ray trees the 2D view draws and the inspector lists, traced with the library's
-//! logging Whitted integrator so they are the rays the image is made of.
+//! logging integrators (whichever the scene renders with) so they are the rays the image
+//! is made of.
 
 use glam::Vec2;
 use glint::camera::Camera;
-use glint::integrator::Whitted;
 use glint::math::Rgb;
 use glint::ray_log::{RayKind, RayLog, RaySegment};
 use glint::sampling::SampleStream;
@@ -33,7 +33,8 @@ pub fn middle_row(scene: &Scene, camera: &Camera, every: u32) -> Vec<PixelTree> 
             // The lens centre: the ray from the camera position itself.
             let ray = camera.ray(x, y, Vec2::splat(0.5));
             let mut log = RayLog::default();
-            let radiance = Whitted.radiance_logged(scene, &ray, &mut log);
+            let mut rng = SampleStream::new(scene.settings.seed, (px, y as u32), 0);
+            let radiance = glint::integrator::radiance_observed(scene, &ray, &mut rng, &mut log);
             PixelTree { x, y, radiance, log }
         })
         .collect()
@@ -48,7 +49,8 @@ pub fn pick(scene: &Scene, camera: &Camera, px: u32, py: u32) -> PixelTree {
     let (x, y) = (px as f32 + offset.x, py as f32 + offset.y);
     let ray = camera.ray(x, y, lens);
     let mut log = RayLog::default();
-    let radiance = Whitted.radiance_logged(scene, &ray, &mut log);
+    // The integrator the scene renders with, on the random numbers this sample uses.
+    let radiance = glint::integrator::radiance_observed(scene, &ray, &mut rng, &mut log);
     PixelTree { x, y, radiance, log }
 }
 

@@ -22,6 +22,7 @@ pub mod accel;
 pub mod bench;
 pub mod camera;
 pub mod desc;
+pub mod distribution;
 pub mod film;
 pub mod geometry;
 pub mod integrator;

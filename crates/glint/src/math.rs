@@ -66,8 +66,21 @@ impl Frame {
         }
     }
 
+    /// A frame from three orthonormal axes (not checked).
+    pub fn new(x: Vec3, y: Vec3, z: Vec3) -> Frame {
+        Frame { x, y, z }
+    }
+
+    /// Local coordinates to world.
+    #[inline]
     pub fn to_world(&self, v: Vec3) -> Vec3 {
         self.x * v.x + self.y * v.y + self.z * v.z
+    }
+
+    /// World to local coordinates: `z` of the result is the cosine to the frame's `z`.
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
     }
 }
 

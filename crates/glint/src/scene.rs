@@ -15,7 +15,7 @@ use crate::geometry::{
     AaBox, Cylinder, Fractal, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Torus, Triangle,
 };
 use crate::geometry::{Mesh, MeshTransform, NO_PART};
-use crate::light::Light;
+use crate::light::{Light, SkyLight};
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
 use crate::obj::{self, ObjMesh};
@@ -78,9 +78,12 @@ pub struct Interaction {
 pub struct Scene {
     pub primitives: Vec<Primitive>,
     pub materials: Vec<Material>,
+    /// Every light: the file's point, spot and directional lights in order, then one area
+    /// light per emissive primitive that can be sampled (in primitive order), then the sky
+    /// (see [`Scene::set_sky`]).
     pub lights: Vec<Light>,
-    /// Indices of primitives with an emissive material.
-    pub emitters: Vec<u32>,
+    /// Index in `lights` of the sky's light, if there is one.
+    sky_light: Option<usize>,
     pub camera: Camera,
     pub settings: RenderDesc,
     /// `objects[i] (type)` for each primitive, for messages and ray inspection.
@@ -295,28 +298,34 @@ impl Scene {
 
         let camera = Camera::new(&desc.camera, settings.width, settings.height);
         let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
-        scene.sky = sky;
+        scene.set_sky(sky);
         scene.normal_maps = normal_maps;
         Ok(scene)
     }
 
-    /// A scene from built parts: indexes emitters and packs the spheres.
+    /// A scene from built parts: adds an area light for every emissive primitive that can
+    /// be sampled, and packs the spheres.
     pub fn assemble(
         primitives: Vec<Primitive>,
         materials: Vec<Material>,
-        lights: Vec<Light>,
+        mut lights: Vec<Light>,
         camera: Camera,
         settings: RenderDesc,
         labels: Vec<String>,
     ) -> Scene {
-        let emitters = (0..primitives.len() as u32)
-            .filter(|&i| {
-                matches!(
-                    materials[primitives[i as usize].material as usize],
-                    Material::Emissive { .. }
-                )
-            })
-            .collect();
+        for (i, p) in primitives.iter().enumerate() {
+            if let Some(Material::Emissive { radiance, two_sided }) =
+                materials.get(p.material as usize)
+                && p.shape.is_sampleable()
+            {
+                lights.push(Light::Area {
+                    prim: i as u32,
+                    shape: p.shape.clone(),
+                    radiance: *radiance,
+                    two_sided: *two_sided,
+                });
+            }
+        }
         let spheres =
             SpherePackets::new(primitives.iter().enumerate().filter_map(|(i, p)| match &p.shape {
                 Shape::Sphere(s) => Some((i as u32, s)),
@@ -340,7 +349,7 @@ impl Scene {
             primitives,
             materials,
             lights,
-            emitters,
+            sky_light: None,
             camera,
             settings,
             labels,
@@ -353,6 +362,27 @@ impl Scene {
         };
         scene.set_bvh(bounded > BVH_MIN_PRIMITIVES);
         scene
+    }
+
+    /// Sets the environment (`None`: `settings.background`), and the light that samples it.
+    pub fn set_sky(&mut self, sky: Option<Sky>) {
+        if let Some(i) = self.sky_light.take() {
+            self.lights.remove(i);
+        }
+        if let Some(light) = sky.clone().and_then(SkyLight::new) {
+            self.sky_light = Some(self.lights.len());
+            self.lights.push(Light::Sky(light));
+        }
+        self.sky = sky;
+    }
+
+    /// The sky's light, if the scene has a sky that is not black.
+    #[inline]
+    pub fn sky_light(&self) -> Option<&SkyLight> {
+        match self.sky_light.map(|i| &self.lights[i]) {
+            Some(Light::Sky(s)) => Some(s),
+            _ => None,
+        }
     }
 
     /// The radiance of a ray that leaves the scene along unit direction `d`: the sky if

@@ -128,8 +128,9 @@ fn a_mirror_keeps_the_footprint_of_the_ray_that_reached_it() {
 
 #[test]
 fn the_sky_lights_a_path_traced_floor_and_is_only_seen_in_whitted() {
-    // A uniform sky of radiance L over a Lambert floor of albedo a: every cosine-sampled
-    // bounce sees L, so each pixel is exactly a * L (the white furnace, half of it).
+    // A uniform sky of radiance L over a Lambert floor of albedo a: the floor reflects
+    // a * L (the white furnace, half of it). The path tracer finds it both by sampling the
+    // sky light and by cosine-sampling the BSDF, weighted by MIS: unbiased, not exact.
     let l = Rgb::new(0.8, 0.6, 0.4);
     let mut b = Builder::new(16, 12)
         .camera(v(0.0, 1.0, 0.0), v(0.0, 0.0, -2.0), v(0.0, 1.0, 0.0), 40.0)
@@ -141,14 +142,14 @@ fn the_sky_lights_a_path_traced_floor_and_is_only_seen_in_whitted() {
     });
     b.desc.render.integrator = IntegratorKind::Path;
     b.desc.render.max_depth = 1;
-    b.desc.render.samples = 4;
-    // In pixel (0, 0), sample 0, random number number `seed` is exactly 0 (the stream's
-    // key then cancels out and splitmix64 maps 0 to 0): a cosine sample on the horizon,
-    // which the BRDF sampler refuses. A seed beyond the dimensions used keeps this test
-    // about the sky.
-    b.desc.render.seed = 100;
-    for p in &b.render().pixels {
-        assert!((*p - l * 0.5).abs().max_element() < 1e-5, "{p}");
+    b.desc.render.samples = 64;
+    let film = b.render();
+    let mean = film.pixels.iter().copied().sum::<Rgb>() / film.pixels.len() as f32;
+    // 192 pixels x 64 samples: the mean within 2% (about 4 standard errors), each pixel
+    // within 25%.
+    assert!((mean - l * 0.5).abs().max_element() < 0.02 * 0.4, "mean {mean}");
+    for p in &film.pixels {
+        assert!((*p - l * 0.5).abs().max_element() < 0.25 * 0.4, "{p}");
     }
     b.desc.render.integrator = IntegratorKind::Whitted;
     for p in &b.render().pixels {

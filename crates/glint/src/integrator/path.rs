@@ -1,18 +1,21 @@
-//! Unbiased path tracing. At each diffuse or phong hit: next-event estimation toward every
-//! point, spot and directional light and one sample of every emitter, then one BRDF
-//! sample to continue; emitters found by BRDF sampling and by light sampling are weighted
-//! by the power heuristic (Veach's multiple importance sampling). Mirrors and glass
-//! scatter deterministically / by Fresnel choice. The sky (or the background) lights the
-//! scene, found by BRDF sampling. Russian roulette after three events keeps long paths cheap without
-//! bias.
+//! Unbiased path tracing. At each hit with a smooth BSDF: one light sample of every light
+//! (point, spot, directional, area and sky alike, through [`Light::sample_li`]), then one
+//! BSDF sample to continue. Light found by light sampling and by BSDF sampling (an
+//! emitter hit, the sky seen) is weighted by the power heuristic (Veach's multiple
+//! importance sampling); delta lights and delta BSDFs (mirror, glass) take weight 1.
+//! Without a `[sky]` the background is seen by escaping paths but is not a light. Russian
+//! roulette after three events keeps long paths cheap without bias.
 
-use super::direct::{Receiver, delta_light, emitter_light};
-use super::{Counters, Integrator};
-use crate::material::{Material, brdf_pdf, fresnel_dielectric, reflect, refract, sample_brdf};
+use super::direct::light_candidate;
+use super::surface::Surface;
+use super::{Counters, Integrator, log_shadow};
+use crate::light::Light;
 use crate::math::{Ray, Rgb, Vec3};
+use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
 use crate::scene::{Leaving, Scene};
 use crate::texture::Cone;
+use glam::Vec2;
 
 /// The path tracer. Stateless.
 #[derive(Clone, Copy, Debug, Default)]
@@ -27,13 +30,13 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
     if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
 }
 
-/// How the path arrived at its current vertex: what MIS needs to weigh an emitter it hits.
+/// How the path arrived at its current vertex: what MIS needs to weigh light it finds.
 #[derive(Clone, Copy)]
 enum Arrival {
-    /// From the camera or a mirror/glass bounce: no light sample could have found the hit.
+    /// From the camera or a delta bounce: no light sample could have found the hit.
     Specular,
-    /// From a BRDF sample at `p` with solid-angle density `pdf`.
-    Brdf { p: Vec3, pdf: f32 },
+    /// From a BSDF sample at `p` with solid-angle density `pdf`.
+    Bsdf { p: Vec3, pdf: f32 },
 }
 
 impl Integrator for PathTracer {
@@ -44,112 +47,124 @@ impl Integrator for PathTracer {
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        let mut l = Rgb::ZERO;
-        let mut throughput = Rgb::ONE;
-        let mut ray = *camera_ray;
-        let mut from = Leaving::NOTHING;
-        let mut medium: Option<Rgb> = None;
-        let mut arrival = Arrival::Specular;
-        // The ray cone, for texture filtering: carried on from every hit with its spread.
-        let mut cone = Cone::camera(&scene.camera);
-        let max_depth = scene.settings.max_depth;
-        for events in 0..=max_depth {
-            counters.rays += 1;
-            let Some(hit) = scene.intersect(&ray, f32::INFINITY, from) else {
-                l += throughput * scene.background(ray.d);
-                break;
-            };
-            let it = scene.interaction(&ray, hit);
-            if let Some(sigma) = medium {
-                throughput *= (-sigma * it.hit.t).exp();
-            }
-            let prim = &scene.primitives[it.prim as usize];
-            let material = &scene.materials[prim.material as usize];
-            let wo = -ray.d;
-            let ng = it.surface.ng;
-            let front = ng.dot(wo) > 0.0;
-            // As Whitted: shade on the side the ray arrived from, with the shading normal
-            // (a smooth mesh's interpolated one) unless it faces away from the viewer.
-            let n = if front { ng } else { -ng };
-            let ns = if front { it.surface.ns } else { -it.surface.ns };
-            let n = if ns.dot(wo) > 0.0 { ns } else { n };
+        trace(scene, camera_ray, rng, counters, &mut NoLog)
+    }
+}
 
-            if let Material::Emissive { radiance, two_sided } = material {
-                if front || *two_sided {
-                    let weight = match arrival {
-                        Arrival::Brdf { p, pdf } if prim.shape.is_sampleable() => {
-                            power_heuristic(pdf, prim.shape.pdf(p, it.surface.p, ng))
+impl PathTracer {
+    /// The radiance along `ray` with the given random numbers, every ray of the path
+    /// (vertices and shadow rays) told to `log`.
+    pub fn radiance_observed<O: Observer>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        rng: &mut SampleStream,
+        log: &mut O,
+    ) -> Rgb {
+        trace(scene, ray, rng, &mut Counters::default(), log)
+    }
+}
+
+fn trace<O: Observer>(
+    scene: &Scene,
+    camera_ray: &Ray,
+    rng: &mut SampleStream,
+    counters: &mut Counters,
+    log: &mut O,
+) -> Rgb {
+    let mut l = Rgb::ZERO;
+    let mut throughput = Rgb::ONE;
+    let mut ray = *camera_ray;
+    let mut from = Leaving::NOTHING;
+    let mut medium: Option<Rgb> = None;
+    let mut arrival = Arrival::Specular;
+    let (mut kind, mut parent) = (RayKind::Camera, None);
+    // The ray cone, for texture filtering: carried on from every hit with its spread.
+    let mut cone = Cone::camera(&scene.camera);
+    let max_depth = scene.settings.max_depth;
+    for events in 0..=max_depth {
+        counters.rays += 1;
+        let Some(hit) = scene.intersect(&ray, f32::INFINITY, from) else {
+            if O::ENABLED {
+                log.ray(RaySegment::new(kind, parent, &ray, f32::INFINITY, None));
+            }
+            let weight = match (arrival, scene.sky_light()) {
+                (Arrival::Bsdf { pdf, .. }, Some(sky)) => power_heuristic(pdf, sky.pdf(ray.d)),
+                _ => 1.0,
+            };
+            l += throughput * scene.background(ray.d) * weight;
+            break;
+        };
+        let s = Surface::new(scene, &ray, hit, cone);
+        let id = if O::ENABLED {
+            let material = scene.primitives[s.it.prim as usize].material;
+            let seg_hit = SegmentHit { prim: s.it.prim, material, p: s.it.surface.p, n: s.ng };
+            Some(log.ray(RaySegment::new(kind, parent, &ray, s.it.hit.t, Some(seg_hit))))
+        } else {
+            None
+        };
+        if let Some(sigma) = medium {
+            throughput *= (-sigma * s.it.hit.t).exp();
+        }
+        let material = s.material(scene);
+        if let Some(le) = material.emission(s.front) {
+            let shape = &scene.primitives[s.it.prim as usize].shape;
+            let weight = match arrival {
+                Arrival::Bsdf { p, pdf } if shape.is_sampleable() => {
+                    power_heuristic(pdf, shape.pdf(p, s.it.surface.p, s.it.surface.ng))
+                }
+                _ => 1.0,
+            };
+            l += throughput * le * weight;
+            break;
+        }
+        if events == max_depth {
+            break;
+        }
+        cone = cone.continued(s.it.hit.t);
+        let Some(bsdf) = s.bsdf(scene) else { break };
+        if !bsdf.is_delta() {
+            // One sample of every light; the sampled ones weighed against the BSDF's pdf.
+            for (index, light) in scene.lights.iter().enumerate() {
+                let u = if light.is_delta() { Vec2::ZERO } else { rng.next2() };
+                let Some(c) = light_candidate(scene, light, &s, &bsdf, u) else { continue };
+                counters.rays += 1;
+                if O::ENABLED {
+                    log_shadow(scene, log, &c.shadow, c.t_max, c.from, Some(index), id);
+                }
+                if !scene.occluded(&c.shadow, c.t_max, c.from) {
+                    let weight = match light {
+                        Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => 1.0,
+                        Light::Area { .. } | Light::Sky(_) => {
+                            power_heuristic(c.sample.pdf, bsdf.pdf(s.wo, c.sample.wi))
                         }
-                        _ => 1.0,
                     };
-                    l += throughput * *radiance * weight;
+                    l += throughput * c.contribution(&bsdf, &s) * weight;
                 }
-                break;
-            }
-            if events == max_depth {
-                break;
-            }
-            let tc = scene.tex_coord(&it, ray.d, cone);
-            cone = cone.continued(it.hit.t);
-            match material {
-                Material::Emissive { .. } => unreachable!("handled above"),
-                Material::Diffuse { albedo: tex } | Material::Phong { albedo: tex, .. } => {
-                    let albedo = tex.eval_at(&tc);
-                    let n = scene.shading_normal(&it, &tc, n, wo);
-                    let at = Receiver { it: &it, material, albedo, n, wo };
-                    for light in &scene.lights {
-                        if let Some(c) = delta_light(scene, light, &at) {
-                            counters.rays += 1;
-                            if !scene.occluded(&c.shadow, c.t_max, c.from) {
-                                l += throughput * c.contribution(&at);
-                            }
-                        }
-                    }
-                    for &e in &scene.emitters {
-                        let u = rng.next2();
-                        if let Some(c) = emitter_light(scene, e, &at, u) {
-                            counters.rays += 1;
-                            if !scene.occluded(&c.shadow, c.t_max, c.from) {
-                                let w =
-                                    power_heuristic(c.pdf, brdf_pdf(material, albedo, n, wo, c.wi));
-                                l += throughput * c.contribution(&at) * w;
-                            }
-                        }
-                    }
-                    let Some(s) = sample_brdf(material, albedo, n, wo, rng.next2()) else { break };
-                    throughput *= s.f * (n.dot(s.wi) / s.pdf);
-                    arrival = Arrival::Brdf { p: it.surface.p, pdf: s.pdf };
-                    (ray, from) = scene.spawn(&it, s.wi);
-                }
-                Material::Mirror { reflectance } => {
-                    throughput *= reflectance.eval_at(&tc);
-                    arrival = Arrival::Specular;
-                    let dir = super::whitted::mirror_direction(scene, &it, &tc, n, wo);
-                    (ray, from) = scene.spawn(&it, dir);
-                }
-                Material::Dielectric { ior, absorption } => {
-                    let eta = if front { *ior } else { 1.0 / *ior };
-                    let f = fresnel_dielectric(wo.dot(n), eta);
-                    // Choosing by F makes the weight F / F = 1 either way.
-                    let dir = match refract(wo, n, eta) {
-                        Some(t) if rng.uniform() >= f => {
-                            medium = if front { Some(*absorption) } else { None };
-                            t
-                        }
-                        _ => reflect(wo, n),
-                    };
-                    arrival = Arrival::Specular;
-                    (ray, from) = scene.spawn(&it, dir);
-                }
-            }
-            if events + 1 >= ROULETTE_AFTER {
-                let survive = throughput.max_element().min(0.95);
-                if survive <= 0.0 || rng.uniform() >= survive {
-                    break;
-                }
-                throughput /= survive;
             }
         }
-        l
+        let uc = rng.uniform();
+        let Some(b) = bsdf.sample(s.wo, uc, rng.next2()) else { break };
+        throughput *= b.weight;
+        arrival = if b.delta {
+            Arrival::Specular
+        } else {
+            Arrival::Bsdf { p: s.it.surface.p, pdf: b.pdf }
+        };
+        if b.transmitted {
+            // Entering through the front fills the path with the inside; leaving empties it.
+            medium = if s.front { material.absorption_inside() } else { None };
+        }
+        kind = if b.transmitted { RayKind::Refracted } else { RayKind::Reflected };
+        parent = id;
+        (ray, from) = s.spawn(scene, s.guard_reflection(b.wi, b.transmitted));
+        if events + 1 >= ROULETTE_AFTER {
+            let survive = throughput.max_element().min(0.95);
+            if survive <= 0.0 || rng.uniform() >= survive {
+                break;
+            }
+            throughput /= survive;
+        }
     }
+    l
 }

@@ -1,17 +1,26 @@
 //! Whitted ray tracing, exactly as `docs/scene-format.md` ("Whitted, exactly" and "Path
-//! length") defines it: direct light from every light with one shadow ray each at diffuse
-//! and phong hits, perfect mirror reflection, and dielectric reflection plus refraction
-//! weighted by exact Fresnel, with Beer-Lambert absorption inside. With `area_lights`,
-//! each emissive primitive also lights diffuse and phong surfaces through one sampled
-//! point per sample (soft shadows that converge as samples grow).
+//! length") defines it: direct light from every point, spot and directional light with
+//! one shadow ray each at surfaces with a smooth BSDF, and every branch of a delta BSDF
+//! (perfect mirror reflection; dielectric reflection plus refraction weighted by exact
+//! Fresnel, with Beer-Lambert absorption inside). With `area_lights`, each area light also
+//! lights smooth surfaces through one sampled point per sample (soft shadows that converge
+//! as samples grow). The sky is seen, never sampled.
+//!
+//! The ray tree is walked depth first with an explicit stack instead of recursion, so a
+//! deep tree (`--max-depth 10000` between two mirrors) needs heap, not thread stack. Each
+//! hit with branches waits on the stack for its children's radiance, and sums them in the
+//! order and with the arithmetic the recursive form had, so images are the same bit for
+//! bit.
 
-use super::direct::{Candidate, Receiver, delta_light, emitter_light};
-use super::{Counters, Integrator};
-use crate::material::{Material, fresnel_dielectric, reflect, refract};
-use crate::math::{Ray, Rgb, Vec3};
-use crate::ray_log::{NoLog, Observer, RayKind, RayLog, RaySegment, SegmentHit};
+use super::direct::{Candidate, light_candidate};
+use super::surface::Surface;
+use super::{Counters, Integrator, log_shadow};
+use crate::light::Light;
+use crate::material::Bsdf;
+use crate::math::{Ray, Rgb};
+use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
-use crate::scene::{Interaction, Leaving, Scene};
+use crate::scene::{Leaving, Scene};
 use crate::texture::Cone;
 
 /// The Whitted integrator. Stateless: everything it needs is in the scene.
@@ -26,36 +35,81 @@ impl Integrator for Whitted {
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        let mut ctx = Ctx { scene, counters, log: &mut NoLog, rng };
-        let cone = Cone::camera(&scene.camera);
-        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA, cone)
+        Walk { scene, counters, log: &mut NoLog, rng }.radiance(ray)
     }
 }
 
 impl Whitted {
-    /// The radiance along `ray`, with every ray it casts recorded in `log`.
-    pub fn radiance_logged(&self, scene: &Scene, ray: &Ray, log: &mut RayLog) -> Rgb {
-        let mut counters = Counters::default();
+    /// The radiance along `ray`, with every ray it casts recorded in `log` (the random
+    /// numbers of pixel (0, 0), sample 0).
+    pub fn radiance_logged<O: Observer>(&self, scene: &Scene, ray: &Ray, log: &mut O) -> Rgb {
         let mut rng = SampleStream::new(scene.settings.seed, (0, 0), 0);
-        let mut ctx = Ctx { scene, counters: &mut counters, log, rng: &mut rng };
-        let cone = Cone::camera(&scene.camera);
-        ctx.trace(ray, Leaving::NOTHING, scene.settings.max_depth, None, Origin::CAMERA, cone)
+        self.radiance_observed(scene, ray, &mut rng, log)
+    }
+
+    /// The radiance along `ray` with the given random numbers, every ray cast told to `log`.
+    pub fn radiance_observed<O: Observer>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        rng: &mut SampleStream,
+        log: &mut O,
+    ) -> Rgb {
+        let mut counters = Counters::default();
+        Walk { scene, counters: &mut counters, log, rng }.radiance(ray)
     }
 }
 
-/// Why a ray was cast, for the log.
+/// A ray still to be traced: where it goes and what it carries.
 #[derive(Clone, Copy)]
-struct Origin {
+struct Trace {
+    ray: Ray,
+    from: Leaving,
+    /// Scattering events still allowed.
+    budget: u32,
+    /// Absorption coefficient of the dielectric the ray travels inside, if any.
+    medium: Option<Rgb>,
     kind: RayKind,
+    /// The log index of the segment it was spawned from.
     parent: Option<usize>,
+    /// The ray's footprint, for texture filtering.
+    cone: Cone,
 }
 
-impl Origin {
-    const CAMERA: Origin = Origin { kind: RayKind::Camera, parent: None };
+/// A hit waiting for the radiance of its branches.
+struct Pending {
+    /// The sum so far: `weight * radiance` of each branch traced.
+    sum: Rgb,
+    /// The weight of the branch being traced.
+    weight: Rgb,
+    /// The branch after it, with its weight.
+    next: Option<(Trace, Rgb)>,
+    /// Beer-Lambert attenuation of the segment that reached this hit, applied to the sum.
+    attenuation: Option<Rgb>,
 }
 
-/// What one sample's recursion shares.
-struct Ctx<'a, O: Observer> {
+impl Pending {
+    fn finish(&self) -> Rgb {
+        attenuate(self.sum, self.attenuation)
+    }
+}
+
+/// What one hit gives: its radiance, or branches to trace first.
+enum Visit {
+    Done(Rgb),
+    Branches(Pending, Trace),
+}
+
+#[inline]
+fn attenuate(l: Rgb, attenuation: Option<Rgb>) -> Rgb {
+    match attenuation {
+        Some(a) => l * a,
+        None => l,
+    }
+}
+
+/// What one sample's walk shares.
+struct Walk<'a, O: Observer> {
     scene: &'a Scene,
     counters: &'a mut Counters,
     log: &'a mut O,
@@ -63,143 +117,119 @@ struct Ctx<'a, O: Observer> {
     rng: &'a mut SampleStream,
 }
 
-impl<O: Observer> Ctx<'_, O> {
-    /// Radiance along `ray`. `budget` is the number of scattering events still allowed;
-    /// `medium` the absorption coefficient of the dielectric the ray travels inside, if any;
-    /// `cone` the ray's footprint, for texture filtering.
-    fn trace(
-        &mut self,
-        ray: &Ray,
-        from: Leaving,
-        budget: u32,
-        medium: Option<Rgb>,
-        why: Origin,
-        cone: Cone,
-    ) -> Rgb {
+impl<O: Observer> Walk<'_, O> {
+    fn radiance(&mut self, ray: &Ray) -> Rgb {
+        let mut task = Trace {
+            ray: *ray,
+            from: Leaving::NOTHING,
+            budget: self.scene.settings.max_depth,
+            medium: None,
+            kind: RayKind::Camera,
+            parent: None,
+            cone: Cone::camera(&self.scene.camera),
+        };
+        let mut stack: Vec<Pending> = Vec::new();
+        loop {
+            let mut value = match self.visit(&task) {
+                Visit::Done(v) => v,
+                Visit::Branches(pending, first) => {
+                    stack.push(pending);
+                    task = first;
+                    continue;
+                }
+            };
+            // Hand the value up until a hit has a branch left to trace.
+            loop {
+                let Some(top) = stack.last_mut() else { return value };
+                top.sum += top.weight * value;
+                if let Some((next, weight)) = top.next.take() {
+                    top.weight = weight;
+                    task = next;
+                    break;
+                }
+                value = top.finish();
+                stack.pop();
+            }
+        }
+    }
+
+    /// Traces one ray and shades its hit, or returns the branches the hit needs.
+    fn visit(&mut self, task: &Trace) -> Visit {
         let scene = self.scene;
+        let ray = &task.ray;
         self.counters.rays += 1;
-        let Some(hit) = scene.intersect(ray, f32::INFINITY, from) else {
+        let Some(hit) = scene.intersect(ray, f32::INFINITY, task.from) else {
             if O::ENABLED {
-                self.log.ray(RaySegment::new(why.kind, why.parent, ray, f32::INFINITY, None));
+                let seg = RaySegment::new(task.kind, task.parent, ray, f32::INFINITY, None);
+                self.log.ray(seg);
             }
             // A ray inside a medium that finds no exit has leaked through rounding; it is
             // given the background unattenuated rather than an arbitrary black.
-            return scene.background(ray.d);
+            return Visit::Done(scene.background(ray.d));
         };
-        let it = scene.interaction(ray, hit);
+        let s = Surface::new(scene, ray, hit, task.cone);
         let id = if O::ENABLED {
-            let material = scene.primitives[it.prim as usize].material;
-            let n = if it.surface.ng.dot(ray.d) < 0.0 { it.surface.ng } else { -it.surface.ng };
-            let seg_hit = SegmentHit { prim: it.prim, material, p: it.surface.p, n };
-            Some(self.log.ray(RaySegment::new(why.kind, why.parent, ray, it.hit.t, Some(seg_hit))))
+            let material = scene.primitives[s.it.prim as usize].material;
+            let seg_hit = SegmentHit { prim: s.it.prim, material, p: s.it.surface.p, n: s.ng };
+            let seg = RaySegment::new(task.kind, task.parent, ray, s.it.hit.t, Some(seg_hit));
+            Some(self.log.ray(seg))
         } else {
             None
         };
-        let radiance = self.shade(ray, &it, budget, medium, id, cone);
-        match medium {
-            // Directions are unit length, so t is the distance travelled in the medium.
-            Some(sigma) if sigma != Rgb::ZERO => radiance * (-sigma * it.hit.t).exp(),
-            _ => radiance,
+        // Directions are unit length, so t is the distance travelled in the medium.
+        let attenuation = match task.medium {
+            Some(sigma) if sigma != Rgb::ZERO => Some((-sigma * s.it.hit.t).exp()),
+            _ => None,
+        };
+        let material = s.material(scene);
+        if let Some(le) = material.emission(s.front) {
+            return Visit::Done(attenuate(le, attenuation));
         }
-    }
-
-    fn shade(
-        &mut self,
-        ray: &Ray,
-        it: &Interaction,
-        budget: u32,
-        medium: Option<Rgb>,
-        id: Option<usize>,
-        cone: Cone,
-    ) -> Rgb {
-        let scene = self.scene;
-        let reflected = Origin { kind: RayKind::Reflected, parent: id };
+        let Some(bsdf) = s.bsdf(scene).filter(|_| task.budget > 0) else {
+            return Visit::Done(Rgb::ZERO);
+        };
+        if !bsdf.is_delta() {
+            let l =
+                self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * scene.settings.ambient;
+            return Visit::Done(attenuate(l, attenuation));
+        }
         // Reflected and refracted rays carry the cone on from the hit.
-        let next_cone = cone.continued(it.hit.t);
-        let prim = &scene.primitives[it.prim as usize];
-        let material = &scene.materials[prim.material as usize];
-        let wo = -ray.d;
-        let ng = it.surface.ng;
-        let front = ng.dot(wo) > 0.0;
-        // Shading happens on the side the ray arrived from, with the shading normal (a
-        // smooth mesh's interpolated one) unless it faces away from the viewer.
-        let n = if front { ng } else { -ng };
-        let ns = if front { it.surface.ns } else { -it.surface.ns };
-        let n = if ns.dot(wo) > 0.0 { ns } else { n };
-
-        match material {
-            Material::Emissive { radiance, two_sided } => {
-                if front || *two_sided {
-                    *radiance
-                } else {
-                    Rgb::ZERO
-                }
-            }
-            _ if budget == 0 => Rgb::ZERO,
-            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
-                let tc = scene.tex_coord(it, ray.d, cone);
-                let albedo = albedo.eval_at(&tc);
-                let ns = scene.shading_normal(it, &tc, n, wo);
-                self.direct_light(it, material, albedo, ns, wo, id)
-                    + albedo * scene.settings.ambient
-            }
-            Material::Mirror { reflectance } => {
-                let tc = scene.tex_coord(it, ray.d, cone);
-                let r = reflectance.eval_at(&tc);
-                if r == Rgb::ZERO {
-                    return Rgb::ZERO;
-                }
-                let (ray, from) = scene.spawn(it, mirror_direction(scene, it, &tc, n, wo));
-                r * self.trace(&ray, from, budget - 1, medium, reflected, next_cone)
-            }
-            Material::Dielectric { ior, absorption } => {
-                // Entering from the front (outside, vacuum) or leaving from the back.
-                let eta = if front { *ior } else { 1.0 / *ior };
-                let cos_i = wo.dot(n);
-                let f = fresnel_dielectric(cos_i, eta);
-                let mut l = Rgb::ZERO;
-                if f > 0.0 {
-                    let (ray, from) = scene.spawn(it, reflect(wo, n));
-                    l += f * self.trace(&ray, from, budget - 1, medium, reflected, next_cone);
-                }
-                if f < 1.0
-                    && let Some(t) = refract(wo, n, eta)
-                {
-                    let inside = if front { Some(*absorption) } else { None };
-                    let (ray, from) = scene.spawn(it, t);
-                    let refracted = Origin { kind: RayKind::Refracted, parent: id };
-                    l += (1.0 - f)
-                        * self.trace(&ray, from, budget - 1, inside, refracted, next_cone);
-                }
-                l
-            }
-        }
+        let cone = task.cone.continued(s.it.hit.t);
+        let mut branches = bsdf.delta_branches(s.wo).into_iter().flatten().map(|b| {
+            let dir = s.guard_reflection(b.wi, b.transmitted);
+            let (ray, from) = s.spawn(scene, dir);
+            let (kind, medium) = if b.transmitted {
+                // Entering through the front fills the ray with the inside; leaving empties it.
+                let inside = if s.front { material.absorption_inside() } else { None };
+                (RayKind::Refracted, inside)
+            } else {
+                (RayKind::Reflected, task.medium)
+            };
+            let budget = task.budget - 1;
+            (Trace { ray, from, budget, medium, kind, parent: id, cone }, b.weight)
+        });
+        let Some((first, weight)) = branches.next() else {
+            return Visit::Done(Rgb::ZERO);
+        };
+        let next = branches.next();
+        Visit::Branches(Pending { sum: Rgb::ZERO, weight, next, attenuation }, first)
     }
 
-    /// The sum over lights of `BRDF * E * cos`, each light behind its own shadow ray.
-    fn direct_light(
-        &mut self,
-        it: &Interaction,
-        material: &Material,
-        albedo: Rgb,
-        n: Vec3,
-        wo: Vec3,
-        id: Option<usize>,
-    ) -> Rgb {
+    /// The sum over lights of `BSDF * E * cos`, each light behind its own shadow ray: the
+    /// delta lights, and the area lights when the scene asks for them.
+    fn direct_light(&mut self, s: &Surface, bsdf: &Bsdf, id: Option<usize>) -> Rgb {
         let scene = self.scene;
-        let at = Receiver { it, material, albedo, n, wo };
         let mut sum = Rgb::ZERO;
         for (index, light) in scene.lights.iter().enumerate() {
-            if let Some(c) = delta_light(scene, light, &at) {
-                sum += self.unless_blocked(&c, &at, Some(index), id);
-            }
-        }
-        if scene.settings.area_lights {
-            for &e in &scene.emitters {
-                let u = self.rng.next2();
-                if let Some(c) = emitter_light(scene, e, &at, u) {
-                    sum += self.unless_blocked(&c, &at, None, id);
+            let u = match light {
+                Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
+                    Default::default()
                 }
+                Light::Area { .. } if scene.settings.area_lights => self.rng.next2(),
+                Light::Area { .. } | Light::Sky(_) => continue,
+            };
+            if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
+                sum += self.unless_blocked(&c, bsdf, s, index, id);
             }
         }
         sum
@@ -209,56 +239,19 @@ impl<O: Observer> Ctx<'_, O> {
     fn unless_blocked(
         &mut self,
         c: &Candidate,
-        at: &Receiver,
-        light: Option<usize>,
+        bsdf: &Bsdf,
+        s: &Surface,
+        light: usize,
         parent: Option<usize>,
     ) -> Rgb {
         self.counters.rays += 1;
         if O::ENABLED {
-            self.log_shadow(&c.shadow, c.t_max, c.from, light, parent);
+            log_shadow(self.scene, self.log, &c.shadow, c.t_max, c.from, Some(light), parent);
         }
-        if self.scene.occluded(&c.shadow, c.t_max, c.from) { Rgb::ZERO } else { c.contribution(at) }
+        if self.scene.occluded(&c.shadow, c.t_max, c.from) {
+            Rgb::ZERO
+        } else {
+            c.contribution(bsdf, s)
+        }
     }
-
-    /// Records a shadow ray with what blocks it, found by a closest-hit query (only when
-    /// logging: rendering asks the cheaper any-hit question).
-    fn log_shadow(
-        &mut self,
-        shadow: &Ray,
-        distance: f32,
-        from: Leaving,
-        light: Option<usize>,
-        parent: Option<usize>,
-    ) {
-        let scene = self.scene;
-        let blocker = scene.intersect(shadow, distance, from).map(|h| {
-            let it = scene.interaction(shadow, h);
-            let n = if it.surface.ng.dot(shadow.d) < 0.0 { it.surface.ng } else { -it.surface.ng };
-            SegmentHit {
-                prim: it.prim,
-                material: scene.primitives[it.prim as usize].material,
-                p: it.surface.p,
-                n,
-            }
-        });
-        let t = blocker.map_or(distance, |b| (b.p - shadow.o).length());
-        let mut seg = RaySegment::new(RayKind::Shadow, parent, shadow, t, blocker);
-        seg.light = light;
-        self.log.ray(seg);
-    }
-}
-
-/// The mirrored direction at a mirror hit, about the shading normal (tilted by a normal
-/// map); about `n` itself when the tilted mirror would send the ray into the surface.
-#[inline]
-pub(crate) fn mirror_direction(
-    scene: &Scene,
-    it: &Interaction,
-    tc: &crate::texture::TexCoord,
-    n: Vec3,
-    wo: Vec3,
-) -> Vec3 {
-    let ns = scene.shading_normal(it, tc, n, wo);
-    let r = reflect(wo, ns);
-    if r.dot(n) > 0.0 { r } else { reflect(wo, n) }
 }

@@ -1,18 +1,18 @@
-//! Materials, and what they do to light at a hit.
-//!
-//! Conventions (Mitsuba's): `wo` and `wi` are unit vectors pointing away from the surface,
-//! `wo` toward the viewer and `wi` toward the light; `n` is the shading normal turned to
-//! the side of `wo`.
+//! Materials, and what they do to light at a hit: [`Material::bsdf`] reads a material's
+//! textures at a surface point into a [`Bsdf`] (see `bsdf.rs` for the conventions and
+//! for how a lobe is added); emission and the medium inside a dielectric are asked of the
+//! material directly.
 
+pub mod bsdf;
+#[cfg(test)]
+pub(crate) mod chi2;
 mod fresnel;
-mod sample;
 
+pub use bsdf::{Bsdf, BsdfSample, DeltaBranch, Lobe};
 pub use fresnel::{fresnel_dielectric, reflect, refract};
-pub use sample::{BrdfSample, brdf_pdf, sample_brdf};
 
-use crate::math::{Rgb, Vec3};
-use crate::texture::Texture;
-use std::f32::consts::PI;
+use crate::math::{Frame, Rgb};
+use crate::texture::{TexCoord, Texture};
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {
@@ -40,6 +40,54 @@ pub enum Material {
 }
 
 impl Material {
+    /// The BSDF at a surface point: `frame` is the shading frame (`z` on the side of `wo`),
+    /// `tc` where the textures are read, `front` whether `wo` is on the geometric front
+    /// (which decides the side a dielectric is entered from). `None` for an emitter, which
+    /// scatters nothing.
+    pub fn bsdf(&self, frame: Frame, tc: &TexCoord, front: bool) -> Option<Bsdf> {
+        let lobe = match self {
+            Material::Diffuse { albedo } => Lobe::Lambert { albedo: albedo.eval_at(tc) },
+            Material::Phong { albedo, specular, exponent } => {
+                Lobe::Phong { albedo: albedo.eval_at(tc), specular: *specular, exponent: *exponent }
+            }
+            Material::Mirror { reflectance } => {
+                Lobe::Mirror { reflectance: reflectance.eval_at(tc) }
+            }
+            // Entering from the front (outside, vacuum) or leaving from the back.
+            Material::Dielectric { ior, .. } => {
+                Lobe::Dielectric { eta: if front { *ior } else { 1.0 / *ior } }
+            }
+            Material::Emissive { .. } => return None,
+        };
+        Some(Bsdf::new(frame, lobe))
+    }
+
+    /// The radiance an emitter sends toward a viewer on its front (`front`) or back side;
+    /// `None` for a material that does not emit.
+    pub fn emission(&self, front: bool) -> Option<Rgb> {
+        match self {
+            Material::Emissive { radiance, two_sided } => {
+                Some(if front || *two_sided { *radiance } else { Rgb::ZERO })
+            }
+            Material::Diffuse { .. }
+            | Material::Phong { .. }
+            | Material::Mirror { .. }
+            | Material::Dielectric { .. } => None,
+        }
+    }
+
+    /// The absorption coefficient of the medium a transmitted ray enters through the front,
+    /// per unit length (Beer-Lambert); `None` for a surface with nothing inside.
+    pub fn absorption_inside(&self) -> Option<Rgb> {
+        match self {
+            Material::Dielectric { absorption, .. } => Some(*absorption),
+            Material::Diffuse { .. }
+            | Material::Phong { .. }
+            | Material::Mirror { .. }
+            | Material::Emissive { .. } => None,
+        }
+    }
+
     /// The diffuse albedo texture of a material that gathers direct light.
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
@@ -68,76 +116,5 @@ impl Material {
             Material::Mirror { reflectance } => reflectance.needs_uv(),
             Material::Dielectric { .. } | Material::Emissive { .. } => false,
         }
-    }
-}
-
-/// The BRDF of a diffuse or phong surface with the given albedo, for `wo`, `wi` on the
-/// side of `n` (not including the cosine).
-#[inline]
-pub fn eval_brdf(material: &Material, albedo: Rgb, n: Vec3, wo: Vec3, wi: Vec3) -> Rgb {
-    let diffuse = albedo * (1.0 / PI);
-    match *material {
-        Material::Phong { specular, exponent, .. } => {
-            // alpha is the angle between the mirrored light direction and the view.
-            let cos_alpha = reflect(wi, n).dot(wo).max(0.0);
-            diffuse + specular * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent))
-        }
-        Material::Diffuse { .. } => diffuse,
-        // Not lit by direct light: their scattering is a delta (or none at all).
-        Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => {
-            Rgb::ZERO
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-
-    #[test]
-    fn lambert_is_albedo_over_pi() {
-        let m = Material::Diffuse { albedo: Texture::Constant(Rgb::splat(0.5)) };
-        let f = eval_brdf(&m, Rgb::splat(0.5), Vec3::Z, Vec3::Z, Vec3::new(0.6, 0.0, 0.8));
-        assert_relative_eq!(f.x, 0.5 / PI);
-    }
-
-    #[test]
-    fn phong_peak_is_on_the_mirror_direction() {
-        let m = Material::Phong {
-            albedo: Texture::Constant(Rgb::ZERO),
-            specular: Rgb::ONE,
-            exponent: 10.0,
-        };
-        let wi = Vec3::new(0.6, 0.0, 0.8);
-        let wo = Vec3::new(-0.6, 0.0, 0.8);
-        let f = eval_brdf(&m, Rgb::ZERO, Vec3::Z, wo, wi);
-        assert_relative_eq!(f.x, 12.0 / (2.0 * PI), max_relative = 1e-5);
-        let off = eval_brdf(&m, Rgb::ZERO, Vec3::Z, Vec3::new(0.0, 0.6, 0.8), wi);
-        assert!(off.x < f.x * 0.1);
-    }
-
-    #[test]
-    fn phong_reflects_no_more_than_it_receives() {
-        // Directional albedo of the specular lobe at normal incidence, by quadrature: <= 1.
-        let m = Material::Phong {
-            albedo: Texture::Constant(Rgb::ZERO),
-            specular: Rgb::ONE,
-            exponent: 20.0,
-        };
-        let n = 400;
-        let mut sum = 0.0f64;
-        for i in 0..n {
-            for j in 0..n {
-                let cos_t = (i as f64 + 0.5) / n as f64;
-                let phi = 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / n as f64;
-                let sin_t = (1.0 - cos_t * cos_t).sqrt();
-                let wo =
-                    Vec3::new((sin_t * phi.cos()) as f32, (sin_t * phi.sin()) as f32, cos_t as f32);
-                let f = eval_brdf(&m, Rgb::ZERO, Vec3::Z, wo, Vec3::Z).x as f64;
-                sum += f * cos_t * (2.0 * std::f64::consts::PI) / (n * n) as f64;
-            }
-        }
-        assert!(sum <= 1.0 && sum > 0.85, "{sum}");
     }
 }

@@ -27,7 +27,47 @@ pub fn sky_uv(d: Vec3) -> Vec2 {
     Vec2::new(u, v)
 }
 
+/// The unit direction of equirectangular coordinates `uv` (the inverse of [`sky_uv`]),
+/// and `sin(theta)` there.
+#[inline]
+pub fn sky_direction(uv: Vec2) -> (Vec3, f32) {
+    let (sin_t, cos_t) = (uv.y * PI).sin_cos();
+    let (sin_p, cos_p) = ((uv.x - 0.5) * TAU).sin_cos();
+    (Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p), sin_t)
+}
+
 impl Sky {
+    /// The table the sky light samples from: `width x height` cells of (u, v) (row 0 at
+    /// the zenith), each the largest luminance at its centre and corners (so a bilinear
+    /// lookup that leaks light into a cell still gives it a density) times `sin(theta)` at
+    /// its centre, the area of the cell on the sphere. The image's own resolution for an
+    /// image sky (at most 2048 x 1024), 64 x 32 for a gradient.
+    pub fn sampling_table(&self) -> (Vec<f32>, usize, usize) {
+        let (w, h) = match self {
+            Sky::Image { image, .. } => {
+                (image.width().clamp(1, 2048) as usize, image.height().clamp(1, 1024) as usize)
+            }
+            Sky::Gradient { .. } => (64, 32),
+        };
+        let lum = |u: f32, v: f32| {
+            crate::math::luminance(self.radiance(sky_direction(Vec2::new(u, v)).0))
+        };
+        let mut table = Vec::with_capacity(w * h);
+        for j in 0..h {
+            let (v0, v1) = (j as f32 / h as f32, (j + 1) as f32 / h as f32);
+            let sin_t = ((v0 + v1) * 0.5 * PI).sin();
+            for i in 0..w {
+                let (u0, u1) = (i as f32 / w as f32, (i + 1) as f32 / w as f32);
+                let m = [(0.5, 0.5), (0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+                    .iter()
+                    .map(|&(a, b)| lum(u0 + (u1 - u0) * a, v0 + (v1 - v0) * b))
+                    .fold(0.0f32, f32::max);
+                table.push(m * sin_t);
+            }
+        }
+        (table, w, h)
+    }
+
     /// Radiance arriving from direction `d` (unit, pointing away from the scene).
     #[inline]
     pub fn radiance(&self, d: Vec3) -> Rgb {
@@ -80,6 +120,17 @@ mod tests {
         assert_relative_eq!(sky.radiance(Vec3::NEG_Y).x, 0.0);
         // The horizon lies between the two rows' centres: their average.
         assert_relative_eq!(sky.radiance(Vec3::X).x, 1.0);
+    }
+
+    #[test]
+    fn sky_direction_inverts_sky_uv() {
+        for d in [Vec3::new(0.3, 0.5, -0.8), Vec3::new(-0.9, -0.1, 0.4), Vec3::new(0.1, 0.99, 0.05)]
+        {
+            let d = d.normalize();
+            let (back, sin_t) = sky_direction(sky_uv(d));
+            assert!((back - d).length() < 1e-5, "{back} vs {d}");
+            assert_relative_eq!(sin_t, (1.0 - d.y * d.y).sqrt(), max_relative = 1e-4);
+        }
     }
 
     #[test]

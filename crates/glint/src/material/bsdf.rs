@@ -1,0 +1,393 @@
+//! The BSDF: what a material does to light at one surface point, its textures already
+//! read. Integrators see only this type: `eval`, `pdf`, `sample` and `is_delta`, never a
+//! material kind.
+//!
+//! Conventions (Mitsuba's): `wo` and `wi` are unit vectors pointing away from the surface,
+//! `wo` toward the viewer and `wi` toward the light. The [`Bsdf`] takes and returns world
+//! directions; each smooth lobe works in the local shading [`Frame`] (`z` the shading
+//! normal on the side of `wo`, so `cos theta = w.z`). A delta lobe's direction (mirror,
+//! refraction) is computed from the world normal `frame.z` itself: it is exact in either
+//! frame, and this keeps it bit for bit the direction the integrators always traced.
+//!
+//! # Adding a lobe
+//!
+//! 1. A variant of [`Lobe`] holding the lobe's parameters with its textures evaluated
+//!    (e.g. `Metal(microfacet::Metal)`, `RoughDielectric(microfacet::RoughDielectric)` for
+//!    scene format 1.1, their math in `material/microfacet.rs`), each a type with
+//!    `eval(wo, wi) -> Rgb`, `pdf(wo, wi) -> f32` and
+//!    `sample(wo, uc, u) -> Option<LocalSample>`, all in the local frame.
+//! 2. One arm in each of [`Lobe::eval`], [`Lobe::pdf`], [`Lobe::sample_local`] and
+//!    [`Lobe::is_delta`] (the compiler lists them; nothing falls through to Lambert).
+//! 3. Its `Material` variant and the arm of [`super::Material::bsdf`] that reads its
+//!    textures into the lobe; `Material::needs_uv`/`needs_footprint` for its textures.
+//! 4. Tests: `super::chi2::check_lobe` (sampling against the pdf) and
+//!    `super::chi2::furnace` (energy) on a few (wo, parameter) pairs.
+//!
+//! A rough dielectric transmits: its `LocalSample` sets `transmitted` and its `wi` lies
+//! below the local horizon (`wi.z < 0`); the integrators then switch the medium, as for
+//! the smooth dielectric. `eta` in the lobe is the ratio of the index on the far side to
+//! the index on `wo`'s side, as [`Lobe::Dielectric`] has it.
+
+use super::{fresnel_dielectric, reflect, refract};
+use crate::math::{Frame, Rgb, Vec3, luminance};
+use crate::sampling::cosine_hemisphere;
+use glam::Vec2;
+use std::f32::consts::PI;
+
+/// One scattering lobe with its parameters at the point (textures read).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lobe {
+    /// `albedo / pi`.
+    Lambert { albedo: Rgb },
+    /// Energy-normalised Phong: `albedo / pi + specular * (n + 2) / (2 pi) * cos(alpha)^n`,
+    /// `alpha` the angle between `wo` and the mirrored `wi`.
+    Phong { albedo: Rgb, specular: Rgb, exponent: f32 },
+    /// A perfect mirror.
+    Mirror { reflectance: Rgb },
+    /// A smooth dielectric interface: exact Fresnel reflection and refraction. `eta` is the
+    /// index on the far side over the index on `wo`'s side.
+    Dielectric { eta: f32 },
+}
+
+/// A direction sampled in the local frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalSample {
+    /// Local direction toward the light.
+    pub wi: Vec3,
+    /// `f * |cos theta_i| / pdf`: what the path's throughput is multiplied by.
+    pub weight: Rgb,
+    /// Solid-angle density of `wi`; for a delta lobe, the probability of the branch chosen.
+    pub pdf: f32,
+    /// Whether the light passes through the surface (`wi` below the local horizon).
+    pub transmitted: bool,
+}
+
+/// A sampled direction in world space, from [`Bsdf::sample`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    pub weight: Rgb,
+    pub pdf: f32,
+    /// Chosen by a delta lobe: no light sample could have found it (MIS weight 1).
+    pub delta: bool,
+    pub transmitted: bool,
+}
+
+/// A delta lobe's direction with its weight (Whitted follows every one).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeltaBranch {
+    pub wi: Vec3,
+    pub weight: Rgb,
+    pub transmitted: bool,
+}
+
+/// A material at one surface point: its lobe in the shading frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Bsdf {
+    pub frame: Frame,
+    pub lobe: Lobe,
+}
+
+impl Bsdf {
+    pub fn new(frame: Frame, lobe: Lobe) -> Bsdf {
+        Bsdf { frame, lobe }
+    }
+
+    /// The shading normal, on the side of `wo`.
+    #[inline]
+    pub fn n(&self) -> Vec3 {
+        self.frame.z
+    }
+
+    /// Whether every direction it scatters to is a delta (mirror, smooth glass): it has no
+    /// value to evaluate, so lights are not sampled for it.
+    #[inline]
+    pub fn is_delta(&self) -> bool {
+        self.lobe.is_delta()
+    }
+
+    /// The BSDF value for world directions `wo`, `wi` (without the cosine); 0 for a delta
+    /// lobe and for `wi` on the wrong side.
+    #[inline]
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
+        self.lobe.eval(self.frame.to_local(wo), self.frame.to_local(wi))
+    }
+
+    /// The solid-angle density with which [`Bsdf::sample`] picks `wi`; 0 for a delta lobe.
+    #[inline]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.lobe.pdf(self.frame.to_local(wo), self.frame.to_local(wi))
+    }
+
+    /// A direction toward the light for `wo`, from a uniform number `uc` (which lobe, or
+    /// reflect or refract) and two more `u` (the direction in it).
+    #[inline]
+    pub fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        if self.is_delta() {
+            // As the branches Whitted follows, one chosen by its weight's luminance.
+            let [a, b] = self.delta_branches(wo);
+            let pa = match (a, b) {
+                (Some(a), Some(b)) => {
+                    let (la, lb) = (self.branch_choice(&a), self.branch_choice(&b));
+                    if la + lb > 0.0 { la / (la + lb) } else { 1.0 }
+                }
+                (Some(_), None) => 1.0,
+                (None, _) => 0.0,
+            };
+            let (branch, p) = if uc < pa { (a?, pa) } else { (b?, 1.0 - pa) };
+            return Some(BsdfSample {
+                wi: branch.wi,
+                weight: branch.weight / p,
+                pdf: p,
+                delta: true,
+                transmitted: branch.transmitted,
+            });
+        }
+        let s = self.lobe.sample_local(self.frame.to_local(wo), uc, u)?;
+        Some(BsdfSample {
+            wi: self.frame.to_world(s.wi),
+            weight: s.weight,
+            pdf: s.pdf,
+            delta: false,
+            transmitted: s.transmitted,
+        })
+    }
+
+    /// How likely a delta branch is chosen: its Fresnel weight for glass (so the weight
+    /// after dividing is exactly 1), its luminance otherwise.
+    fn branch_choice(&self, b: &DeltaBranch) -> f32 {
+        match self.lobe {
+            Lobe::Dielectric { .. } => b.weight.x,
+            Lobe::Lambert { .. } | Lobe::Phong { .. } | Lobe::Mirror { .. } => luminance(b.weight),
+        }
+    }
+
+    /// Every direction a delta lobe scatters `wo` to, with its weight (`None` entries: no
+    /// such branch, or a weight of zero). Smooth lobes have none.
+    pub fn delta_branches(&self, wo: Vec3) -> [Option<DeltaBranch>; 2] {
+        let n = self.frame.z;
+        match self.lobe {
+            Lobe::Lambert { .. } | Lobe::Phong { .. } => [None, None],
+            Lobe::Mirror { reflectance } => {
+                let r = (reflectance != Rgb::ZERO).then(|| DeltaBranch {
+                    wi: reflect(wo, n),
+                    weight: reflectance,
+                    transmitted: false,
+                });
+                [r, None]
+            }
+            Lobe::Dielectric { eta } => {
+                let f = fresnel_dielectric(wo.dot(n), eta);
+                let r = (f > 0.0).then(|| DeltaBranch {
+                    wi: reflect(wo, n),
+                    weight: Rgb::splat(f),
+                    transmitted: false,
+                });
+                let t = if f < 1.0 { refract(wo, n, eta) } else { None };
+                let t =
+                    t.map(|wi| DeltaBranch { wi, weight: Rgb::splat(1.0 - f), transmitted: true });
+                [r, t]
+            }
+        }
+    }
+
+    /// The part of the BSDF that Whitted's ambient term lights: the diffuse albedo.
+    pub fn diffuse_albedo(&self) -> Rgb {
+        match self.lobe {
+            Lobe::Lambert { albedo } | Lobe::Phong { albedo, .. } => albedo,
+            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => Rgb::ZERO,
+        }
+    }
+}
+
+impl Lobe {
+    /// Whether the lobe scatters into discrete directions only.
+    pub fn is_delta(&self) -> bool {
+        match self {
+            Lobe::Lambert { .. } | Lobe::Phong { .. } => false,
+            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => true,
+        }
+    }
+
+    /// The value for local directions (no cosine).
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
+        match *self {
+            Lobe::Lambert { albedo } => {
+                if wi.z > 0.0 && wo.z > 0.0 {
+                    albedo * (1.0 / PI)
+                } else {
+                    Rgb::ZERO
+                }
+            }
+            Lobe::Phong { albedo, specular, exponent } => {
+                if !(wi.z > 0.0 && wo.z > 0.0) {
+                    return Rgb::ZERO;
+                }
+                let cos_alpha = mirror_z(wi).dot(wo).max(0.0);
+                albedo * (1.0 / PI)
+                    + specular * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent))
+            }
+            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => Rgb::ZERO,
+        }
+    }
+
+    /// The solid-angle density of [`Lobe::sample_local`] choosing `wi`.
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match *self {
+            Lobe::Lambert { .. } => {
+                if wi.z > 0.0 && wo.z > 0.0 {
+                    wi.z / PI
+                } else {
+                    0.0
+                }
+            }
+            Lobe::Phong { albedo, specular, exponent } => {
+                if !(wi.z > 0.0 && wo.z > 0.0) {
+                    return 0.0;
+                }
+                let pd = phong_diffuse_probability(albedo, specular);
+                let cos_alpha = mirror_z(wo).dot(wi).max(0.0);
+                pd * wi.z / PI
+                    + (1.0 - pd) * (exponent + 1.0) / (2.0 * PI) * cos_alpha.powf(exponent)
+            }
+            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => 0.0,
+        }
+    }
+
+    /// A local direction for local `wo`; `None` below the surface or where the density is
+    /// zero. Delta lobes are sampled by [`Bsdf::sample`] from their branches.
+    pub fn sample_local(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<LocalSample> {
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let u = u.min(Vec2::splat(1.0 - f32::EPSILON));
+        let wi = match *self {
+            Lobe::Lambert { .. } => cosine_hemisphere(u),
+            Lobe::Phong { albedo, specular, exponent } => {
+                if uc < phong_diffuse_probability(albedo, specular) {
+                    cosine_hemisphere(u)
+                } else {
+                    // cos^n around the mirror direction of wo.
+                    let cos = u.x.powf(1.0 / (exponent + 1.0));
+                    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+                    let phi = 2.0 * PI * u.y;
+                    let local = Vec3::new(sin * phi.cos(), sin * phi.sin(), cos);
+                    Frame::from_z(mirror_z(wo)).to_world(local)
+                }
+            }
+            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => return None,
+        };
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = self.eval(wo, wi) * (wi.z / pdf);
+        Some(LocalSample { wi, weight, pdf, transmitted: false })
+    }
+}
+
+/// The mirror image of a local direction about the normal `z`.
+#[inline]
+fn mirror_z(w: Vec3) -> Vec3 {
+    Vec3::new(-w.x, -w.y, w.z)
+}
+
+/// Probability of sampling Phong's diffuse lobe: by luminance of the two albedos.
+fn phong_diffuse_probability(albedo: Rgb, specular: Rgb) -> f32 {
+    let (d, s) = (luminance(albedo), luminance(specular));
+    if d + s > 0.0 { d / (d + s) } else { 1.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::chi2::{check_lobe, furnace, quadrature_albedo};
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn dir(theta_deg: f32, phi_deg: f32) -> Vec3 {
+        let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
+        Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos())
+    }
+
+    #[test]
+    fn lambert_is_albedo_over_pi() {
+        let l = Lobe::Lambert { albedo: Rgb::splat(0.5) };
+        assert_relative_eq!(l.eval(Vec3::Z, Vec3::new(0.6, 0.0, 0.8)).x, 0.5 / PI);
+        assert_eq!(l.eval(Vec3::Z, Vec3::new(0.6, 0.0, -0.8)), Rgb::ZERO);
+    }
+
+    #[test]
+    fn phong_peak_is_on_the_mirror_direction() {
+        let m = Lobe::Phong { albedo: Rgb::ZERO, specular: Rgb::ONE, exponent: 10.0 };
+        let wi = Vec3::new(0.6, 0.0, 0.8);
+        let wo = Vec3::new(-0.6, 0.0, 0.8);
+        assert_relative_eq!(m.eval(wo, wi).x, 12.0 / (2.0 * PI), max_relative = 1e-5);
+        assert!(m.eval(Vec3::new(0.0, 0.6, 0.8), wi).x < m.eval(wo, wi).x * 0.1);
+    }
+
+    #[test]
+    fn phong_reflects_no_more_than_it_receives() {
+        // Directional albedo of the specular lobe at normal incidence, by quadrature.
+        let m = Lobe::Phong { albedo: Rgb::ZERO, specular: Rgb::ONE, exponent: 20.0 };
+        let a = quadrature_albedo(&m, Vec3::Z);
+        assert!(a <= 1.0 && a > 0.85, "{a}");
+    }
+
+    #[test]
+    fn sampling_matches_the_pdf_chi_square() {
+        let lobes = [
+            Lobe::Lambert { albedo: Rgb::splat(0.7) },
+            Lobe::Phong { albedo: Rgb::splat(0.4), specular: Rgb::splat(0.4), exponent: 20.0 },
+            Lobe::Phong { albedo: Rgb::splat(0.05), specular: Rgb::splat(0.6), exponent: 3.0 },
+        ];
+        for lobe in lobes {
+            for wo in [dir(0.0, 0.0), dir(40.0, 30.0), dir(80.0, 200.0)] {
+                check_lobe(&lobe, wo);
+            }
+        }
+    }
+
+    #[test]
+    fn furnace_each_lobe_reflects_what_quadrature_says_and_no_more_than_it_receives() {
+        // White Lambert: exactly 1 at any angle.
+        let white = Lobe::Lambert { albedo: Rgb::ONE };
+        for wo in [dir(0.0, 0.0), dir(60.0, 10.0), dir(85.0, 0.0)] {
+            let e = furnace(&white, wo);
+            assert!((e - 1.0).abs() < 1e-3, "lambert {e}");
+        }
+        // Phong: the sampled estimate equals the quadrature of f cos, and stays <= 1.
+        let phong =
+            Lobe::Phong { albedo: Rgb::splat(0.5), specular: Rgb::splat(0.5), exponent: 30.0 };
+        for wo in [dir(0.0, 0.0), dir(45.0, 10.0), dir(80.0, 0.0)] {
+            let (e, q) = (furnace(&phong, wo), quadrature_albedo(&phong, wo));
+            assert!((e - q).abs() < 0.01 * q.max(0.1) && e <= 1.0 + 1e-3, "phong {e} vs {q}");
+        }
+    }
+
+    #[test]
+    fn delta_lobes_conserve_energy_and_sample_their_branches() {
+        let frame = Frame::from_z(Vec3::Z);
+        let mirror = Bsdf::new(frame, Lobe::Mirror { reflectance: Rgb::splat(0.8) });
+        let wo = dir(30.0, 0.0);
+        let s = mirror.sample(wo, 0.3, Vec2::ZERO).unwrap();
+        assert!((s.wi - dir(30.0, 180.0)).length() < 1e-6 && s.delta);
+        assert_relative_eq!(s.weight.x, 0.8);
+        // Glass: R + T = 1, and the weight of whichever branch is sampled is exactly 1.
+        let glass = Bsdf::new(frame, Lobe::Dielectric { eta: 1.5 });
+        let [r, t] = glass.delta_branches(wo);
+        let (r, t) = (r.unwrap(), t.unwrap());
+        assert_relative_eq!(r.weight.x + t.weight.x, 1.0);
+        // Snell: sin 30 = 1.5 sin theta_t, on the far side.
+        assert_relative_eq!((1.0 - t.wi.z * t.wi.z).sqrt(), 0.5 / 1.5, max_relative = 1e-5);
+        assert!(t.wi.z < 0.0 && t.transmitted);
+        for uc in [0.01, 0.5, 0.99] {
+            let s = glass.sample(wo, uc, Vec2::ZERO).unwrap();
+            assert_relative_eq!(s.weight.x, 1.0, max_relative = 1e-5);
+            assert_eq!(s.transmitted, uc >= r.weight.x);
+        }
+        // Past the critical angle from inside, all of it is reflected.
+        let inside = Bsdf::new(frame, Lobe::Dielectric { eta: 1.0 / 1.5 });
+        let [r, t] = inside.delta_branches(dir(60.0, 0.0));
+        assert!(t.is_none() && r.unwrap().weight.x == 1.0);
+    }
+}
