@@ -203,3 +203,36 @@ fn a_path_traced_smooth_octahedron_takes_its_light_through_the_interpolated_norm
     // max_depth 1: the direct light at the first hit only.
     assert_rel(b.render().pixel(0, 0).x, expected, 2e-3);
 }
+
+/// A sphere of material `kind` inside a two-sided emitter of radiance `le`, path traced:
+/// the mean pixel over the sphere.
+fn furnace(kind: MaterialKind, le: f32, samples: u32, max_depth: u32) -> f32 {
+    let mut b = Builder::new(8, 8)
+        .camera(v(0.0, 0.0, 4.0), v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 4.0)
+        .material("x", kind)
+        .material("sky", MaterialKind::Emissive { radiance: Rgb::splat(le), two_sided: true })
+        .object(ShapeDesc::Sphere { center: v(0.0, 0.0, 0.0), radius: 1.0 }, "x")
+        .object(ShapeDesc::Sphere { center: v(0.0, 0.0, 0.0), radius: 10.0 }, "sky");
+    b.desc.render.integrator = IntegratorKind::Path;
+    b.desc.render.samples = samples;
+    b.desc.render.max_depth = max_depth;
+    mean(&b.render())
+}
+
+#[test]
+fn white_furnace_per_material_mirror_glass_and_phong() {
+    // A mirror returns its reflectance times the radiance, on every path.
+    let m = furnace(MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.7)) }, 2.0, 4, 3);
+    assert!((m - 1.4).abs() < 1e-4, "mirror {m}");
+    // Clear glass loses nothing: every path leaves it, sooner or later, toward the emitter.
+    let g = furnace(MaterialKind::Dielectric { ior: 1.5, absorption: Rgb::ZERO }, 2.0, 64, 32);
+    assert!((g - 2.0).abs() < 0.02 * 2.0, "glass {g}");
+    // Phong of albedo 0.3 + specular 0.3 reflects at most 0.6, at least the diffuse 0.3.
+    let kind = MaterialKind::Phong {
+        albedo: ColorDesc::Rgb(Rgb::splat(0.3)),
+        specular: Rgb::splat(0.3),
+        exponent: 20.0,
+    };
+    let p = furnace(kind, 2.0, 64, 3);
+    assert!(p > 0.3 * 2.0 * 0.98 && p < 0.6 * 2.0 * 1.02, "phong {p}");
+}

@@ -201,3 +201,21 @@ fn emitters_show_their_front_only_unless_two_sided() {
         .render();
     assert_eq!(two.pixel(0, 0), Rgb::splat(3.0));
 }
+
+#[test]
+fn whitted_between_two_mirrors_goes_ten_thousand_bounces_deep_without_overflow() {
+    // Two facing mirrors and a camera ray along their normal: every bounce comes back on
+    // itself, so the tree is one chain as deep as max_depth allows. A recursive integrator
+    // needs a stack frame per bounce; the explicit stack needs heap.
+    let mut b = Builder::new(1, 1)
+        .camera(v(0.0, 0.0, 0.0), v(0.0, 0.0, -1.0), v(0.0, 1.0, 0.0), 1.0)
+        .material("m", MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.999)) })
+        .object(ShapeDesc::Plane { normal: v(0.0, 0.0, 1.0), offset: 1.0 }, "m")
+        .object(ShapeDesc::Plane { normal: v(0.0, 0.0, -1.0), offset: 1.0 }, "m");
+    b.desc.render.max_depth = 10_000;
+    let scene = glint::Scene::build(&b.desc).unwrap();
+    let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+    // The camera ray and 10 000 mirrored ones; nothing emits, so the pixel is black.
+    assert_eq!(stats.rays, 10_001);
+    assert_eq!(film.pixels[0], Rgb::ZERO);
+}

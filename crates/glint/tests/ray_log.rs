@@ -50,3 +50,38 @@ fn a_mirror_pixel_logs_camera_shadow_and_reflected_rays_with_their_hits() {
     let mut rng = glint::sampling::SampleStream::new(0, (1, 1), 0);
     assert_eq!(logged, Whitted.radiance(&scene, &ray, &mut rng, &mut counters));
 }
+
+#[test]
+fn path_mode_logs_the_path_vertices_and_their_shadow_rays() {
+    // A Lambert floor under a point light, a mirror wall behind: the path tracer's camera
+    // ray, a shadow ray from each diffuse vertex, and the rays that continue the path,
+    // each spawned from the vertex before it.
+    let mut b = Builder::new(1, 1)
+        .camera(v(0.0, 1.0, 2.0), v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 10.0)
+        .diffuse("d", Rgb::splat(0.9))
+        .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "d")
+        .light(LightDesc::Point { position: v(0.0, 2.0, 0.0), intensity: Rgb::splat(4.0) });
+    b.desc.render.integrator = IntegratorKind::Path;
+    b.desc.render.max_depth = 3;
+    let scene = glint::Scene::build(&b.desc).unwrap();
+    let ray = scene.camera.ray(0.5, 0.5, Default::default());
+    let mut log = RayLog::default();
+    let mut rng = glint::sampling::SampleStream::new(1, (0, 0), 0);
+    let logged = glint::integrator::radiance_observed(&scene, &ray, &mut rng, &mut log);
+    let s = &log.segments;
+    assert_eq!(s[0].kind, RayKind::Camera);
+    let hit = s[0].hit.expect("the camera ray meets the floor");
+    // The shadow ray from the first vertex goes to the light, unblocked.
+    assert_eq!((s[1].kind, s[1].parent, s[1].light), (RayKind::Shadow, Some(0), Some(0)));
+    assert!(!s[1].blocked() && (s[1].origin - hit.p).length() < 1e-3);
+    // The path goes on from the vertex (a floor alone: the bounce escapes upward).
+    assert_eq!((s[2].kind, s[2].parent), (RayKind::Reflected, Some(0)));
+    assert!(s[2].hit.is_none() && s[2].t.is_infinite() && s[2].dir.y > 0.0);
+    assert_eq!(s.len(), 3);
+    // Logging does not change the estimate: the render's own sample gives the same.
+    let mut rng = glint::sampling::SampleStream::new(1, (0, 0), 0);
+    let mut counters = Default::default();
+    let plain = glint::integrator::PathTracer.radiance(&scene, &ray, &mut rng, &mut counters);
+    assert_eq!(logged, plain);
+    assert!(logged.x > 0.0);
+}
