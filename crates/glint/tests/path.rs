@@ -222,7 +222,8 @@ fn furnace(kind: MaterialKind, le: f32, samples: u32, max_depth: u32) -> f32 {
 #[test]
 fn white_furnace_per_material_mirror_glass_and_phong() {
     // A mirror returns its reflectance times the radiance, on every path.
-    let m = furnace(MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.7)) }, 2.0, 4, 3);
+    let m =
+        furnace(MaterialKind::Mirror { reflectance: ColorDesc::Rgb(Rgb::splat(0.7)) }, 2.0, 4, 3);
     assert!((m - 1.4).abs() < 1e-4, "mirror {m}");
     // Clear glass loses nothing: every path leaves it, sooner or later, toward the emitter.
     let g = furnace(MaterialKind::Dielectric { ior: 1.5, absorption: Rgb::ZERO }, 2.0, 64, 32);

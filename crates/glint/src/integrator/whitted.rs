@@ -94,7 +94,9 @@ impl Pending {
     }
 }
 
-/// What one hit gives: its radiance, or branches to trace first.
+/// What one hit gives: its radiance, or branches to trace first. Returned once per hit
+/// and taken apart at once, so the large variant is not boxed (that would allocate).
+#[allow(clippy::large_enum_variant)]
 enum Visit {
     Done(Rgb),
     Branches(Pending, Trace),

@@ -278,7 +278,7 @@ impl Lobe {
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => return None,
         };
         let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         let weight = self.eval(wo, wi) * (wi.z / pdf);
