@@ -20,6 +20,7 @@
 
 pub mod accel;
 pub mod bench;
+pub mod build;
 pub mod camera;
 pub mod desc;
 pub mod distribution;

@@ -1,29 +1,18 @@
 //! The built scene: immutable, `Send + Sync`, ready to be intersected.
 //!
-//! Stage 2 of the pipeline turns a [`SceneDesc`] into a [`Scene`]: names become indices,
-//! geometry is checked (degenerate triangles and quads are refused with their line) and
-//! precomputed. The scene answers two queries, the closest hit and any hit (for shadow
+//! Stage 2 of the pipeline ([`crate::build`]) turns a [`SceneDesc`] into a [`Scene`]: names
+//! become indices, geometry is checked (degenerate triangles and quads are refused with
+//! their line) and precomputed. The scene answers two queries, the closest hit and any hit (for shadow
 //! rays), which are kept separate so shadow rays stop at their first blocker.
 
 use crate::accel::{Bvh, SpherePackets};
 use crate::camera::Camera;
-use crate::desc::{
-    ColorDesc, FractalKind, LightDesc, MaterialKind, Origin, RenderDesc, SceneDesc, SceneError,
-    ShapeDesc, SkyKind, TextureDesc, TextureKind,
-};
-use crate::geometry::{
-    AaBox, Cylinder, Fractal, Hit, Plane, Quad, Shape, Sphere, SurfacePoint, Torus, Triangle,
-};
-use crate::geometry::{Mesh, MeshTransform, NO_PART};
+use crate::desc::{RenderDesc, SceneDesc, SceneError};
+use crate::geometry::{Hit, NO_PART, Plane, Shape, SurfacePoint};
 use crate::light::{Light, SkyLight};
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
-use crate::obj::{self, ObjMesh};
-use crate::texture::image::LoadError;
-use crate::texture::{ImageTexture, Noise, Sky, Texture};
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use crate::texture::{Sky, Texture};
 
 /// Above this many bounded primitives the scene is searched through a BVH; below it a
 /// plain loop (with the spheres four at a time) is faster, and the lecture's scenes of a
@@ -114,193 +103,11 @@ struct SceneBvh {
 }
 
 impl Scene {
-    /// Builds the scene: resolves names, checks geometry (degenerate triangles and quads
-    /// are refused with the file and line of the object).
+    /// Builds the scene (stage 2, [`crate::build`]): resolves names, reads textures and
+    /// OBJ files, checks geometry (degenerate triangles and quads are refused with the
+    /// file and line of the object).
     pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
-        let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
-        let settings = desc.render.clone();
-
-        // Every texture once, images read from disk here (relative to the scene file).
-        let dir = desc.file.parent().unwrap_or(Path::new(""));
-        let textures = desc
-            .textures
-            .iter()
-            .map(|t| build_texture(desc, dir, t))
-            .collect::<Result<Vec<_>, _>>()?;
-        let texture =
-            |field: &ColorDesc, origin: &Origin, path: String| -> Result<Texture, SceneError> {
-                match field {
-                    ColorDesc::Rgb(c) => Ok(Texture::Constant(*c)),
-                    ColorDesc::Texture(name) => {
-                        let i = desc.textures.iter().position(|t| &t.name == name).ok_or_else(
-                            || {
-                                err(
-                                    origin.line_of(&path),
-                                    format!("{path}: unknown texture \"{name}\""),
-                                )
-                            },
-                        )?;
-                        Ok(textures[i].clone())
-                    }
-                }
-            };
-
-        let mut materials = Vec::with_capacity(desc.materials.len());
-        for m in &desc.materials {
-            let o = &m.origin;
-            materials.push(match &m.kind {
-                MaterialKind::Diffuse { albedo } => {
-                    Material::Diffuse { albedo: texture(albedo, o, "albedo".into())? }
-                }
-                MaterialKind::Phong { albedo, specular, exponent } => Material::Phong {
-                    albedo: texture(albedo, o, "albedo".into())?,
-                    specular: *specular,
-                    exponent: *exponent,
-                },
-                MaterialKind::Mirror { reflectance } => {
-                    Material::Mirror { reflectance: texture(reflectance, o, "reflectance".into())? }
-                }
-                MaterialKind::Dielectric { ior, absorption } => {
-                    Material::Dielectric { ior: *ior, absorption: *absorption }
-                }
-                MaterialKind::Emissive { radiance, two_sided } => {
-                    Material::Emissive { radiance: *radiance, two_sided: *two_sided }
-                }
-            });
-        }
-
-        // Normal maps are read again without sRGB decoding: they hold vectors, not colours.
-        let mut normal_maps = Vec::with_capacity(desc.materials.len());
-        for m in &desc.materials {
-            normal_maps.push(match &m.normal_map {
-                None => None,
-                Some(name) => {
-                    let Some(t) = desc.textures.iter().find(|t| &t.name == name) else {
-                        let line = m.origin.line_of("normal_map");
-                        let message = format!(
-                            "materials[{}].normal_map: unknown texture \"{name}\"",
-                            m.origin.index
-                        );
-                        return Err(err(line, message));
-                    };
-                    Some(build_image_texture(desc, dir, t, false)?)
-                }
-            });
-        }
-
-        let mut objs = ObjCache::default();
-        let mut primitives = Vec::with_capacity(desc.objects.len());
-        let mut labels = Vec::with_capacity(desc.objects.len());
-        for obj in &desc.objects {
-            let o = &obj.origin;
-            let at = |field: &str, what: &str| {
-                err(o.line_of(field), format!("objects[{}].{field} {what}", o.index))
-            };
-            let (shape, kind) = match obj.shape {
-                ShapeDesc::Sphere { center, radius } => {
-                    (Shape::Sphere(Sphere::new(center, radius)), "sphere")
-                }
-                ShapeDesc::Plane { normal, offset } => {
-                    (Shape::Plane(Plane::new(normal, offset)), "plane")
-                }
-                ShapeDesc::Triangle { vertices } => (
-                    Shape::Triangle(Triangle::new(vertices).ok_or_else(|| {
-                        at("vertices", "make a degenerate triangle (no area to float precision)")
-                    })?),
-                    "triangle",
-                ),
-                ShapeDesc::Quad { corner, edge_u, edge_v } => (
-                    Shape::Quad(Quad::new(corner, edge_u, edge_v).ok_or_else(|| {
-                        at("edge_v", "is parallel to edge_u or zero: the quad has no area")
-                    })?),
-                    "quad",
-                ),
-                ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
-                ShapeDesc::Cylinder { base, top, radius } => (
-                    Shape::Cylinder(Cylinder::new(base, top, radius).ok_or_else(|| {
-                        at("top", "and base make a degenerate axis (zero or overflowing in f32)")
-                    })?),
-                    "cylinder",
-                ),
-                ShapeDesc::Torus { center, axis, major_radius, minor_radius } => (
-                    Shape::Torus(
-                        Torus::new(center, axis, major_radius, minor_radius)
-                            .ok_or_else(|| at("minor_radius", "must be > 0 and < major_radius"))?,
-                    ),
-                    "torus",
-                ),
-                ShapeDesc::Fractal { kind: FractalKind::Menger, center, scale, iterations } => {
-                    (
-                        Shape::Fractal(Fractal::menger(center, scale, iterations).ok_or_else(
-                            || at("iterations", "is out of range, or scale is not > 0"),
-                        )?),
-                        "fractal",
-                    )
-                }
-                ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
-                    let obj = objs.load(&desc.file, path).map_err(|e| match e {
-                        ObjLoadError::Read(e) => err(
-                            o.line_of("path"),
-                            format!(
-                                "objects[{}].path: cannot read {:?}: {e}",
-                                o.index,
-                                path.display().to_string()
-                            ),
-                        ),
-                        ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
-                    })?;
-                    let transform = MeshTransform { scale, rotate_y, translate };
-                    (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
-                }
-            };
-            let material =
-                desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
-                    at("material", &format!("names no material: \"{}\"", obj.material))
-                })?;
-            primitives.push(Primitive { shape, material: material as u32 });
-            labels.push(format!("objects[{}] ({kind})", o.index));
-        }
-
-        let lights = desc
-            .lights
-            .iter()
-            .map(|l| match *l {
-                LightDesc::Point { position, intensity } => Light::Point { position, intensity },
-                LightDesc::Spot { position, direction, intensity, cone_angle, falloff_angle } => {
-                    Light::Spot {
-                        position,
-                        direction,
-                        intensity,
-                        cos_inner: cone_angle.to_radians().cos(),
-                        cos_outer: falloff_angle.to_radians().cos(),
-                    }
-                }
-                LightDesc::Directional { direction, irradiance } => {
-                    Light::Directional { direction, irradiance }
-                }
-            })
-            .collect();
-
-        let sky = match &desc.sky {
-            None => None,
-            Some(sky) => Some(match &sky.kind {
-                SkyKind::Gradient { zenith, horizon } => {
-                    Sky::Gradient { zenith: *zenith, horizon: *horizon }
-                }
-                SkyKind::Image { path, scale } => {
-                    let line = sky.origin.line_of("image");
-                    let image = crate::texture::image::load(&dir.join(path), true)
-                        .map_err(|e| load_error(desc, line, "sky.image", path, e))?;
-                    Sky::Image { image: Arc::new(image), scale: *scale }
-                }
-            }),
-        };
-
-        let camera = Camera::new(&desc.camera, settings.width, settings.height);
-        let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
-        scene.set_sky(sky);
-        scene.normal_maps = normal_maps;
-        Ok(scene)
+        crate::build::build(desc)
     }
 
     /// A scene from built parts: adds an area light for every emissive primitive that can
@@ -527,84 +334,4 @@ impl Scene {
         let inward = dir.dot(sp.ng) < 0.0;
         (Ray::new(o, dir), Leaving { prim: it.prim, inward, part: it.hit.part })
     }
-}
-
-/// Why a mesh's OBJ could not be had.
-enum ObjLoadError {
-    Read(std::io::Error),
-    /// The OBJ file (as resolved) and where it is wrong.
-    Obj(PathBuf, obj::ObjError),
-}
-
-/// OBJ files read so far in one build, so that a mesh used by several objects is read
-/// once.
-#[derive(Default)]
-struct ObjCache {
-    files: HashMap<PathBuf, Arc<ObjMesh>>,
-}
-
-impl ObjCache {
-    /// The OBJ at `path`, relative to the directory of the scene file `scene`.
-    fn load(&mut self, scene: &Path, path: &Path) -> Result<Arc<ObjMesh>, ObjLoadError> {
-        let full = match scene.parent() {
-            Some(dir) => dir.join(path),
-            None => path.to_path_buf(),
-        };
-        if let Some(obj) = self.files.get(&full) {
-            return Ok(obj.clone());
-        }
-        let bytes = std::fs::read(&full).map_err(ObjLoadError::Read)?;
-        let text = String::from_utf8_lossy(&bytes);
-        let obj = Arc::new(
-            obj::parse(&text, obj::Records::All).map_err(|e| ObjLoadError::Obj(full.clone(), e))?,
-        );
-        self.files.insert(full, obj.clone());
-        Ok(obj)
-    }
-}
-
-/// A `[[textures]]` entry as a texture, reading its image if it has one (sRGB-decoded).
-fn build_texture(desc: &SceneDesc, dir: &Path, t: &TextureDesc) -> Result<Texture, SceneError> {
-    Ok(match &t.kind {
-        TextureKind::Checker { scale, even, odd } => {
-            Texture::Checker { scale: *scale, even: *even, odd: *odd }
-        }
-        TextureKind::Image { .. } => build_image_texture(desc, dir, t, true)?,
-        TextureKind::Noise { kind, scale, low, high } => {
-            Texture::Noise(Noise { kind: *kind, scale: *scale, low: *low, high: *high })
-        }
-    })
-}
-
-/// An image texture entry read from disk; `srgb` decodes 8- and 16-bit files to linear.
-fn build_image_texture(
-    desc: &SceneDesc,
-    dir: &Path,
-    t: &TextureDesc,
-    srgb: bool,
-) -> Result<Texture, SceneError> {
-    let TextureKind::Image { path, wrap, filter, scale } = &t.kind else {
-        // The parser lets only image textures be normal maps; a scene built in code may not.
-        let line = t.origin.line_of("type");
-        return Err(SceneError::new(
-            &desc.file,
-            line,
-            format!("textures[{}].type must be \"image\" for a normal map", t.origin.index),
-        ));
-    };
-    let field = format!("textures[{}].path", t.origin.index);
-    let line = t.origin.line_of("path");
-    let image = crate::texture::image::load(&dir.join(path), srgb)
-        .map_err(|e| load_error(desc, line, &field, path, e))?;
-    Ok(Texture::Image(ImageTexture::new(image, *wrap, *filter, *scale)))
-}
-
-/// `FILE:LINE: FIELD: cannot read "PATH": REASON` and its decoding and size variants.
-fn load_error(desc: &SceneDesc, line: u32, field: &str, path: &str, e: LoadError) -> SceneError {
-    let message = match e {
-        LoadError::Read(why) => format!("{field}: cannot read {path:?}: {why}"),
-        LoadError::Decode(why) => format!("{field}: cannot decode {path:?}: {why}"),
-        LoadError::Size(why) => format!("{field}: {path:?} {why}"),
-    };
-    SceneError::new(&desc.file, line, message)
 }

@@ -1,0 +1,37 @@
+//! Stage 2 of the pipeline: [`SceneDesc`] -> [`Scene`]. Names become indices, files are
+//! read (textures, OBJ meshes, the sky), geometry is checked and precomputed, each step in
+//! its own file and [`build`] calling them in order (as pbrt-v4's `RenderCPU` does):
+//!
+//! 1. `textures.rs`: every texture once, images read and MIP-mapped;
+//! 2. `materials.rs`: materials with their textures and normal maps resolved by name;
+//! 3. `shapes.rs`: primitives, meshes read through `obj_cache.rs`, materials by index;
+//! 4. `lights.rs`: the file's lights and the sky;
+//! 5. [`Scene::assemble`]: area lights for the emitters, the acceleration structures.
+
+mod lights;
+mod materials;
+mod obj_cache;
+mod shapes;
+mod textures;
+
+use crate::camera::Camera;
+use crate::desc::{SceneDesc, SceneError};
+use crate::scene::Scene;
+use std::path::Path;
+
+/// Builds the scene of `desc`; errors name the file, line and field.
+pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
+    // Files are read relative to the scene file.
+    let dir = desc.file.parent().unwrap_or(Path::new(""));
+    let textures = textures::build(desc, dir)?;
+    let (materials, normal_maps) = materials::build(desc, dir, &textures)?;
+    let (primitives, labels) = shapes::build(desc)?;
+    let lights = lights::build(desc);
+    let sky = lights::sky(desc, dir)?;
+    let settings = desc.render.clone();
+    let camera = Camera::new(&desc.camera, settings.width, settings.height);
+    let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
+    scene.set_sky(sky);
+    scene.normal_maps = normal_maps;
+    Ok(scene)
+}

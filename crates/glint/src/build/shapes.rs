@@ -1,0 +1,89 @@
+//! Stage 2, shapes: each `[[objects]]` entry as a primitive, its geometry checked
+//! (degenerate triangles, quads, cylinders and tori are refused with the object's line),
+//! its meshes read through the OBJ cache, its material named by index.
+
+use super::obj_cache::{ObjCache, ObjLoadError};
+use crate::desc::{FractalKind, SceneDesc, SceneError, ShapeDesc};
+use crate::geometry::{
+    AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
+};
+use crate::scene::Primitive;
+use std::sync::Arc;
+
+/// The primitives in file order, and a label for each (`objects[i] (type)`).
+pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
+    let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
+    let mut objs = ObjCache::default();
+    let mut primitives = Vec::with_capacity(desc.objects.len());
+    let mut labels = Vec::with_capacity(desc.objects.len());
+    for obj in &desc.objects {
+        let o = &obj.origin;
+        let at = |field: &str, what: &str| {
+            err(o.line_of(field), format!("objects[{}].{field} {what}", o.index))
+        };
+        let (shape, kind) = match obj.shape {
+            ShapeDesc::Sphere { center, radius } => {
+                (Shape::Sphere(Sphere::new(center, radius)), "sphere")
+            }
+            ShapeDesc::Plane { normal, offset } => {
+                (Shape::Plane(Plane::new(normal, offset)), "plane")
+            }
+            ShapeDesc::Triangle { vertices } => (
+                Shape::Triangle(Triangle::new(vertices).ok_or_else(|| {
+                    at("vertices", "make a degenerate triangle (no area to float precision)")
+                })?),
+                "triangle",
+            ),
+            ShapeDesc::Quad { corner, edge_u, edge_v } => (
+                Shape::Quad(Quad::new(corner, edge_u, edge_v).ok_or_else(|| {
+                    at("edge_v", "is parallel to edge_u or zero: the quad has no area")
+                })?),
+                "quad",
+            ),
+            ShapeDesc::Box { min, max } => (Shape::Box(AaBox::new(min, max)), "box"),
+            ShapeDesc::Cylinder { base, top, radius } => (
+                Shape::Cylinder(Cylinder::new(base, top, radius).ok_or_else(|| {
+                    at("top", "and base make a degenerate axis (zero or overflowing in f32)")
+                })?),
+                "cylinder",
+            ),
+            ShapeDesc::Torus { center, axis, major_radius, minor_radius } => (
+                Shape::Torus(
+                    Torus::new(center, axis, major_radius, minor_radius)
+                        .ok_or_else(|| at("minor_radius", "must be > 0 and < major_radius"))?,
+                ),
+                "torus",
+            ),
+            ShapeDesc::Fractal { kind: FractalKind::Menger, center, scale, iterations } => (
+                Shape::Fractal(
+                    Fractal::menger(center, scale, iterations)
+                        .ok_or_else(|| at("iterations", "is out of range, or scale is not > 0"))?,
+                ),
+                "fractal",
+            ),
+            ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
+                let obj = objs.load(&desc.file, path).map_err(|e| match e {
+                    ObjLoadError::Read(e) => err(
+                        o.line_of("path"),
+                        format!(
+                            "objects[{}].path: cannot read {:?}: {e}",
+                            o.index,
+                            path.display().to_string()
+                        ),
+                    ),
+                    ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                })?;
+                let transform = MeshTransform { scale, rotate_y, translate };
+                (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
+            }
+        };
+        let material =
+            desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
+                at("material", &format!("names no material: \"{}\"", obj.material))
+            })?;
+        primitives.push(Primitive { shape, material: material as u32 });
+        labels.push(format!("objects[{}] ({kind})", o.index));
+    }
+
+    Ok((primitives, labels))
+}
