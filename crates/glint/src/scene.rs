@@ -12,7 +12,7 @@ use crate::geometry::{Hit, NO_PART, Plane, Shape, SurfacePoint};
 use crate::light::{Light, SkyLight};
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
-use crate::texture::{Sky, Texture};
+use crate::texture::Sky;
 
 /// Above this many bounded primitives the scene is searched through a BVH; below it a
 /// plain loop (with the spheres four at a time) is faster, and the lecture's scenes of a
@@ -85,8 +85,6 @@ pub struct Scene {
     others: Vec<u32>,
     /// The environment of `[sky]`; `None` leaves `settings.background`.
     pub sky: Option<Sky>,
-    /// The normal map of each material, by material index (missing entries: none).
-    pub normal_maps: Vec<Option<Texture>>,
     /// The BVH over the bounded primitives, when there are more than
     /// [`BVH_MIN_PRIMITIVES`]; `spheres` and `others` are then not used.
     accel: Option<SceneBvh>,
@@ -164,7 +162,6 @@ impl Scene {
             planes,
             others,
             sky: None,
-            normal_maps: Vec::new(),
             accel: None,
         };
         scene.set_bvh(bounded > BVH_MIN_PRIMITIVES);

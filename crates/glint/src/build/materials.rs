@@ -7,13 +7,12 @@ use crate::material::Material;
 use crate::texture::Texture;
 use std::path::Path;
 
-/// The materials in file order, and the normal map of each.
-#[allow(clippy::type_complexity)]
+/// The materials in file order, each with its normal map.
 pub(super) fn build(
     desc: &SceneDesc,
     dir: &Path,
     textures: &[Texture],
-) -> Result<(Vec<Material>, Vec<Option<Texture>>), SceneError> {
+) -> Result<Vec<Material>, SceneError> {
     let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
     let texture = |field: &ColorDesc,
                    origin: &Origin,
@@ -33,45 +32,53 @@ pub(super) fn build(
     let mut materials = Vec::with_capacity(desc.materials.len());
     for m in &desc.materials {
         let o = &m.origin;
+        // Normal maps are read again without sRGB decoding: they hold vectors, not colours.
+        let normal_map = match &m.normal_map {
+            None => None,
+            Some(name) => {
+                let Some(t) = desc.textures.iter().find(|t| &t.name == name) else {
+                    let line = o.line_of("normal_map");
+                    let message =
+                        format!("materials[{}].normal_map: unknown texture \"{name}\"", o.index);
+                    return Err(err(line, message));
+                };
+                Some(build_image_texture(desc, dir, t, false)?)
+            }
+        };
+        let no_normal_map = |kind: &str| {
+            if normal_map.is_some() {
+                // The parser allows none here; a scene built in code may try.
+                let message = format!(
+                    "materials[{}].normal_map: a {kind} material takes no normal map",
+                    o.index
+                );
+                return Err(err(o.line_of("normal_map"), message));
+            }
+            Ok(())
+        };
         materials.push(match &m.kind {
             MaterialKind::Diffuse { albedo } => {
-                Material::Diffuse { albedo: texture(albedo, o, "albedo".into())? }
+                Material::Diffuse { albedo: texture(albedo, o, "albedo".into())?, normal_map }
             }
             MaterialKind::Phong { albedo, specular, exponent } => Material::Phong {
                 albedo: texture(albedo, o, "albedo".into())?,
                 specular: *specular,
                 exponent: *exponent,
+                normal_map,
             },
-            MaterialKind::Mirror { reflectance } => {
-                Material::Mirror { reflectance: texture(reflectance, o, "reflectance".into())? }
-            }
+            MaterialKind::Mirror { reflectance } => Material::Mirror {
+                reflectance: texture(reflectance, o, "reflectance".into())?,
+                normal_map,
+            },
             MaterialKind::Dielectric { ior, absorption } => {
+                no_normal_map("dielectric")?;
                 Material::Dielectric { ior: *ior, absorption: *absorption }
             }
             MaterialKind::Emissive { radiance, two_sided } => {
+                no_normal_map("emissive")?;
                 Material::Emissive { radiance: *radiance, two_sided: *two_sided }
             }
         });
     }
-
-    // Normal maps are read again without sRGB decoding: they hold vectors, not colours.
-    let mut normal_maps = Vec::with_capacity(desc.materials.len());
-    for m in &desc.materials {
-        normal_maps.push(match &m.normal_map {
-            None => None,
-            Some(name) => {
-                let Some(t) = desc.textures.iter().find(|t| &t.name == name) else {
-                    let line = m.origin.line_of("normal_map");
-                    let message = format!(
-                        "materials[{}].normal_map: unknown texture \"{name}\"",
-                        m.origin.index
-                    );
-                    return Err(err(line, message));
-                };
-                Some(build_image_texture(desc, dir, t, false)?)
-            }
-        });
-    }
-
-    Ok((materials, normal_maps))
+    Ok(materials)
 }

@@ -24,7 +24,7 @@ pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
     // Files are read relative to the scene file.
     let dir = desc.file.parent().unwrap_or(Path::new(""));
     let textures = textures::build(desc, dir)?;
-    let (materials, normal_maps) = materials::build(desc, dir, &textures)?;
+    let materials = materials::build(desc, dir, &textures)?;
     let (primitives, labels) = shapes::build(desc)?;
     let lights = lights::build(desc);
     let sky = lights::sky(desc, dir)?;
@@ -32,6 +32,5 @@ pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
     let camera = Camera::new(&desc.camera, settings.width, settings.height);
     let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
     scene.set_sky(sky);
-    scene.normal_maps = normal_maps;
     Ok(scene)
 }

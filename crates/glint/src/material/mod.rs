@@ -18,15 +18,19 @@ use crate::texture::{TexCoord, Texture};
 pub enum Material {
     Diffuse {
         albedo: Texture,
+        /// A tangent-space normal map (see `texture/footprint.rs`), read without sRGB.
+        normal_map: Option<Texture>,
     },
     /// Energy-normalised Phong: `albedo / pi + specular * (n + 2) / (2 pi) * cos(alpha)^n`.
     Phong {
         albedo: Texture,
         specular: Rgb,
         exponent: f32,
+        normal_map: Option<Texture>,
     },
     Mirror {
         reflectance: Texture,
+        normal_map: Option<Texture>,
     },
     /// `ior` relative to the outside (vacuum); `absorption` per unit length inside.
     Dielectric {
@@ -46,11 +50,11 @@ impl Material {
     /// scatters nothing.
     pub fn bsdf(&self, frame: Frame, tc: &TexCoord, front: bool) -> Option<Bsdf> {
         let lobe = match self {
-            Material::Diffuse { albedo } => Lobe::Lambert { albedo: albedo.eval_at(tc) },
-            Material::Phong { albedo, specular, exponent } => {
+            Material::Diffuse { albedo, .. } => Lobe::Lambert { albedo: albedo.eval_at(tc) },
+            Material::Phong { albedo, specular, exponent, .. } => {
                 Lobe::Phong { albedo: albedo.eval_at(tc), specular: *specular, exponent: *exponent }
             }
-            Material::Mirror { reflectance } => {
+            Material::Mirror { reflectance, .. } => {
                 Lobe::Mirror { reflectance: reflectance.eval_at(tc) }
             }
             // Entering from the front (outside, vacuum) or leaving from the back.
@@ -88,10 +92,20 @@ impl Material {
         }
     }
 
+    /// The material's normal map, if it has one.
+    pub fn normal_map(&self) -> Option<&Texture> {
+        match self {
+            Material::Diffuse { normal_map, .. }
+            | Material::Phong { normal_map, .. }
+            | Material::Mirror { normal_map, .. } => normal_map.as_ref(),
+            Material::Dielectric { .. } | Material::Emissive { .. } => None,
+        }
+    }
+
     /// The diffuse albedo texture of a material that gathers direct light.
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
-            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => Some(albedo),
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(albedo),
             Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => {
                 None
             }
@@ -101,10 +115,10 @@ impl Material {
     /// Whether any texture of this material needs the ray footprint (a trilinear image).
     pub fn needs_footprint(&self) -> bool {
         match self {
-            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
                 albedo.needs_footprint()
             }
-            Material::Mirror { reflectance } => reflectance.needs_footprint(),
+            Material::Mirror { reflectance, .. } => reflectance.needs_footprint(),
             Material::Dielectric { .. } | Material::Emissive { .. } => false,
         }
     }
@@ -112,8 +126,8 @@ impl Material {
     /// Whether any texture of this material reads (u, v).
     pub fn needs_uv(&self) -> bool {
         match self {
-            Material::Diffuse { albedo } | Material::Phong { albedo, .. } => albedo.needs_uv(),
-            Material::Mirror { reflectance } => reflectance.needs_uv(),
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
+            Material::Mirror { reflectance, .. } => reflectance.needs_uv(),
             Material::Dielectric { .. } | Material::Emissive { .. } => false,
         }
     }

@@ -126,7 +126,7 @@ impl Scene {
     /// The normal map of material `material`, if it has one.
     #[inline]
     pub fn normal_map(&self, material: u32) -> Option<&crate::texture::Texture> {
-        self.normal_maps.get(material as usize).and_then(Option::as_ref)
+        self.materials.get(material as usize).and_then(|m| m.normal_map())
     }
 
     /// The shading normal at `it`: `n` (the geometric normal turned toward `wo`), tilted by
@@ -231,17 +231,15 @@ mod tests {
     fn one_shape_scene(shape: Shape, albedo: Texture, normal_map: Option<Texture>) -> Scene {
         use crate::scene::Primitive;
         let camera = Camera::new(&CameraDesc::default(), 100, 50);
-        let material = crate::material::Material::Diffuse { albedo };
-        let mut scene = Scene::assemble(
+        let material = crate::material::Material::Diffuse { albedo, normal_map };
+        Scene::assemble(
             vec![Primitive { shape, material: 0 }],
             vec![material],
             vec![],
             camera,
             crate::desc::RenderDesc::default(),
             vec!["test".into()],
-        );
-        scene.normal_maps = vec![normal_map];
-        scene
+        )
     }
 
     fn mesh(obj: &str) -> Shape {
