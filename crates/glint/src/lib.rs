@@ -3,12 +3,19 @@
 //! The pipeline, one named type at each seam, data flowing one way:
 //!
 //! ```text
-//! scene.toml --desc::parse_file--> SceneDesc --Scene::build--> Scene --render--> Film --output--> PNG/EXR/PFM
+//! scene.toml --desc::parse_file--> SceneDesc --build (Scene::build)--> Scene --render--> Film --output--> PNG/EXR/PFM
 //! ```
 //!
+//! At each hit an integrator prepares an [`integrator::surface::Surface`] (the side the ray
+//! came from, the shading frame), asks the material for its [`material::Bsdf`] there, and
+//! samples the scene's [`light::Light`]s; it never matches on a material or light kind to
+//! shade.
+//!
 //! Glossary: `wo` and `wi` are unit directions pointing away from a surface point (toward
-//! the viewer and toward the light); `ng` is the geometric normal; `uv` are texture
-//! coordinates; `t` is the ray parameter of a hit, `o + t * d`.
+//! the viewer and toward the light); `ng` is the geometric normal, `ns` the shading normal
+//! (a smooth mesh's interpolated one, tilted by a normal map); `uv` are texture
+//! coordinates and `dpdu`, `dpdv` their tangents; `t` is the ray parameter of a hit,
+//! `o + t * d`; `pdf` a density in solid angle unless it says otherwise.
 //!
 //! ```no_run
 //! let desc = glint::desc::parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
