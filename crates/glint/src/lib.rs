@@ -21,9 +21,11 @@
 pub mod accel;
 pub mod bench;
 pub mod camera;
+pub mod camera_sample;
 pub mod desc;
 pub mod emitter;
 pub mod film;
+pub mod film_srgb;
 pub mod geometry;
 pub mod integrator;
 pub mod light;

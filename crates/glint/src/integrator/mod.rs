@@ -1,6 +1,7 @@
 //! Integrators: the radiance arriving along one camera ray. The one open set in glint,
 //! so a trait.
 
+pub mod debug;
 mod direct;
 mod path;
 mod whitted;
