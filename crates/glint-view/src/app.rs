@@ -2,23 +2,24 @@
 //! and each [`Viewer::frame`] leaves a finished 1024x512 picture in [`Viewer::pixels`].
 //! The window (`window.rs`) and the headless screenshot path drive the same code.
 
+use crate::accumulate::{self, Accumulation};
+use crate::adaptive::{Adaptive, LEVELS};
 use crate::controller::{Controller, Motion};
-use crate::debug::{self, Mode};
-use crate::rays::{self, PixelTree};
-use crate::scene2d::{self, DisplayList};
+use crate::debug::{self, DebugReport, Mode};
+use crate::overlay::{CostScale, GREY, Overlay, WHITE, YELLOW};
+use crate::panel2d::Panel2d;
+use crate::rays;
 use crate::slice;
-use crate::srgb;
-use crate::text::{Canvas, LINE, rgb, wrap};
-use crate::view2d::View;
+use crate::text::Canvas;
+use crate::watch::{FileWatch, POLL};
 use glam::Vec2;
 use glint::camera::Camera;
-use glint::desc::SceneDesc;
-use glint::math::Rgb;
+use glint::desc::{IntegratorKind, RenderDesc, SceneDesc};
+use glint::integrator::debug::DebugMode;
 use glint::render::Renderer;
 use glint::scene::Scene;
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime};
-use tiny_skia::Pixmap;
+use std::path::Path;
+use std::time::{Duration, Instant};
 
 /// Width of the window (and of a screenshot) in pixels.
 pub const WIDTH: usize = 1024;
@@ -26,19 +27,8 @@ pub const WIDTH: usize = 1024;
 pub const HEIGHT: usize = 512;
 /// Side of each half: the 3D view on the left, the 2D view on the right.
 pub const PANEL: u32 = 512;
-/// The 3D view's resolutions, full first; moving drops down this list when a frame
-/// takes too long.
-const LEVELS: [u32; 3] = [512, 256, 128];
-/// While moving, a frame's render should take no more than this (30 frames per second
-/// leaves the rest for the 2D view, the overlay and presenting).
-const RENDER_BUDGET: f64 = 0.025;
-/// The camera counts as still this long after it last changed: mouse drags arrive in
-/// bursts, and a full-resolution frame between two of them would stall the drag.
-const SETTLE: f32 = 0.15;
 /// Refinement stops here; the view is then idle.
 pub const MAX_SAMPLES: u32 = 4096;
-/// How often the scene file's modification time is checked.
-const POLL: Duration = Duration::from_millis(400);
 /// How long a note (the P key's) stays on screen.
 const NOTE_TIME: Duration = Duration::from_secs(3);
 /// Where the built-in scene would live; only for messages.
@@ -97,7 +87,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("Backspace", "clear the inspected pixel"),
     ("+ / -", "N up / down: the 2D view draws every Nth ray"),
     ("[ / ]", "field of view narrower / wider"),
-    ("Tab", "cycle: shaded, normals, depth, NaN check"),
+    ("Tab", "cycle: shaded, normals, depth, NaN check, cost"),
     ("P", "Whitted / path tracing"),
     ("wheel", "zoom the 2D view at the cursor"),
     ("right drag", "pan the 2D view"),
@@ -154,48 +144,36 @@ pub struct Timings {
     pub frame: f64,
 }
 
-/// The viewer: a scene, a camera, the accumulated image and the 2D view.
+/// The viewer: a scene, its own camera and render settings, the accumulated image and the
+/// 2D view. It reads the scene and never changes it but through
+/// [`accumulate::sample_pass`] and [`accumulate::bind`], the bridge to today's library.
 pub struct Viewer {
     /// The scene file being watched, `None` for the built-in scene.
-    path: Option<PathBuf>,
-    mtime: Option<SystemTime>,
-    last_poll: Instant,
+    watch: Option<FileWatch>,
     desc: SceneDesc,
-    /// The scene, its camera and film size set to the current 3D resolution.
     scene: Scene,
     /// Material names by index, for the inspector.
     materials: Vec<String>,
     renderer: Renderer,
-    /// For the debug overlays, which the library's renderer does not compute.
+    /// For the debug views, which the library's renderer does not compute.
     pool: rayon::ThreadPool,
     controller: Controller,
+    /// The scene file's render settings with the integrator the P key picked.
+    settings: RenderDesc,
+    /// The 3D view's camera at its current resolution.
+    camera: Camera,
     /// Which of [`HELD`] are down.
     held: [bool; HELD.len()],
     /// A change the next frame must show (a drag, the fov, a reload).
     changed: bool,
-    /// Seconds since the camera last changed.
-    since_change: f32,
-    moving: bool,
-    /// The sum of the sample passes, `res * res`.
-    sum: Vec<Rgb>,
-    res: u32,
-    samples: u32,
-    /// The resolution used while moving, adapted to the frame time.
-    moving_res: u32,
+    adaptive: Adaptive,
+    accumulation: Accumulation,
     mode: Mode,
-    /// Non-finite pixels found by the NaN check.
-    nan_pixels: u64,
-    /// Draw the trees of every `every`-th pixel of the middle row.
-    every: u32,
-    view: View,
-    trees: Vec<PixelTree>,
-    picked: Option<PixelTree>,
-    /// The 2D view must be laid out and drawn again.
-    dirty_2d: bool,
+    /// What the last debug image found.
+    debug: DebugReport,
+    panel: Panel2d,
     /// The left half must be recomposed even without a new pass.
     dirty_3d: bool,
-    pixmap: Pixmap,
-    list: DisplayList,
     help: bool,
     note: Option<(String, Instant)>,
     /// The last scene file error; the last good scene stays on screen meanwhile.
@@ -219,15 +197,15 @@ impl Viewer {
         let scene = build(&desc)?;
         let renderer = Renderer::new(threads)?;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(renderer.threads()).build()?;
-        let mtime = path.and_then(modified);
-        let controller = Controller::new(&desc.camera, speed_for(&scene));
-        let (min, max) = slice::bounds(&scene, scene.camera.position);
-        srgb::warm_up();
+        let controller = Controller::new(&desc.camera, speed_for(&scene, &desc));
+        let panel = Panel2d::new(&scene, desc.camera.position, PANEL)
+            .ok_or("cannot allocate the 2D view")?;
+        glint::film_srgb::warm_up();
         let mut viewer = Viewer {
-            path: path.map(Path::to_path_buf),
-            mtime,
-            last_poll: Instant::now(),
+            watch: path.map(|p| FileWatch::new(p, POLL)),
             materials: desc.materials.iter().map(|m| m.name.clone()).collect(),
+            settings: desc.render.clone(),
+            camera: Camera::new(&desc.camera, LEVELS[0], LEVELS[0]),
             desc,
             scene,
             renderer,
@@ -235,22 +213,12 @@ impl Viewer {
             controller,
             held: [false; HELD.len()],
             changed: false,
-            since_change: f32::INFINITY,
-            moving: false,
-            sum: Vec::new(),
-            res: 0,
-            samples: 0,
-            moving_res: LEVELS[0],
+            adaptive: Adaptive::default(),
+            accumulation: Accumulation::default(),
             mode: Mode::Shaded,
-            nan_pixels: 0,
-            every: 10,
-            view: View::fit(min, max, PANEL as f32),
-            trees: Vec::new(),
-            picked: None,
-            dirty_2d: true,
+            debug: DebugReport::default(),
+            panel,
             dirty_3d: true,
-            pixmap: Pixmap::new(PANEL, PANEL).ok_or("cannot allocate the 2D view")?,
-            list: DisplayList::default(),
             help: false,
             note: None,
             error: None,
@@ -275,33 +243,48 @@ impl Viewer {
 
     /// Sample passes accumulated in the 3D view.
     pub fn samples(&self) -> u32 {
-        self.samples
+        self.accumulation.samples()
     }
 
     /// The 3D view's current resolution (a side; the view is square).
     pub fn resolution(&self) -> u32 {
-        self.res
+        self.accumulation.resolution()
     }
 
-    /// The scene as it renders now.
+    /// The scene as built from the file.
     pub fn scene(&self) -> &Scene {
         &self.scene
     }
 
+    /// The render settings the 3D view uses now.
+    pub fn settings(&self) -> &RenderDesc {
+        &self.settings
+    }
+
+    /// The 3D view's camera at its current resolution.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// What the 3D view shows.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
     /// The file name for the window title.
     pub fn title(&self) -> String {
-        let name = self.path.as_deref().unwrap_or(Path::new(DEFAULT_SCENE_PATH));
+        let name = self.watch.as_ref().map_or(Path::new(DEFAULT_SCENE_PATH), |w| w.path());
         format!("glint view - {}", name.display())
     }
 
     /// Whether frames still change without input (moving, refining, a note showing).
     pub fn animating(&self) -> bool {
-        self.moving
+        self.adaptive.moving()
             || self.held.iter().any(|&h| h)
             || self.changed
-            || self.dirty_2d
+            || self.panel.dirty()
             || self.dirty_3d
-            || (self.mode == Mode::Shaded && self.samples < MAX_SAMPLES)
+            || (self.mode == Mode::Shaded && self.samples() < MAX_SAMPLES)
             || self.note.is_some()
     }
 
@@ -319,26 +302,21 @@ impl Viewer {
             Input::Click { x, y } => {
                 if (0.0..PANEL as f32).contains(&x) && (0.0..PANEL as f32).contains(&y) {
                     let camera = self.full_camera();
-                    let tree = rays::pick(&self.scene, &camera, x as u32, y as u32);
+                    let scene = accumulate::bind(&mut self.scene, &camera, &self.settings);
+                    let tree = rays::pick(scene, &camera, self.settings.seed, x as u32, y as u32);
                     // The whole listing goes to stdout too: the window shows what fits.
                     for line in rays::listing(&tree, &self.scene.labels, &self.materials) {
                         println!("{line}");
                     }
-                    self.picked = Some(tree);
-                    self.dirty_2d = true;
+                    self.panel.set_picked(Some(tree));
                 }
             }
             Input::Wheel { x, y, lines } => {
                 if x >= PANEL as f32 {
-                    let at = Vec2::new(x - PANEL as f32, y);
-                    self.view.zoom_at(at, 1.15f32.powf(lines.clamp(-20.0, 20.0)));
-                    self.dirty_2d = true;
+                    self.panel.zoom(Vec2::new(x - PANEL as f32, y), lines);
                 }
             }
-            Input::Pan { dx, dy } => {
-                self.view.pan(Vec2::new(dx, dy));
-                self.dirty_2d = true;
-            }
+            Input::Pan { dx, dy } => self.panel.pan(Vec2::new(dx, dy)),
         }
         false
     }
@@ -350,8 +328,8 @@ impl Viewer {
         }
         match key {
             Key::Quit => return true,
-            Key::MoreRays => self.every = (self.every.saturating_sub(1)).max(1),
-            Key::FewerRays => self.every = (self.every + 1).min(PANEL),
+            Key::MoreRays => self.panel.change_density(true),
+            Key::FewerRays => self.panel.change_density(false),
             Key::FovDown => self.changed |= self.controller.change_fov(-2.0),
             Key::FovUp => self.changed |= self.controller.change_fov(2.0),
             Key::NextMode => {
@@ -359,12 +337,11 @@ impl Viewer {
                 self.restart();
             }
             Key::PathTracing => {
-                use glint::desc::IntegratorKind;
-                let next = match self.scene.settings.integrator {
+                let next = match self.settings.integrator {
                     IntegratorKind::Whitted => IntegratorKind::Path,
                     IntegratorKind::Path => IntegratorKind::Whitted,
                 };
-                self.scene.settings.integrator = next;
+                self.settings.integrator = next;
                 self.note(match next {
                     IntegratorKind::Path => "path tracing (P: back to Whitted)",
                     IntegratorKind::Whitted => "Whitted (P: path tracing)",
@@ -375,18 +352,15 @@ impl Viewer {
                 self.help = !self.help;
                 self.dirty_3d = true;
             }
-            Key::FitView => {
-                let (min, max) = slice::bounds(&self.scene, self.controller.camera().position);
-                self.view = View::fit(min, max, PANEL as f32);
-            }
+            Key::FitView => self.panel.fit(&self.scene, self.controller.camera().position),
             Key::ResetCamera => {
                 self.controller = Controller::new(&self.desc.camera, self.controller.speed);
                 self.changed = true;
             }
-            Key::ClearPick => self.picked = None,
+            Key::ClearPick => self.panel.set_picked(None),
             _ => {}
         }
-        self.dirty_2d = true;
+        self.panel.invalidate();
         false
     }
 
@@ -400,20 +374,15 @@ impl Viewer {
         Camera::new(self.controller.camera(), PANEL, PANEL)
     }
 
-    /// Sets the 3D view's resolution and starts its accumulation over.
+    /// Sets the 3D view's resolution and camera, and starts its accumulation over.
     fn set_resolution(&mut self, res: u32) {
-        self.res = res;
-        self.scene.settings.width = res;
-        self.scene.settings.height = res;
-        self.scene.camera = Camera::new(self.controller.camera(), res, res);
-        self.restart();
+        self.camera = Camera::new(self.controller.camera(), res, res);
+        self.accumulation.restart(res);
+        self.dirty_3d = true;
     }
 
     fn restart(&mut self) {
-        self.sum.clear();
-        self.sum.resize(self.res as usize * self.res as usize, Rgb::ZERO);
-        self.samples = 0;
-        self.dirty_3d = true;
+        self.set_resolution(self.resolution());
     }
 
     fn motion(&self) -> Motion {
@@ -442,7 +411,10 @@ impl Viewer {
                     if self.timings.fps > 0.0 { self.timings.fps * 0.9 + fps * 0.1 } else { fps };
             }
         }
-        self.poll_file();
+        if self.watch.as_mut().is_some_and(FileWatch::changed) {
+            let path = self.watch.as_ref().map(|w| w.path().to_path_buf()).unwrap_or_default();
+            self.reload(&path);
+        }
         if let Some((_, at)) = &self.note
             && at.elapsed() > NOTE_TIME
         {
@@ -452,43 +424,49 @@ impl Viewer {
 
         let changed = self.controller.update(self.motion(), dt) | std::mem::take(&mut self.changed);
         if changed {
-            self.since_change = 0.0;
-            self.dirty_2d = true;
-        } else {
-            self.since_change += dt.max(0.0);
+            self.panel.invalidate();
         }
-        let was_moving = self.moving;
-        self.moving = self.since_change < SETTLE;
-        let res = if self.moving { self.moving_res } else { LEVELS[0] };
-        if changed || was_moving != self.moving || res != self.res {
+        let (res, flipped) = self.adaptive.update(changed, dt);
+        if changed || flipped || res != self.resolution() {
             self.set_resolution(res);
         }
 
         let mut new_image = false;
-        if self.samples == 0 && self.mode != Mode::Shaded {
-            let t = Instant::now();
-            let (rays, bad) = debug::render(&self.scene, self.mode, &self.pool, &mut self.sum);
-            self.timings.render = t.elapsed().as_secs_f64();
-            self.timings.rays = rays;
-            self.nan_pixels = bad;
-            self.samples = 1;
-            new_image = true;
-        } else if self.mode == Mode::Shaded && self.samples < MAX_SAMPLES {
-            let stats = self.renderer.add_sample_pass(&self.scene, self.samples, &mut self.sum);
-            self.samples += 1;
-            self.timings.render = stats.seconds;
-            self.timings.rays = stats.rays;
-            new_image = true;
-            if self.moving {
-                self.adapt(stats.seconds);
+        match self.mode {
+            Mode::Debug(mode) if self.samples() == 0 => {
+                let t = Instant::now();
+                let (camera, settings, pool) = (&self.camera, &self.settings, &self.pool);
+                let scene = accumulate::bind(&mut self.scene, camera, settings);
+                self.debug = self
+                    .accumulation
+                    .set_image(|out| debug::render(scene, camera, settings, mode, pool, out));
+                self.timings.render = t.elapsed().as_secs_f64();
+                self.timings.rays = self.debug.rays;
+                new_image = true;
             }
+            Mode::Shaded if self.samples() < MAX_SAMPLES => {
+                let stats = self.accumulation.add_pass(
+                    &self.renderer,
+                    &mut self.scene,
+                    &self.camera,
+                    &self.settings,
+                );
+                self.timings.render = stats.seconds;
+                self.timings.rays = stats.rays;
+                new_image = true;
+                if self.adaptive.moving() {
+                    self.adaptive.adapt(stats.seconds);
+                }
+            }
+            _ => {}
         }
 
-        if self.dirty_2d {
+        if self.panel.dirty() {
             let t = Instant::now();
-            self.redraw_2d();
+            let camera = self.full_camera();
+            let scene = accumulate::bind(&mut self.scene, &camera, &self.settings);
+            self.panel.redraw(scene, &camera);
             self.timings.view2d = t.elapsed().as_secs_f64();
-            self.dirty_2d = false;
             new_image = true;
         }
         if new_image || self.dirty_3d {
@@ -505,155 +483,82 @@ impl Viewer {
         self.timings.frame = start.elapsed().as_secs_f64();
     }
 
-    /// Moves the moving resolution one level down when a frame ran over its budget, and
-    /// one up when the next level (four times the pixels) would still fit.
-    fn adapt(&mut self, seconds: f64) {
-        let level = LEVELS.iter().position(|&r| r == self.moving_res).unwrap_or(0);
-        if seconds > RENDER_BUDGET && level + 1 < LEVELS.len() {
-            self.moving_res = LEVELS[level + 1];
-        } else if level > 0 && seconds * 4.0 < RENDER_BUDGET * 0.7 {
-            self.moving_res = LEVELS[level - 1];
-        }
-    }
-
-    /// Rebuilds the 2D view: the slice at the camera's height, the middle row's trees,
-    /// the display list and its pixels.
-    fn redraw_2d(&mut self) {
-        let camera = self.full_camera();
-        let cut = slice::slice(&self.scene, camera.position.y);
-        self.trees = rays::middle_row(&self.scene, &camera, self.every);
-        self.list = scene2d::build(
-            &self.scene,
-            &camera,
-            &cut,
-            &self.view,
-            &self.trees,
-            self.picked.as_ref(),
-        );
-        scene2d::rasterise(&self.list, &mut self.pixmap, self.picked.is_some());
-    }
-
     /// Lays the film, the 2D view and the text into [`Viewer::pixels`].
     fn compose(&mut self) {
-        let scale = self.desc.render.exposure.exp2();
-        let (res, n) = (self.res as usize, self.samples);
-        let panel = PANEL as usize;
-        for y in 0..panel {
-            let row = &mut self.pixels[y * WIDTH..y * WIDTH + panel];
-            if n == 0 || self.sum.len() != res * res {
-                row.fill(0);
-                continue;
-            }
-            let src = &self.sum[(y * res / panel) * res..][..res];
-            for (x, out) in row.iter_mut().enumerate() {
-                // The same arithmetic as `glint render` and its PNG writer: the mean of
-                // the samples, times 2^exposure, sRGB-encoded per channel.
-                let p = src[x * res / panel] / n as f32;
-                let c = p * scale;
-                *out = rgb(srgb::encode(c.x), srgb::encode(c.y), srgb::encode(c.z));
-            }
-        }
-        scene2d::blit(&self.pixmap, &mut self.pixels, WIDTH, panel);
-        self.draw_text();
+        let scale = self.settings.exposure.exp2();
+        self.accumulation.compose(&mut self.pixels, WIDTH, PANEL as usize, scale);
+        self.panel.blit(&mut self.pixels, WIDTH, PANEL as usize);
+        let overlay = self.overlay();
+        let mut canvas = Canvas { pixels: &mut self.pixels, width: WIDTH, height: HEIGHT };
+        overlay.draw(&mut canvas, if self.overlay_in_3d { 0 } else { PANEL as i32 });
     }
 
-    fn draw_text(&mut self) {
-        let (white, grey, yellow, red) =
-            (rgb(235, 235, 235), rgb(170, 175, 185), rgb(255, 220, 90), rgb(255, 90, 80));
+    /// What the overlay shows this frame.
+    fn overlay(&self) -> Overlay {
         let t = self.timings;
         let cam = self.controller.camera();
         let d = self.controller.direction();
+        let res = self.resolution();
         let mrays = if t.render > 0.0 { t.rays as f64 / t.render / 1e6 } else { 0.0 };
-        let res_note = if self.res < LEVELS[0] {
-            format!("  moving: {0}x{0} to keep 30 fps", self.res)
+        let res_note = if res < LEVELS[0] {
+            format!("  moving: {res}x{res} to keep 30 fps")
         } else {
             String::new()
         };
         let mut stats = vec![
-            (format!("{:.0} fps  {:.1} ms/frame  {mrays:.1} Mrays/s", t.fps, t.frame * 1e3), white),
-            (format!("samples {}  {}x{}{res_note}", self.samples, self.res, self.res), white),
+            (format!("{:.0} fps  {:.1} ms/frame  {mrays:.1} Mrays/s", t.fps, t.frame * 1e3), WHITE),
+            (format!("samples {}  {res}x{res}{res_note}", self.samples()), WHITE),
             (
                 format!(
                     "pos ({:.2}, {:.2}, {:.2})  dir ({:.2}, {:.2}, {:.2})",
                     cam.position.x, cam.position.y, cam.position.z, d.x, d.y, d.z
                 ),
-                white,
+                WHITE,
             ),
             (
                 format!(
                     "fov {:.1}  max depth {}  {}  every {} ray",
                     cam.fov,
-                    self.scene.settings.max_depth,
+                    self.settings.max_depth,
                     self.mode.name(),
-                    ordinal(self.every)
+                    ordinal(self.panel.every())
                 ),
-                white,
+                WHITE,
             ),
         ];
-        if self.mode == Mode::NanCheck {
+        if self.mode == Mode::Debug(DebugMode::NanCheck) {
             stats.push((
-                format!("NaN check: {} non-finite pixels (magenta)", self.nan_pixels),
-                yellow,
+                format!("NaN check: {} non-finite pixels (magenta)", self.debug.non_finite),
+                YELLOW,
             ));
         }
-        stats.push((format!("2D view {:.2} ms   H: help", t.view2d * 1e3), grey));
-
-        let mut canvas = Canvas { pixels: &mut self.pixels, width: WIDTH, height: HEIGHT };
-        let x = if self.overlay_in_3d { 0 } else { PANEL as i32 };
-        canvas.panel(x, 0, &stats);
-        for (pos, label) in &self.list.labels {
-            canvas.text(PANEL as i32 + pos.x as i32, pos.y as i32, label, white);
+        stats.push((format!("2D view {:.2} ms   H: help", t.view2d * 1e3), GREY));
+        let cost = (self.mode == Mode::Debug(DebugMode::Cost)).then(|| CostScale {
+            max: self.debug.cost_max,
+            counted: if self.debug.cost_has_nodes {
+                "node visits + primitive tests"
+            } else {
+                "primitive tests (no BVH node counts yet)"
+            },
+        });
+        let listing = self
+            .panel
+            .picked()
+            .map(|tree| rays::listing(tree, &self.scene.labels, &self.materials))
+            .unwrap_or_default();
+        Overlay {
+            stats,
+            cost,
+            labels: (self.panel.labels().iter())
+                .map(|(p, l)| (PANEL as i32 + p.x as i32, p.y as i32, l.clone()))
+                .collect(),
+            error: self.error.clone(),
+            note: self.note.as_ref().map(|(n, _)| n.clone()),
+            listing,
+            help: self.help.then(|| {
+                KEYS.iter().map(|(k, what)| ((*k).to_owned(), (*what).to_owned())).collect()
+            }),
         }
-
-        // Below the statistics on the 3D view: the help, the inspected pixel, notes and
-        // scene errors, bottom up.
-        let mut bottom = HEIGHT as i32;
-        if let Some(err) = &self.error {
-            let mut lines = vec![("scene error; showing the last good scene:".to_owned(), red)];
-            lines.extend(wrap(err, 62).into_iter().map(|l| (l, red)));
-            bottom -= (lines.len() * LINE + 6) as i32;
-            canvas.panel(0, bottom, &lines);
-        }
-        if let Some((note, _)) = &self.note {
-            bottom -= (LINE + 6) as i32;
-            canvas.panel(0, bottom, &[(note.clone(), yellow)]);
-        }
-        if let Some(tree) = &self.picked {
-            let mut lines: Vec<(String, u32)> =
-                rays::listing(tree, &self.scene.labels, &self.materials)
-                    .into_iter()
-                    .map(|l| (l, white))
-                    .collect();
-            let room = ((bottom - 80).max(0) as usize / LINE).saturating_sub(1);
-            if lines.len() > room {
-                let more = lines.len() - room.saturating_sub(1);
-                lines.truncate(room.saturating_sub(1));
-                lines.push((format!("... {more} more lines (all on stdout)"), grey));
-            }
-            bottom -= (lines.len() * LINE + 6) as i32;
-            canvas.panel(0, bottom, &lines);
-        }
-        if self.help {
-            let mut lines = vec![("keys".to_owned(), yellow)];
-            lines.extend(KEYS.iter().map(|(k, what)| (format!("{k:<11} {what}"), white)));
-            let h = (lines.len() * LINE + 6) as i32;
-            canvas.panel(40, (HEIGHT as i32 - h) / 2, &lines);
-        }
-    }
-
-    /// Reloads the scene when its file changed since the last look.
-    fn poll_file(&mut self) {
-        let Some(path) = self.path.clone() else { return };
-        if self.last_poll.elapsed() < POLL {
-            return;
-        }
-        self.last_poll = Instant::now();
-        let mtime = modified(&path);
-        if mtime.is_none() || mtime == self.mtime {
-            return;
-        }
-        self.mtime = mtime;
-        self.reload(&path);
     }
 
     /// Reads the scene file again; on an error the message shows and the last good
@@ -664,15 +569,22 @@ impl Viewer {
                 // A camera edited in the file moves the view there; otherwise the
                 // user's camera stays where it is.
                 if desc.camera != self.desc.camera {
-                    self.controller = Controller::new(&desc.camera, speed_for(&scene));
+                    self.controller = Controller::new(&desc.camera, speed_for(&scene, &desc));
                 }
+                // The file's settings; the integrator the P key picked stays unless the
+                // file's own choice changed.
+                let integrator = if desc.render.integrator == self.desc.render.integrator {
+                    self.settings.integrator
+                } else {
+                    desc.render.integrator
+                };
+                self.settings = RenderDesc { integrator, ..desc.render.clone() };
                 self.materials = desc.materials.iter().map(|m| m.name.clone()).collect();
                 self.desc = desc;
                 self.scene = scene;
                 self.error = None;
-                self.picked = None;
-                self.set_resolution(self.res);
-                self.dirty_2d = true;
+                self.panel.set_picked(None);
+                self.restart();
             }
             Err(err) => {
                 self.error = Some(err.to_string());
@@ -711,10 +623,6 @@ fn ordinal(n: u32) -> String {
     format!("{n}{suffix}")
 }
 
-fn modified(path: &Path) -> Option<SystemTime> {
-    std::fs::metadata(path).and_then(|m| m.modified()).ok()
-}
-
 fn read(path: Option<&Path>) -> Result<SceneDesc, Error> {
     Ok(match path {
         Some(path) => glint::desc::parse_file(path)?,
@@ -732,8 +640,8 @@ fn build(desc: &SceneDesc) -> Result<Scene, Error> {
 }
 
 /// Walking speed: a third of the scene's size per second.
-fn speed_for(scene: &Scene) -> f32 {
-    let (min, max) = slice::bounds(scene, scene.camera.position);
+fn speed_for(scene: &Scene, desc: &SceneDesc) -> f32 {
+    let (min, max) = slice::bounds(scene, desc.camera.position);
     (max - min).length().clamp(0.3, 1e6) / 3.0
 }
 
@@ -778,18 +686,19 @@ mod tests {
 
     #[test]
     fn p_switches_between_whitted_and_path_tracing_and_starts_over() {
-        use glint::desc::IntegratorKind;
         let mut v = Viewer::new(None, Some(2)).unwrap();
         v.frame(0.0);
         v.frame(0.0);
-        assert_eq!(v.scene().settings.integrator, IntegratorKind::Whitted);
+        assert_eq!(v.settings().integrator, IntegratorKind::Whitted);
         v.handle(Input::Press(Key::PathTracing));
-        assert_eq!(v.scene().settings.integrator, IntegratorKind::Path);
+        assert_eq!(v.settings().integrator, IntegratorKind::Path);
         assert_eq!(v.samples(), 0, "the accumulation restarts");
         v.frame(0.0);
         assert_eq!(v.samples(), 1);
+        // The pass was path traced: the scene's renderer saw the viewer's setting.
+        assert_eq!(v.scene().settings.integrator, IntegratorKind::Path);
         v.handle(Input::Press(Key::PathTracing));
-        assert_eq!(v.scene().settings.integrator, IntegratorKind::Whitted);
+        assert_eq!(v.settings().integrator, IntegratorKind::Whitted);
     }
 
     #[test]
@@ -801,9 +710,9 @@ mod tests {
         v.handle(Input::Press(Key::Forward));
         v.frame(0.05);
         assert_eq!(v.samples(), 1, "moving starts over");
-        assert!(v.scene().camera.position.z < 0.0);
+        assert!(v.camera().position.z < 0.0);
         // Pretend the frames take too long: the moving resolution steps down.
-        v.adapt(1.0);
+        v.adaptive.adapt(1.0);
         v.frame(0.05);
         assert!(v.resolution() < 512);
         v.handle(Input::Release(Key::Forward));

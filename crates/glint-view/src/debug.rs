@@ -1,34 +1,34 @@
-//! Debug overlays of the 3D view, one camera ray per pixel centre: surface normals,
-//! depth, and a NaN check that marks every pixel whose Whitted radiance is not finite.
+//! The 3D view's modes (Tab cycles them): the shaded image, or one of the library's debug
+//! views ([`glint::integrator::debug`]) rendered one camera ray per pixel centre.
 
-use glint::integrator::{Counters, Integrator, Whitted};
-use glint::math::{Rgb, Vec3};
+use glint::camera::Camera;
+use glint::desc::{IntegratorKind, RenderDesc};
+use glint::integrator::debug::{Debug, DebugMode, heat};
+use glint::integrator::{Integrator, PathTracer, Whitted};
+use glint::math::Rgb;
 use glint::sampling::SampleStream;
-use glint::scene::{Leaving, Scene};
+use glint::scene::Scene;
 use rayon::prelude::*;
 
-/// What the 3D view shows; Tab cycles through them.
+/// What the 3D view shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Mode {
     /// The ray-traced image, refined while the camera is still.
     #[default]
     Shaded,
-    /// The geometric normal at the first hit, `n * 0.5 + 0.5` as colour.
-    Normals,
-    /// Distance to the first hit, near bright and far dark.
-    Depth,
-    /// The shaded image (one sample) with non-finite pixels in magenta.
-    NanCheck,
+    /// A debug view, one image per camera.
+    Debug(DebugMode),
 }
 
 impl Mode {
-    /// The next mode in Tab order.
+    /// The next mode in Tab order: shaded, normals, depth, NaN check, cost.
     pub fn next(self) -> Mode {
         match self {
-            Mode::Shaded => Mode::Normals,
-            Mode::Normals => Mode::Depth,
-            Mode::Depth => Mode::NanCheck,
-            Mode::NanCheck => Mode::Shaded,
+            Mode::Shaded => Mode::Debug(DebugMode::Normals),
+            Mode::Debug(DebugMode::Normals) => Mode::Debug(DebugMode::Depth),
+            Mode::Debug(DebugMode::Depth) => Mode::Debug(DebugMode::NanCheck),
+            Mode::Debug(DebugMode::NanCheck) => Mode::Debug(DebugMode::Cost),
+            Mode::Debug(DebugMode::Cost) => Mode::Shaded,
         }
     }
 
@@ -36,74 +36,83 @@ impl Mode {
     pub fn name(self) -> &'static str {
         match self {
             Mode::Shaded => "shaded",
-            Mode::Normals => "normals",
-            Mode::Depth => "depth",
-            Mode::NanCheck => "NaN check",
+            Mode::Debug(DebugMode::Normals) => "normals",
+            Mode::Debug(DebugMode::Depth) => "depth",
+            Mode::Debug(DebugMode::NanCheck) => "NaN check",
+            Mode::Debug(DebugMode::Cost) => "cost",
         }
     }
 }
 
-/// The magenta a non-finite pixel shows in the NaN check (linear, so it encodes to
-/// 255, 0, 255).
-pub const NAN_COLOUR: Rgb = Rgb::new(1.0, 0.0, 1.0);
+/// What a debug image found, for the overlay.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DebugReport {
+    /// Rays cast.
+    pub rays: u64,
+    /// Pixels the NaN check found not finite.
+    pub non_finite: u64,
+    /// The cost at the top of the heat map's scale: the most any pixel cost (at least 1).
+    pub cost_max: u32,
+    /// Whether the cost includes BVH node visits (the traversal does not report them yet).
+    pub cost_has_nodes: bool,
+}
 
-/// Renders `mode` (not [`Mode::Shaded`]) at the scene's own resolution into `out`
-/// (row-major), on `pool`. Returns the rays cast and the pixels that were not finite.
-pub fn render(scene: &Scene, mode: Mode, pool: &rayon::ThreadPool, out: &mut [Rgb]) -> (u64, u64) {
-    let w = scene.settings.width as usize;
-    // A scale for depth: the distance the camera sees at the image centre, or 10.
-    let centre =
-        scene.camera.ray(w as f32 * 0.5, scene.settings.height as f32 * 0.5, Default::default());
-    let scale = scene
-        .intersect(&centre, f32::INFINITY, Leaving::NOTHING)
-        .map_or(10.0, |h| h.hit.t)
-        .max(1e-6);
-    pool.install(|| {
-        out.par_chunks_mut(w.max(1))
+/// The integrator a setting names.
+pub fn integrator(kind: IntegratorKind) -> &'static dyn Integrator {
+    match kind {
+        IntegratorKind::Whitted => &Whitted,
+        IntegratorKind::Path => &PathTracer,
+    }
+}
+
+/// Renders the debug view `mode` of `scene` through `camera` at the camera's size into
+/// `out` (row-major), on `pool`; the NaN check shades with `settings`' integrator and
+/// draws sample 0 of each pixel's stream. The cost heat map's scale is the image's most
+/// expensive pixel.
+pub fn render(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    mode: DebugMode,
+    pool: &rayon::ThreadPool,
+    out: &mut [Rgb],
+) -> DebugReport {
+    let debug = Debug::new(scene, camera, mode, integrator(settings.integrator));
+    let w = (camera.width as usize).max(1);
+    let mut costs = vec![0u32; out.len()];
+    let report = pool.install(|| {
+        out.par_chunks_mut(w)
+            .zip(costs.par_chunks_mut(w))
             .enumerate()
-            .map(|(y, row)| {
-                let (mut rays, mut bad) = (0u64, 0u64);
-                for (x, px) in row.iter_mut().enumerate() {
-                    let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
-                    *px = match mode {
-                        Mode::Shaded | Mode::NanCheck => {
-                            let mut rng =
-                                SampleStream::new(scene.settings.seed, (x as u32, y as u32), 0);
-                            let mut counters = Counters::default();
-                            let l = Whitted.radiance(scene, &ray, &mut rng, &mut counters);
-                            rays += counters.rays;
-                            if l.is_finite() {
-                                l
-                            } else {
-                                bad += 1;
-                                NAN_COLOUR
-                            }
-                        }
-                        Mode::Normals | Mode::Depth => {
-                            rays += 1;
-                            match scene.intersect(&ray, f32::INFINITY, Leaving::NOTHING) {
-                                None => Rgb::ZERO,
-                                Some(hit) if mode == Mode::Normals => {
-                                    let n = scene.interaction(&ray, hit).surface.ng;
-                                    // The side facing the camera, like shading sees it.
-                                    let n = if n.dot(ray.d) > 0.0 { -n } else { n };
-                                    let c = n * 0.5 + Vec3::splat(0.5);
-                                    // The film is sRGB-encoded on display: undo it so
-                                    // the colour reads as the plain `n * 0.5 + 0.5`.
-                                    c.powf(2.2)
-                                }
-                                Some(hit) => {
-                                    let v = 1.0 / (1.0 + hit.hit.t / scale);
-                                    Rgb::splat(v * v)
-                                }
-                            }
-                        }
-                    };
+            .map(|(y, (row, cost_row))| {
+                let mut r = DebugReport::default();
+                for (x, (px, cost)) in row.iter_mut().zip(cost_row).enumerate() {
+                    let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
+                    let mut rng = SampleStream::new(settings.seed, (x as u32, y as u32), 0);
+                    let s = debug.sample(scene, &ray, &mut rng);
+                    *px = s.colour;
+                    *cost = s.cost.total();
+                    r.rays += s.rays;
+                    r.non_finite += u64::from(s.non_finite);
+                    r.cost_has_nodes |= s.cost.nodes.is_some();
                 }
-                (rays, bad)
+                r
             })
-            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
-    })
+            .reduce(DebugReport::default, |a, b| DebugReport {
+                rays: a.rays + b.rays,
+                non_finite: a.non_finite + b.non_finite,
+                cost_max: 0,
+                cost_has_nodes: a.cost_has_nodes | b.cost_has_nodes,
+            })
+    });
+    let cost_max = costs.iter().copied().max().unwrap_or(0).max(1);
+    if mode == DebugMode::Cost {
+        // The library coloured against its default scale; recolour against this image's.
+        for (px, &c) in out.iter_mut().zip(&costs) {
+            *px = heat(c, cost_max);
+        }
+    }
+    DebugReport { cost_max, ..report }
 }
 
 #[cfg(test)]
@@ -111,26 +120,52 @@ mod tests {
     use super::*;
     use glint::desc::parse_str;
 
-    #[test]
-    fn normals_depth_and_nan_check_on_the_default_scene() {
-        let mut desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
-        desc.render.width = 32;
-        desc.render.height = 32;
+    fn setup() -> (Scene, Camera, RenderDesc, rayon::ThreadPool) {
+        let desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
         let scene = Scene::build(&desc).unwrap();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        (scene, Camera::new(&desc.camera, 32, 32), desc.render, pool)
+    }
+
+    #[test]
+    fn tab_visits_every_mode_once() {
+        let mut m = Mode::Shaded;
+        let mut names = Vec::new();
+        for _ in 0..5 {
+            names.push(m.name());
+            m = m.next();
+        }
+        assert_eq!(m, Mode::Shaded);
+        assert_eq!(names, ["shaded", "normals", "depth", "NaN check", "cost"]);
+    }
+
+    #[test]
+    fn the_images_are_the_library_debug_views_pixel_by_pixel() {
+        let (scene, camera, settings, pool) = setup();
         let mut out = vec![Rgb::ZERO; 32 * 32];
-        let (rays, bad) = render(&scene, Mode::Normals, &pool, &mut out);
-        assert_eq!((rays, bad), (1024, 0));
-        // The bottom row sees the floor, whose normal is +y: green.
-        let floor = out[31 * 32 + 16];
-        assert!(floor.y > 0.9 && floor.x < 0.3 && floor.z < 0.3, "{floor:?}");
-        // The top row sees the sky.
-        assert_eq!(out[16], Rgb::ZERO);
-        render(&scene, Mode::Depth, &pool, &mut out);
-        assert!(out[31 * 32 + 16].x > out[17 * 32 + 16].x, "the near floor is brighter");
-        let (rays, bad) = render(&scene, Mode::NanCheck, &pool, &mut out);
-        assert!(rays > 1024);
-        assert_eq!(bad, 0);
-        assert!(out.iter().all(|p| p.is_finite()));
+        let r = render(&scene, &camera, &settings, DebugMode::Normals, &pool, &mut out);
+        assert_eq!((r.rays, r.non_finite), (1024, 0));
+        let d = Debug::new(&scene, &camera, DebugMode::Normals, &Whitted);
+        for (x, y) in [(0, 0), (16, 31), (20, 12)] {
+            let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
+            let want = d.sample(&scene, &ray, &mut SampleStream::new(0, (x, y), 0)).colour;
+            assert_eq!(out[(y * 32 + x) as usize], want);
+        }
+        let r = render(&scene, &camera, &settings, DebugMode::NanCheck, &pool, &mut out);
+        assert!(r.rays > 1024, "shadow rays too: {}", r.rays);
+        assert_eq!(r.non_finite, 0);
+    }
+
+    #[test]
+    fn the_cost_map_is_scaled_to_its_most_expensive_pixel() {
+        let (scene, camera, settings, pool) = setup();
+        let mut out = vec![Rgb::ZERO; 32 * 32];
+        let r = render(&scene, &camera, &settings, DebugMode::Cost, &pool, &mut out);
+        // The default scene is below the BVH threshold: every camera ray tests every
+        // primitive, so the map is one colour, the top of the scale.
+        assert!(!scene.has_bvh());
+        assert_eq!(r.cost_max, scene.primitives.len() as u32);
+        assert!(!r.cost_has_nodes);
+        assert!(out.iter().all(|&p| p == Rgb::ONE));
     }
 }

@@ -7,25 +7,37 @@
 //! | module | holds |
 //! |---|---|
 //! | [`app`] | the viewer's state, input handling, one frame, the headless screenshot |
+//! | [`accumulate`] | the sum of sample passes, the one bridge to the library's renderer, film to pixels |
+//! | [`adaptive`] | the resolution decisions while moving and once still |
+//! | [`watch`] | polling the scene file's modification time |
+//! | [`debug`] | the Tab modes: shaded, or one of the library's debug views |
+//! | [`overlay`] | statistics, cost scale, help, notes, errors, the pixel listing |
+//! | [`panel2d`] | the 2D view's state: zoom, pan, trees, picked pixel, redraws |
 //! | [`controller`] | the first-person camera, frame-rate independent |
 //! | [`slice`] | cross-sections of each shape with the plane `y = h` |
 //! | [`view2d`] | world-to-screen transform, zoom, pan, scale bar, ray clipping |
 //! | [`rays`] | the ray trees of the middle row and of a picked pixel, and their listing |
 //! | [`scene2d`] | the 2D view as a display list, and its drawing |
 //! | [`raster`] | fast anti-aliased lines and dots for the many rays |
-//! | [`debug`] | normals, depth and NaN-check overlays |
-//! | [`text`], [`srgb`] | the 8x8 text overlay; an exact table-driven sRGB encoder |
+//! | [`text`] | the 8x8 text and its shaded panels |
+//!
+//! The film-to-sRGB step, the camera-ray setup and the debug views are the library's
+//! ([`glint::film_srgb`], [`glint::camera_sample`], [`glint::integrator::debug`]).
 
+pub mod accumulate;
+pub mod adaptive;
 pub mod app;
 pub mod controller;
 pub mod debug;
+pub mod overlay;
+pub mod panel2d;
 pub mod raster;
 pub mod rays;
 pub mod scene2d;
 pub mod slice;
-pub mod srgb;
 pub mod text;
 pub mod view2d;
+pub mod watch;
 pub mod window;
 
 pub use app::{HeadlessReport, KEYS, Viewer, headless};

@@ -3,10 +3,10 @@
 
 use glam::Vec2;
 use glint::camera::Camera;
+use glint::camera_sample::camera_sample;
 use glint::integrator::Whitted;
 use glint::math::Rgb;
 use glint::ray_log::{RayKind, RayLog, RaySegment};
-use glint::sampling::SampleStream;
 use glint::scene::Scene;
 
 /// One pixel's ray tree.
@@ -39,17 +39,14 @@ pub fn middle_row(scene: &Scene, camera: &Camera, every: u32) -> Vec<PixelTree> 
         .collect()
 }
 
-/// The tree of sample 0 of pixel `(px, py)` of `camera` (its centre, and on a thin lens
-/// the lens point that sample uses): the first ray the image shows there.
-pub fn pick(scene: &Scene, camera: &Camera, px: u32, py: u32) -> PixelTree {
-    let mut rng = SampleStream::new(scene.settings.seed, (px, py), 0);
-    let offset = rng.pixel_offset();
-    let lens = if camera.aperture > 0.0 { rng.next2() } else { Default::default() };
-    let (x, y) = (px as f32 + offset.x, py as f32 + offset.y);
-    let ray = camera.ray(x, y, lens);
+/// The tree of sample 0 of pixel `(px, py)` of `camera` under `seed`: the ray the
+/// library's renderer casts for that sample (its jitter and, on a thin lens, its lens
+/// point), so the first ray the image shows there.
+pub fn pick(scene: &Scene, camera: &Camera, seed: u64, px: u32, py: u32) -> PixelTree {
+    let sample = camera_sample(camera, seed, px, py, 0);
     let mut log = RayLog::default();
-    let radiance = Whitted.radiance_logged(scene, &ray, &mut log);
-    PixelTree { x, y, radiance, log }
+    let radiance = Whitted.radiance_logged(scene, &sample.ray, &mut log);
+    PixelTree { x: sample.film.x, y: sample.film.y, radiance, log }
 }
 
 /// A word for what a segment was cast for.
@@ -139,7 +136,7 @@ mod tests {
             })
             .expect("the default scene has a glass sphere");
         let (px, py) = pixel_towards(cam, centre);
-        let tree = pick(&scene, cam, px, py);
+        let tree = pick(&scene, cam, scene.settings.seed, px, py);
         let segs = &tree.log.segments;
         assert_eq!(segs[0].kind, RayKind::Camera);
         assert_eq!(segs[0].parent, None);
@@ -172,7 +169,7 @@ mod tests {
         let cam = &scene.camera;
         // objects[1], the red diffuse sphere; aim at its upper half, which both lights see.
         let (px, py) = pixel_towards(cam, glint::math::Vec3::new(-2.1, -0.1, -5.2));
-        let tree = pick(&scene, cam, px, py);
+        let tree = pick(&scene, cam, scene.settings.seed, px, py);
         let kinds: Vec<_> = tree.log.segments.iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [RayKind::Camera, RayKind::Shadow, RayKind::Shadow]);
         assert_eq!(tree.log.segments[0].hit.unwrap().prim, 1);

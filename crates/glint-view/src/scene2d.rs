@@ -398,7 +398,7 @@ mod tests {
         let scene = default_scene();
         let cam = &scene.camera;
         let view = View::fit(Vec2::new(-3.0, -7.0), Vec2::new(2.0, 0.0), 512.0);
-        let picked = crate::rays::pick(&scene, cam, 256, 100);
+        let picked = crate::rays::pick(&scene, cam, scene.settings.seed, 256, 100);
         let list = build(&scene, cam, &[], &view, &[], Some(&picked));
         let strong: Vec<_> = list.items.iter().filter(|i| i.strong).collect();
         assert!(!strong.is_empty());

@@ -49,6 +49,13 @@ impl Canvas<'_> {
         }
     }
 
+    /// Sets the pixel at `(x, y)`, if it is inside.
+    pub fn fill(&mut self, x: i32, y: i32, color: u32) {
+        if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {
+            self.pixels[y as usize * self.width + x as usize] = color;
+        }
+    }
+
     /// Darkens the rectangle to `1 - amount` of its brightness, so text over a busy
     /// image stays readable.
     pub fn shade(&mut self, x: i32, y: i32, w: i32, h: i32, amount: f32) {
