@@ -533,12 +533,12 @@ impl Viewer {
             ));
         }
         stats.push((format!("2D view {:.2} ms   H: help", t.view2d * 1e3), GREY));
-        let cost = (self.mode == Mode::Debug(DebugMode::Cost)).then(|| CostScale {
+        let cost = (self.mode == Mode::Debug(DebugMode::Cost)).then_some(CostScale {
             max: self.debug.cost_max,
             counted: if self.debug.cost_has_nodes {
-                "node visits + primitive tests"
+                "BVH node visits + primitive tests"
             } else {
-                "primitive tests (no BVH node counts yet)"
+                "primitive tests (BVH nodes not counted yet)"
             },
         });
         let listing = self

@@ -90,7 +90,7 @@ impl Overlay {
 /// end values.
 fn draw_cost_scale(canvas: &mut Canvas, x: i32, y: i32, scale: &CostScale) {
     let lines = [
-        (format!("cost: {} per camera ray", scale.counted), YELLOW),
+        (format!("cost per camera ray: {}", scale.counted), YELLOW),
         (String::new(), WHITE),
         (format!("0{:>width$}", scale.max, width = BAR / 8 - 1), WHITE),
     ];
