@@ -4,8 +4,9 @@
 
 use crate::accumulate::{self, Accumulation};
 use crate::adaptive::{Adaptive, LEVELS};
-use crate::controller::{Controller, Motion};
+use crate::controller::Controller;
 use crate::debug::{self, DebugReport, Mode};
+pub use crate::input::{HeldKeys, Input, KEYS, Key};
 use crate::overlay::{CostScale, GREY, Overlay, WHITE, YELLOW};
 use crate::panel2d::Panel2d;
 use crate::rays;
@@ -33,99 +34,6 @@ pub const MAX_SAMPLES: u32 = 4096;
 const NOTE_TIME: Duration = Duration::from_secs(3);
 /// Where the built-in scene would live; only for messages.
 const DEFAULT_SCENE_PATH: &str = "scenes/default.toml";
-
-/// A key with a meaning in the viewer (the window maps physical keys to these).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Key {
-    Forward,
-    Back,
-    Left,
-    Right,
-    Up,
-    Down,
-    TurnLeft,
-    TurnRight,
-    LookUp,
-    LookDown,
-    /// N down: more rays in the 2D view.
-    MoreRays,
-    /// N up: fewer rays in the 2D view.
-    FewerRays,
-    FovDown,
-    FovUp,
-    NextMode,
-    PathTracing,
-    Help,
-    FitView,
-    ResetCamera,
-    ClearPick,
-    Quit,
-}
-
-/// The keys that act while held, in the order of [`Viewer::held`].
-const HELD: [Key; 10] = [
-    Key::Forward,
-    Key::Back,
-    Key::Left,
-    Key::Right,
-    Key::Up,
-    Key::Down,
-    Key::TurnLeft,
-    Key::TurnRight,
-    Key::LookUp,
-    Key::LookDown,
-];
-
-/// Every key and what it does, for the help overlay and `--help`.
-pub const KEYS: &[(&str, &str)] = &[
-    ("W A S D", "move forward, left, back, right"),
-    ("R / Space", "move up"),
-    ("F / Shift", "move down"),
-    ("arrow keys", "turn left/right, look up/down"),
-    ("left drag", "turn (in the 3D view)"),
-    ("left click", "inspect that pixel's ray tree"),
-    ("Backspace", "clear the inspected pixel"),
-    ("+ / -", "N up / down: the 2D view draws every Nth ray"),
-    ("[ / ]", "field of view narrower / wider"),
-    ("Tab", "cycle: shaded, normals, depth, NaN check, cost"),
-    ("P", "Whitted / path tracing"),
-    ("wheel", "zoom the 2D view at the cursor"),
-    ("right drag", "pan the 2D view"),
-    ("0", "fit the 2D view to the scene"),
-    ("C", "back to the scene file's camera"),
-    ("H", "show or hide this help"),
-    ("Esc / Q", "quit"),
-];
-
-/// Input from the window, in window pixels.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Input {
-    Press(Key),
-    Release(Key),
-    /// Focus left the window: held keys will not report their release.
-    ReleaseAll,
-    /// A left drag over the 3D view, in pixels since the last one.
-    Drag {
-        dx: f32,
-        dy: f32,
-    },
-    /// A left click (no drag) at a window position.
-    Click {
-        x: f32,
-        y: f32,
-    },
-    /// Mouse wheel over a window position, in lines (positive zooms in).
-    Wheel {
-        x: f32,
-        y: f32,
-        lines: f32,
-    },
-    /// A right drag, in pixels since the last one.
-    Pan {
-        dx: f32,
-        dy: f32,
-    },
-}
 
 /// Timings of the last frame and running rates, for the overlay and benchmarks.
 #[derive(Clone, Copy, Debug, Default)]
@@ -162,8 +70,7 @@ pub struct Viewer {
     settings: RenderDesc,
     /// The 3D view's camera at its current resolution.
     camera: Camera,
-    /// Which of [`HELD`] are down.
-    held: [bool; HELD.len()],
+    held: HeldKeys,
     /// A change the next frame must show (a drag, the fov, a reload).
     changed: bool,
     adaptive: Adaptive,
@@ -211,7 +118,7 @@ impl Viewer {
             renderer,
             pool,
             controller,
-            held: [false; HELD.len()],
+            held: HeldKeys::default(),
             changed: false,
             adaptive: Adaptive::default(),
             accumulation: Accumulation::default(),
@@ -280,7 +187,7 @@ impl Viewer {
     /// Whether frames still change without input (moving, refining, a note showing).
     pub fn animating(&self) -> bool {
         self.adaptive.moving()
-            || self.held.iter().any(|&h| h)
+            || self.held.any()
             || self.changed
             || self.panel.dirty()
             || self.dirty_3d
@@ -293,11 +200,9 @@ impl Viewer {
         match input {
             Input::Press(key) => return self.press(key),
             Input::Release(key) => {
-                if let Some(i) = HELD.iter().position(|&k| k == key) {
-                    self.held[i] = false;
-                }
+                self.held.set(key, false);
             }
-            Input::ReleaseAll => self.held = [false; HELD.len()],
+            Input::ReleaseAll => self.held.release_all(),
             Input::Drag { dx, dy } => self.changed |= self.controller.drag(dx, dy),
             Input::Click { x, y } => {
                 if (0.0..PANEL as f32).contains(&x) && (0.0..PANEL as f32).contains(&y) {
@@ -322,8 +227,7 @@ impl Viewer {
     }
 
     fn press(&mut self, key: Key) -> bool {
-        if let Some(i) = HELD.iter().position(|&k| k == key) {
-            self.held[i] = true;
+        if self.held.set(key, true) {
             return false;
         }
         match key {
@@ -385,18 +289,6 @@ impl Viewer {
         self.set_resolution(self.resolution());
     }
 
-    fn motion(&self) -> Motion {
-        let h =
-            |k: Key| f32::from(u8::from(self.held[HELD.iter().position(|&x| x == k).unwrap_or(0)]));
-        Motion {
-            forward: h(Key::Forward) - h(Key::Back),
-            right: h(Key::Right) - h(Key::Left),
-            up: h(Key::Up) - h(Key::Down),
-            yaw: h(Key::TurnRight) - h(Key::TurnLeft),
-            pitch: h(Key::LookUp) - h(Key::LookDown),
-        }
-    }
-
     /// One frame: `dt` seconds of held-key motion (0 for a still camera), a sample pass
     /// (or a debug image), the 2D view if anything it shows changed, and the picture.
     pub fn frame(&mut self, dt: f32) {
@@ -422,7 +314,8 @@ impl Viewer {
             self.dirty_3d = true;
         }
 
-        let changed = self.controller.update(self.motion(), dt) | std::mem::take(&mut self.changed);
+        let changed =
+            self.controller.update(self.held.motion(), dt) | std::mem::take(&mut self.changed);
         if changed {
             self.panel.invalidate();
         }

@@ -7,6 +7,7 @@
 //! | module | holds |
 //! |---|---|
 //! | [`app`] | the viewer's state, input handling, one frame, the headless screenshot |
+//! | [`input`] | the keys, the window's inputs, the help text, the held keys' motion |
 //! | [`accumulate`] | the sum of sample passes, the one bridge to the library's renderer, film to pixels |
 //! | [`adaptive`] | the resolution decisions while moving and once still |
 //! | [`watch`] | polling the scene file's modification time |
@@ -29,6 +30,7 @@ pub mod adaptive;
 pub mod app;
 pub mod controller;
 pub mod debug;
+pub mod input;
 pub mod overlay;
 pub mod panel2d;
 pub mod raster;
