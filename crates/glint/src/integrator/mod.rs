@@ -4,6 +4,7 @@
 //! [`crate::material::Bsdf`] and the scene's [`crate::light::Light`]s; neither matches on
 //! a material kind.
 
+pub mod debug;
 mod direct;
 mod path;
 pub mod surface;
