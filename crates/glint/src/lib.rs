@@ -31,6 +31,7 @@ pub mod material;
 pub mod math;
 pub mod obj;
 pub mod output;
+pub mod parts;
 pub mod ray_log;
 pub mod render;
 pub mod sampling;
@@ -38,6 +39,7 @@ pub mod scene;
 #[cfg(test)]
 mod test_rng;
 pub mod texture;
+pub mod tiles;
 
 pub use desc::{SceneDesc, SceneError};
 pub use film::Film;
