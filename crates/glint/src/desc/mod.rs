@@ -27,12 +27,14 @@
 //! material = "red"
 //! ```
 
+mod animation;
 mod error;
 mod fields;
 mod parse;
 #[cfg(test)]
 mod tests;
 
+pub use animation::{AnimationDesc, CameraKey, MAX_FRAMES};
 pub use error::SceneError;
 pub use parse::{parse_file, parse_str};
 
@@ -57,6 +59,8 @@ pub struct SceneDesc {
     pub textures: Vec<TextureDesc>,
     pub materials: Vec<MaterialDesc>,
     pub objects: Vec<ObjectDesc>,
+    /// `[animation]`, if written: frames and camera keyframes.
+    pub animation: Option<AnimationDesc>,
 }
 
 /// Which light transport algorithm renders the image.

@@ -7,7 +7,7 @@
 //!
 //! One error is reported, the first found in this order: unknown top-level keys (in file
 //! order), then `[render]`, `[camera]`, `[sky]`, `[[lights]]`, `[[textures]]`,
-//! `[[materials]]`, `[[objects]]`, each entry in file order. Textures come before
+//! `[[materials]]`, `[[objects]]`, each entry in file order, then `[animation]`. Textures come before
 //! materials and materials before objects because later sections refer to earlier ones
 //! by name, wherever they stand in the file.
 //!
@@ -48,7 +48,7 @@ const MAX_IMAGE_SIDE: u32 = 32768;
 const MIN_UP_SIN: f64 = 1e-4;
 
 const TOP_LEVEL: &[&str] =
-    &["render", "camera", "sky", "lights", "textures", "materials", "objects"];
+    &["render", "camera", "sky", "lights", "textures", "materials", "objects", "animation"];
 
 /// Parses and validates scene text; `file` is only used in messages and kept in the result.
 pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
@@ -91,6 +91,15 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
         .map(|(index, s)| parse_object(s, index, &materials))
         .collect::<Res<Vec<_>>>()?;
 
+    let animation = match top.get("animation") {
+        Some(f) => Some(super::animation::parse_animation(
+            &ctx,
+            &Section::new(&ctx, f.path, f.value)?,
+            &camera,
+        )?),
+        None => None,
+    };
+
     Ok(SceneDesc {
         file: file.to_path_buf(),
         render,
@@ -100,6 +109,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
         textures,
         materials,
         objects,
+        animation,
     })
 }
 

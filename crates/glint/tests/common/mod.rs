@@ -24,6 +24,7 @@ impl Builder {
                 textures: vec![],
                 materials: vec![],
                 objects: vec![],
+                animation: None,
             },
         }
     }
