@@ -24,6 +24,9 @@ Examples:
   glint render scene.toml --width 1920 --height 1080 --samples 64 --threads 8
   glint view scenes/default.toml        open the interactive viewer (`glint view --help`)
   glint bench bunny.obj --threads 2     time rays on a mesh
+  glint render scene.toml --tile auto/16 -o parts/tile_##.exr   one task of a farm
+  glint merge parts/tile_*.exr -o still.png                      its tiles put together
+  glint render anim.toml --frame 7 -o out/frame_####.png         frame 7 of an animation
 
 Exit status: 0 on success, 1 when the scene, the render or the image fails,
 2 when the command line itself is wrong.";
@@ -55,6 +58,9 @@ pub enum Command {
     /// defines them, and print the checksums that show which geometry was hit.
     #[command(long_about = BENCH_LONG_ABOUT)]
     Bench(BenchArgs),
+    /// Merge the OpenEXR parts of `glint render --tile` into one image, checked first.
+    #[command(long_about = crate::merge_cmd::MERGE_LONG_ABOUT)]
+    Merge(crate::merge_cmd::MergeArgs),
 }
 
 const VIEW_LONG_ABOUT: &str = "\
@@ -263,6 +269,18 @@ pub struct RenderArgs {
     #[arg(long, value_name = "STOPS", allow_negative_numbers = true,
           value_parser = parse_exposure)]
     pub exposure: Option<f32>,
+
+    /// Render only tile I of N (rows y with y % N == I, I from 0) and write it as an
+    /// OpenEXR part for `glint merge`. `auto/N` takes I from $SLURM_ARRAY_TASK_ID or
+    /// $JOB_COMPLETION_INDEX. A run of # in the output name is replaced by I.
+    #[arg(long, value_name = "I/N")]
+    pub tile: Option<String>,
+
+    /// Render frame K (from 0) of the scene's [animation]. `auto` takes K from
+    /// $SLURM_ARRAY_TASK_ID or $JOB_COMPLETION_INDEX. A run of # in the output name is
+    /// replaced by K, zero-padded: -o out/frame_####.png.
+    #[arg(long, value_name = "K")]
+    pub frame: Option<String>,
 }
 
 /// A finite number of stops: `inf` or `nan` would make every pixel meaningless.

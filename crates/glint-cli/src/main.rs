@@ -2,6 +2,8 @@
 
 mod bench_cmd;
 mod cli;
+mod farm_cmd;
+mod merge_cmd;
 mod progress;
 mod render_cmd;
 mod view_cmd;
@@ -16,6 +18,7 @@ fn main() -> ExitCode {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::View(args) => view_cmd::run(&args),
         cli::Command::Bench(args) => bench_cmd::run(&args),
+        cli::Command::Merge(args) => merge_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

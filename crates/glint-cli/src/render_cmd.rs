@@ -14,6 +14,10 @@ const DEFAULT_SCENE_PATH: &str = "scenes/default.toml";
 
 /// Runs `glint render`: renders, writes the image, prints the summary line.
 pub fn run(args: &RenderArgs) -> Result<()> {
+    // One task of a render farm: see farm_cmd.
+    if args.tile.is_some() || args.frame.is_some() {
+        return crate::farm_cmd::render(args);
+    }
     // A typo in the extension must not cost a whole render.
     ImageFormat::from_path(&args.output)?;
 
@@ -50,7 +54,7 @@ fn read_scene(path: Option<&Path>) -> Result<SceneDesc, glint::SceneError> {
 }
 
 /// The command line wins over the file's `[render]` table.
-fn apply_overrides(render: &mut RenderDesc, args: &RenderArgs) {
+pub(crate) fn apply_overrides(render: &mut RenderDesc, args: &RenderArgs) {
     let RenderArgs { width, height, samples, max_depth, seed, exposure, .. } = *args;
     if let Some(width) = width {
         render.width = width;
@@ -73,7 +77,7 @@ fn apply_overrides(render: &mut RenderDesc, args: &RenderArgs) {
 }
 
 /// The parser checked the file's size; the overrides may have made it larger.
-fn check_film_size(width: u32, height: u32) -> Result<()> {
+pub(crate) fn check_film_size(width: u32, height: u32) -> Result<()> {
     let bytes = u64::from(width) * u64::from(height) * 12;
     if bytes > MAX_FILM_BYTES {
         bail!(
@@ -87,7 +91,7 @@ fn check_film_size(width: u32, height: u32) -> Result<()> {
 }
 
 /// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s[, N non-finite ...]`.
-fn summary(output: &Path, width: u32, height: u32, samples: u32, stats: &RenderStats) -> String {
+pub(crate) fn summary(output: &Path, width: u32, height: u32, samples: u32, stats: &RenderStats) -> String {
     let mrays = stats.rays as f64 / 1e6;
     // A render too fast to time has no meaningful rate; avoid printing `inf`.
     let rate = if stats.seconds > 0.0 { mrays / stats.seconds } else { 0.0 };
