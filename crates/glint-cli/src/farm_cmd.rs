@@ -42,8 +42,9 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     }
 
     let (bytes, path) = read_scene_bytes(args.scene.as_deref())?;
-    let text = std::str::from_utf8(&bytes)
-        .map_err(|e| glint::SceneError::new(&path, 0, format!("the scene file is not UTF-8: {e}")))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        glint::SceneError::new(&path, 0, format!("the scene file is not UTF-8: {e}"))
+    })?;
     let mut desc = glint::desc::parse_str(text, &path)?;
     apply_overrides(&mut desc.render, args);
     check_film_size(desc.render.width, desc.render.height)?;

@@ -91,7 +91,13 @@ pub(crate) fn check_film_size(width: u32, height: u32) -> Result<()> {
 }
 
 /// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s[, N non-finite ...]`.
-pub(crate) fn summary(output: &Path, width: u32, height: u32, samples: u32, stats: &RenderStats) -> String {
+pub(crate) fn summary(
+    output: &Path,
+    width: u32,
+    height: u32,
+    samples: u32,
+    stats: &RenderStats,
+) -> String {
     let mrays = stats.rays as f64 / 1e6;
     // A render too fast to time has no meaningful rate; avoid printing `inf`.
     let rate = if stats.seconds > 0.0 { mrays / stats.seconds } else { 0.0 };
