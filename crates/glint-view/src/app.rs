@@ -69,6 +69,8 @@ pub enum Key {
     FitView,
     ResetCamera,
     ClearPick,
+    /// Play or stop the scene's `[animation]`.
+    Play,
     Quit,
 }
 
@@ -103,6 +105,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("right drag", "pan the 2D view"),
     ("0", "fit the 2D view to the scene"),
     ("C", "back to the scene file's camera"),
+    ("K", "play / stop the scene's [animation]"),
     ("H", "show or hide this help"),
     ("Esc / Q", "quit"),
 ];
@@ -206,6 +209,7 @@ pub struct Viewer {
     timings: Timings,
     last_frame: Option<Instant>,
     pixels: Vec<u32>,
+    playback: crate::playback::Playback,
 }
 
 /// Why a viewer could not start.
@@ -258,6 +262,7 @@ impl Viewer {
             timings: Timings::default(),
             last_frame: None,
             pixels: vec![0; WIDTH * HEIGHT],
+            playback: Default::default(),
         };
         viewer.set_resolution(LEVELS[0]);
         Ok(viewer)
@@ -303,6 +308,7 @@ impl Viewer {
             || self.dirty_3d
             || (self.mode == Mode::Shaded && self.samples < MAX_SAMPLES)
             || self.note.is_some()
+            || self.playback.playing
     }
 
     /// Applies one input; returns `true` when it asks to quit.
@@ -384,6 +390,10 @@ impl Viewer {
                 self.changed = true;
             }
             Key::ClearPick => self.picked = None,
+            Key::Play => {
+                let note = self.playback.toggle(self.desc.animation.as_ref());
+                self.note(&note);
+            }
             _ => {}
         }
         self.dirty_2d = true;
@@ -450,6 +460,13 @@ impl Viewer {
             self.dirty_3d = true;
         }
 
+        // Playing, the animation drives the camera (see playback.rs).
+        if let Some(camera) =
+            self.playback.advance(self.desc.animation.as_ref(), &self.desc.camera, dt)
+        {
+            self.controller = Controller::new(&camera, self.controller.speed);
+            self.changed = true;
+        }
         let changed = self.controller.update(self.motion(), dt) | std::mem::take(&mut self.changed);
         if changed {
             self.since_change = 0.0;
@@ -775,6 +792,25 @@ pub fn headless(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn k_plays_the_animation_through_the_camera() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/animation.toml");
+        let mut v = Viewer::new(Some(&path), Some(2)).unwrap();
+        let a = v.desc.animation.clone().unwrap();
+        v.frame(0.0);
+        assert_eq!(v.controller.camera(), &v.desc.camera, "still: the file's camera");
+        v.handle(Input::Press(Key::Play));
+        v.frame(0.0);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 0));
+        // 0.5 s at 24 fps: frame 12, the camera `glint render --frame 12` uses.
+        v.frame(0.5);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 12));
+        assert!(v.animating(), "playing keeps the window drawing");
+        v.handle(Input::Press(Key::Play));
+        v.frame(0.5);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 12), "stopped");
+    }
 
     #[test]
     fn p_switches_between_whitted_and_path_tracing_and_starts_over() {

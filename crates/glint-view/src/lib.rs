@@ -14,11 +14,13 @@
 //! | [`scene2d`] | the 2D view as a display list, and its drawing |
 //! | [`raster`] | fast anti-aliased lines and dots for the many rays |
 //! | [`debug`] | normals, depth and NaN-check overlays |
+//! | [`playback`] | playing the scene's `[animation]` (the K key) |
 //! | [`text`], [`srgb`] | the 8x8 text overlay; an exact table-driven sRGB encoder |
 
 pub mod app;
 pub mod controller;
 pub mod debug;
+pub mod playback;
 pub mod raster;
 pub mod rays;
 pub mod scene2d;

@@ -256,6 +256,7 @@ fn key_of(event: &KeyEvent) -> Option<Key> {
         KeyCode::KeyH => Key::Help,
         KeyCode::Digit0 | KeyCode::Numpad0 => Key::FitView,
         KeyCode::KeyC => Key::ResetCamera,
+        KeyCode::KeyK => Key::Play,
         KeyCode::Backspace => Key::ClearPick,
         KeyCode::Escape | KeyCode::KeyQ => Key::Quit,
         _ => return None,
