@@ -143,11 +143,11 @@ pub(super) fn parse_animation(
         if time < 0.0 {
             return Err(time_field.err("must be >= 0"));
         }
-        if let Some(prev) = keys.last() {
-            if time <= prev.time {
-                return Err(time_field
-                    .err(format!("must be later than the previous key's time ({})", prev.time)));
-            }
+        if let Some(prev) = keys.last()
+            && time <= prev.time
+        {
+            return Err(time_field
+                .err(format!("must be later than the previous key's time ({})", prev.time)));
         }
         let fov = match k.get("fov") {
             None => camera.fov,
