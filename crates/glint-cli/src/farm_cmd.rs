@@ -4,7 +4,8 @@
 //! ([`glint::parts`]) for `glint merge`; a frame renders the scene's `[animation]` camera
 //! at frame K. Both fill a run of `#` in the output's file name with the number (the
 //! frame, else the tile index), zero-padded to the run's length, as Blender does:
-//! `-o out/frame_####.png --frame 7` writes `out/frame_0007.png`.
+//! `-o out/frame_####.png --frame 7` writes `out/frame_0007.png`. With both, the name
+//! needs two runs: the last takes the tile, the one before it the frame.
 //!
 //! The summary line also gives the time of each phase, so a farm's per-task overhead
 //! (parse, scene build with its BVH, write) can be set against its render time.
@@ -55,7 +56,20 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if let Some(tile) = tile {
         tile.check_fits(desc.render.height).map_err(|e| anyhow::anyhow!("--tile: {e}"))?;
     }
-    let output = fill_number(&args.output, frame.or(tile.map(|t| t.index)));
+    let output = match (frame, tile) {
+        // Each tile of each frame needs its own file: the last run of # takes the tile.
+        (Some(k), Some(t)) => {
+            let name = args.output.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
+            if hash_runs(&name) < 2 {
+                bail!(
+                    "with both --frame and --tile, -o needs two runs of #, the frame's and the \
+                     tile's (frame_####_tile_##.exr), so that no two tasks write one file"
+                );
+            }
+            fill_number(&fill_number(&args.output, Some(t.index)), Some(k))
+        }
+        (k, t) => fill_number(&args.output, k.or(t.map(|t| t.index))),
+    };
     let parsed = start.elapsed().as_secs_f64();
 
     let scene = glint::Scene::build(&desc)?;
@@ -167,6 +181,11 @@ pub fn fill_number(path: &Path, number: Option<u32>) -> PathBuf {
     path.with_file_name(filled)
 }
 
+/// How many separate runs of `#` `name` has.
+fn hash_runs(name: &str) -> usize {
+    name.split(|c| c != '#').filter(|run| !run.is_empty()).count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,5 +200,9 @@ mod tests {
         assert_eq!(fill("a#/b_##_v##.png", Some(5)), "a#/b_##_v05.png");
         assert_eq!(fill("out/frame.png", Some(5)), "out/frame.png");
         assert_eq!(fill("out/frame_####.png", None), "out/frame_####.png");
+        assert_eq!(
+            (hash_runs("a_##_b_#.exr"), hash_runs("a##.exr"), hash_runs("a.exr")),
+            (2, 1, 0)
+        );
     }
 }

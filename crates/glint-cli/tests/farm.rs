@@ -225,6 +225,17 @@ fn frames_render_the_animated_camera() {
         "the camera did not move"
     );
 
+    // A tile of a frame: both numbers in the name, and the rows of that frame.
+    let mut args = vec!["render", &animation, "--frame", "7", "--tile", "1/2", "-o", "f##_t#.exr"];
+    args.extend(small);
+    ok(&glint(&dir, &args));
+    args[5] = "0/2";
+    ok(&glint(&dir, &args));
+    ok(&glint(&dir, &["merge", "f07_t0.exr", "f07_t1.exr", "-o", "merged7.png"]));
+    assert!(frame7 == std::fs::read(dir.path("merged7.png")).unwrap(), "tiled frame 7 differs");
+    args[7] = "f#.exr";
+    assert!(failed(&glint(&dir, &args)).contains("two runs of #"));
+
     let message = failed(&glint(&dir, &["render", &animation, "--frame", "48"]));
     assert!(message.contains("48 frames, numbered 0 to 47"), "{message}");
     let message = failed(&glint(&dir, &["render", &scene("cornell.toml"), "--frame", "0"]));
