@@ -17,7 +17,7 @@
 #   node efficiency  E_node(N) = CPU(1) / (N * slowest task's CPU): N nodes, one task
 #                    each, so the imbalance between tiles counts too
 #   wall             the array's wall time on this cluster, which has only `nproc` cores
-# The merged image is checked against the N = 1 part each time.
+# The merged image (PFM) is checked against the N = 1 image each time, byte for byte.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
@@ -54,8 +54,8 @@ for n in 1 2 4 8 16; do
         --cpus-per-task=1 --array=0-$((n - 1)) --output="$dir/logs/%a.out" \
         "$repo/examples/farm/still.sbatch"
     wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')
-    "$glint" merge parts/tile_*.exr -o merged.exr >/dev/null
-    if [ "$n" = 1 ]; then cp merged.exr "$work/reference.exr"; else cmp merged.exr "$work/reference.exr"; fi
+    "$glint" merge parts/tile_*.exr -o merged.pfm >/dev/null
+    if [ "$n" = 1 ]; then cp merged.pfm "$work/reference.pfm"; else cmp merged.pfm "$work/reference.pfm"; fi
     # "phases: parse P s, build B s, render R s, write W s, total T s"
     cat logs/*.out | sed -n 's/.*phases: parse \([0-9.]*\) s, build \([0-9.]*\) s, render \([0-9.]*\) s, write \([0-9.]*\) s, total \([0-9.]*\) s.*/\1 \2 \3 \4 \5/p' >phases.txt
     [ "$(wc -l <phases.txt)" = "$n" ] || { echo "farm-measure: $n tasks, $(wc -l <phases.txt) timings" >&2; cat logs/*.out >&2; exit 1; }

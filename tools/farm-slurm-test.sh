@@ -49,7 +49,7 @@ echo "farm-slurm-test: Slurm is up ($(sinfo -h -o '%P %D nodes %c cpus' | head -
 jobs=$work/jobs
 mkdir -p "$jobs/logs"
 cd "$jobs"
-small=(--width 37 --height 23 --samples 2)
+small=(--width 100 --height 70 --samples 1)   # more than one 64x64 EXR chunk
 scene=$repo/scenes/cornell_path.toml
 anim=$repo/scenes/animation.toml
 # sbatch's own options come before the script; the script reads the rest from the

@@ -66,8 +66,9 @@ fn failed(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-/// Path traced, with an exposure, at a size no tile count divides evenly.
-const SIZE: [&str; 8] = ["--width", "29", "--height", "19", "--samples", "3", "--exposure", "0.5"];
+/// Path traced, with an exposure, at a size no tile count divides evenly, and over
+/// several 64x64 chunks of an EXR (compressed in parallel: their order must not vary).
+const SIZE: [&str; 8] = ["--width", "150", "--height", "71", "--samples", "1", "--exposure", "0.5"];
 
 fn render_tiles(dir: &TestDir, scene: &str, count: u32) -> Vec<String> {
     (0..count)
@@ -96,7 +97,7 @@ fn merged_tiles_are_byte_identical_to_a_whole_render() {
         let mut args = vec!["merge", "-o", &merged];
         args.extend(parts.iter().rev().map(String::as_str));
         let line = ok(&glint(&dir, &args));
-        assert!(line.contains("29x19 from 4 parts"), "{line}");
+        assert!(line.contains("150x71 from 4 parts"), "{line}");
         let (a, b) =
             (std::fs::read(dir.path(&whole)).unwrap(), std::fs::read(dir.path(&merged)).unwrap());
         assert!(a == b, "merged .{ext} differs from the whole render");
@@ -129,7 +130,7 @@ fn bad_merges_name_the_part_and_write_nothing() {
 
     // Tile 1 from another sample count: foreign.
     let mut args = vec!["render", &cornell, "--tile", "1/3", "-o", "other.exr"];
-    args.extend(["--width", "29", "--height", "19", "--samples", "4", "--exposure", "0.5"]);
+    args.extend(["--width", "150", "--height", "71", "--samples", "4", "--exposure", "0.5"]);
     ok(&glint(&dir, &args));
     let message =
         failed(&glint(&dir, &["merge", &parts[0], "other.exr", &parts[2], "-o", "out.png"]));

@@ -180,16 +180,11 @@ fn write_to(
                 .map_err(encode_error)?;
         }
         ImageFormat::Exr => {
-            // The encoder reads f32 in native byte order from a byte buffer.
-            let bytes: Vec<u8> = film
-                .pixels
-                .iter()
-                .flat_map(|&p| (p * scale).to_array())
-                .flat_map(f32::to_ne_bytes)
-                .collect();
-            image::codecs::openexr::OpenExrEncoder::new(&mut out)
-                .write_image(&bytes, film.width, film.height, ExtendedColorType::Rgb32F)
-                .map_err(encode_error)?;
+            // Through exr with chunks in increasing order (see `parts::write_exr_rgb`): the
+            // same film must always give the same bytes, which `glint merge` relies on.
+            let pixel = |i: usize| film.pixels[i] * scale;
+            crate::parts::write_exr_rgb(&mut out, film.width as usize, film.height as usize, pixel)
+                .map_err(|reason| OutputError::Invalid { path: target.to_path_buf(), reason })?;
         }
         ImageFormat::Pfm => write_pfm(&mut out, film, scale).map_err(|e| io_error(target, e))?,
     }

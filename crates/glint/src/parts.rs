@@ -165,6 +165,33 @@ pub enum PartError {
     Invalid { path: PathBuf, tile: Option<TileSpec>, reason: String },
 }
 
+/// Encodes a `width x height` RGB 32-bit float OpenEXR image, pixel `i` (row-major from
+/// the top) being `pixel(i)`, with RLE compression in 64x64 tiles (what `image` wrote).
+///
+/// The chunks are compressed in parallel; with the line order `Increasing` the writer
+/// puts them in order, where `Unspecified` (`image`'s choice) writes them as they finish,
+/// so one image gave different bytes from run to run once it had more than one chunk.
+pub fn write_exr_rgb(
+    out: impl Write + std::io::Seek,
+    width: usize,
+    height: usize,
+    pixel: impl Fn(usize) -> Rgb + Sync,
+) -> Result<(), String> {
+    let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
+        let p = pixel(pos.y() * width + pos.x());
+        (p.x, p.y, p.z)
+    });
+    let encoding = Encoding {
+        line_order: exr::meta::attribute::LineOrder::Increasing,
+        ..Encoding::FAST_LOSSLESS
+    };
+    let layer = Layer::new((width, height), LayerAttributes::default(), encoding, channels);
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(out)
+        .map_err(|e| format!("cannot encode OpenEXR: {e}"))
+}
+
 /// Writes a part atomically: to `.NAME.tmp-HOST-PID-N` beside `path`, synced, then
 /// renamed over `path`. Tasks on different nodes of a shared file system never share a
 /// temporary name (the host is in it), and a reader never sees half a part.
@@ -645,6 +672,28 @@ mod tests {
         let path = dir.file(&format!("tile_{index}.exr"));
         write_part(&path, &info, &pixels).unwrap();
         path
+    }
+
+    #[test]
+    fn exr_images_of_many_chunks_are_written_the_same_every_time() {
+        // 300x200 is 5x4 tiles of 64x64, compressed in parallel.
+        let dir = TestDir::new("deterministic");
+        let (w, h) = (300u32, 200u32);
+        let pixels: Vec<Rgb> = (0..w * h)
+            .map(|i| Rgb::new((i % 7) as f32, (i % 13) as f32 * 0.5, (i / w) as f32))
+            .collect();
+        let film = Film { width: w, height: h, pixels };
+        let first = dir.file("a.exr");
+        crate::output::write_image(&first, &film, 0.0).unwrap();
+        let bytes = std::fs::read(&first).unwrap();
+        for _ in 0..4 {
+            let again = dir.file("b.exr");
+            crate::output::write_image(&again, &film, 0.0).unwrap();
+            assert!(std::fs::read(&again).unwrap() == bytes, "the same film gave other bytes");
+        }
+        let read = image::open(&first).unwrap().to_rgb32f();
+        let want: Vec<f32> = film.pixels.iter().flat_map(|p| p.to_array()).collect();
+        assert_eq!(read.as_raw(), &want);
     }
 
     #[test]

@@ -26,12 +26,12 @@ const CASES: &[(&str, &str)] = &[
     (
         "[render]\nwidth = 64\n\n[colour]\nx = 1\n",
         "scene.toml:4: colour: unknown field (expected one of: render, camera, sky, lights, \
-         textures, materials, objects)",
+         textures, materials, objects, animation)",
     ),
     (
         "\"a b\" = 1\n",
         "scene.toml:1: \"a b\": unknown field (expected one of: render, camera, sky, lights, \
-         textures, materials, objects)",
+         textures, materials, objects, animation)",
     ),
     ("render = 5\n", "scene.toml:1: render must be a table"),
     ("[[render]]\nwidth = 5\n", "scene.toml:1: render must be a table"),
