@@ -30,7 +30,7 @@ done
 [ -n "$slurm_local" ] || { echo "farm-measure: slurm-local.sh not found" >&2; exit 1; }
 work=$(mktemp -d /tmp/glint-farm-measure.XXXXXX); chmod 755 "$work"
 cluster=$work/cluster
-trap 'bash "$slurm_local" stop "$cluster" || true; rm -rf "$work"' EXIT
+trap 'bash "$slurm_local" stop "$cluster" || true; rm -rf "$work" 2>/dev/null || { sleep 2; rm -rf "$work"; }' EXIT
 eval "$(bash "$slurm_local" start "$cluster")"
 # glint under bash's `time`, which the task's log receives on stderr.
 cat >"$work/glint-timed" <<WRAP

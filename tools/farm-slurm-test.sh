@@ -33,7 +33,8 @@ chmod 755 "$work"   # munged runs as the munge user and must reach its folder in
 cluster=$work/cluster
 cleanup() {
     bash "$slurm_local" stop "$cluster" || true
-    rm -rf "$work"
+    # slurmctld may still be saving its state as it stops: retry, never fail on it.
+    rm -rf "$work" 2>/dev/null || { sleep 2; rm -rf "$work" || true; }
 }
 if ! started=$(bash "$slurm_local" start "$cluster" 2>"$work/start.log"); then
     echo "SKIP farm-slurm-test: Slurm cannot be started here:" >&2
