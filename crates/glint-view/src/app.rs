@@ -91,6 +91,7 @@ pub struct Viewer {
     timings: Timings,
     last_frame: Option<Instant>,
     pixels: Vec<u32>,
+    playback: crate::playback::Playback,
 }
 
 /// Why a viewer could not start.
@@ -133,6 +134,7 @@ impl Viewer {
             timings: Timings::default(),
             last_frame: None,
             pixels: vec![0; WIDTH * HEIGHT],
+            playback: Default::default(),
         };
         viewer.set_resolution(LEVELS[0]);
         Ok(viewer)
@@ -193,6 +195,7 @@ impl Viewer {
             || self.dirty_3d
             || (self.mode == Mode::Shaded && self.samples() < MAX_SAMPLES)
             || self.note.is_some()
+            || self.playback.playing
     }
 
     /// Applies one input; returns `true` when it asks to quit.
@@ -262,6 +265,10 @@ impl Viewer {
                 self.changed = true;
             }
             Key::ClearPick => self.panel.set_picked(None),
+            Key::Play => {
+                let note = self.playback.toggle(self.desc.animation.as_ref());
+                self.note(&note);
+            }
             _ => {}
         }
         self.panel.invalidate();
@@ -314,6 +321,13 @@ impl Viewer {
             self.dirty_3d = true;
         }
 
+        // Playing, the animation drives the camera (see playback.rs).
+        if let Some(camera) =
+            self.playback.advance(self.desc.animation.as_ref(), &self.desc.camera, dt)
+        {
+            self.controller = Controller::new(&camera, self.controller.speed);
+            self.changed = true;
+        }
         let changed =
             self.controller.update(self.held.motion(), dt) | std::mem::take(&mut self.changed);
         if changed {
@@ -576,6 +590,25 @@ pub fn headless(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn k_plays_the_animation_through_the_camera() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/animation.toml");
+        let mut v = Viewer::new(Some(&path), Some(2)).unwrap();
+        let a = v.desc.animation.clone().unwrap();
+        v.frame(0.0);
+        assert_eq!(v.controller.camera(), &v.desc.camera, "still: the file's camera");
+        v.handle(Input::Press(Key::Play));
+        v.frame(0.0);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 0));
+        // 0.5 s at 24 fps: frame 12, the camera `glint render --frame 12` uses.
+        v.frame(0.5);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 12));
+        assert!(v.animating(), "playing keeps the window drawing");
+        v.handle(Input::Press(Key::Play));
+        v.frame(0.5);
+        assert_eq!(v.controller.camera(), &a.camera(&v.desc.camera, 12), "stopped");
+    }
 
     #[test]
     fn p_switches_between_whitted_and_path_tracing_and_starts_over() {

@@ -28,6 +28,8 @@ pub enum Key {
     FitView,
     ResetCamera,
     ClearPick,
+    /// Play or stop the scene's `[animation]`.
+    Play,
     Quit,
 }
 
@@ -62,6 +64,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("right drag", "pan the 2D view"),
     ("0", "fit the 2D view to the scene"),
     ("C", "back to the scene file's camera"),
+    ("K", "play / stop the scene's [animation]"),
     ("H", "show or hide this help"),
     ("Esc / Q", "quit"),
 ];

@@ -21,6 +21,7 @@
 //! | [`scene2d`] | the 2D view as a display list, and its drawing |
 //! | [`raster`] | fast anti-aliased lines and dots for the many rays |
 //! | [`text`] | the 8x8 text and its shaded panels |
+//! | [`playback`] | playing the scene's `[animation]` (the K key) |
 //!
 //! The film-to-sRGB step, the camera-ray setup and the debug views are the library's
 //! ([`glint::film_srgb`], [`glint::camera_sample`], [`glint::integrator::debug`]).
@@ -33,6 +34,7 @@ pub mod debug;
 pub mod input;
 pub mod overlay;
 pub mod panel2d;
+pub mod playback;
 pub mod raster;
 pub mod rays;
 pub mod scene2d;
