@@ -513,7 +513,7 @@ mod tests {
         let setup = BenchSetup::new(vertex_bounds(&obj), &options);
         let sums = checksums(&mesh, &setup);
         let tris: Vec<[Vec3; 3]> =
-            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+            (0..mesh.slots() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
         let brute = |ray: &Ray, t_max: f32| {
             tris.iter()
                 .filter_map(|t| crate::geometry::RayTri::new(ray).intersect(t, t_max, 0))

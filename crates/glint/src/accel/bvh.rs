@@ -2,10 +2,9 @@
 //! indices, built from bounds alone and traversed with a leaf closure, so one type serves
 //! the triangles of a mesh and the primitives of a scene.
 //!
-//! The build is a binned SAH (Wald 2007): at every node the centroids are dropped into
-//! [`BINS`] bins along each axis and the split plane of least surface area heuristic cost
-//! is taken, or a leaf where splitting would not pay. Items whose bounds are not finite
-//! (a NaN vertex) are left out of the tree: no ray can hit them anyway.
+//! The builds (binned SAH, and spatial splits for triangles) live in `accel::build`.
+//! Items whose bounds are not finite (a NaN vertex) are left out of the tree: no ray can
+//! hit them anyway.
 //!
 //! Traversal is ordered: of two children, the one the ray enters first is visited first
 //! and the other is pushed with its entry distance, so that it is skipped when a closer
@@ -16,20 +15,9 @@
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use glam::Vec4;
 
-/// Bins per axis of the SAH build.
-pub const BINS: usize = 16;
-
-/// Most items a leaf holds when splitting would still pay off by the SAH; more are split
-/// even when the SAH would not (a leaf of items with one and the same centroid is split
-/// in the middle of its range).
-const MAX_LEAF: u32 = 8;
-
 /// Deepest node the build makes, so that the fixed traversal stack cannot overflow: a
 /// node this deep becomes a leaf whatever its size.
-const MAX_DEPTH: usize = 60;
-
-/// SAH cost of one traversal step relative to one item test.
-const TRAVERSAL_COST: f32 = 1.0;
+pub(super) const MAX_DEPTH: usize = 60;
 
 /// One node: its bounds, and either its two children (`count == 0`; they sit side by side
 /// at `first` and `first + 1`) or its items (`count > 0`; slots `first..first + count` of
@@ -54,7 +42,7 @@ impl Default for Node {
 }
 
 impl Node {
-    fn new(b: Aabb, first: u32, count: u32) -> Node {
+    pub(super) fn new(b: Aabb, first: u32, count: u32) -> Node {
         Node { lo: b.min.extend(f32::from_bits(first)), hi: b.max.extend(f32::from_bits(count)) }
     }
 
@@ -102,78 +90,7 @@ pub struct Bvh {
     pub order: Vec<u32>,
 }
 
-/// What the build keeps per item.
-struct Item {
-    bounds: Aabb,
-    centroid: Vec3,
-}
-
-/// The best split found for a node.
-struct Split {
-    axis: usize,
-    /// Items in bins `< bin` go left.
-    bin: usize,
-    cost: f32,
-    /// The binning along `axis`: the lowest centroid and bins per unit length.
-    lo: f32,
-    scale: f32,
-}
-
 impl Bvh {
-    /// Builds the hierarchy over `bounds`, one box per item.
-    pub fn build(bounds: &[Aabb]) -> Bvh {
-        let items: Vec<Item> =
-            bounds.iter().map(|b| Item { bounds: *b, centroid: (b.min + b.max) * 0.5 }).collect();
-        let mut order: Vec<u32> = (0..bounds.len() as u32)
-            .filter(|&i| {
-                let b = &items[i as usize].bounds;
-                b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all()
-            })
-            .collect();
-        if order.is_empty() {
-            return Bvh::default();
-        }
-        let mut nodes = Vec::with_capacity(2 * order.len() + 1);
-        nodes.push(Node::new(Aabb::EMPTY, 0, order.len() as u32));
-        nodes.push(Node::default());
-        let mut todo: Vec<(u32, usize)> = vec![(0, 0)];
-        while let Some((index, depth)) = todo.pop() {
-            let node = nodes[index as usize];
-            let (first, count) = (node.first() as usize, node.count() as usize);
-            let slots = &mut order[first..first + count];
-            let bounds = slots.iter().fold(Aabb::EMPTY, |b, &i| b.union(items[i as usize].bounds));
-            nodes[index as usize] = Node::new(bounds, first as u32, count as u32);
-            if count == 1 || depth >= MAX_DEPTH {
-                continue;
-            }
-            let left_count = match best_split(&items, slots, &bounds) {
-                Some(split)
-                    if split.cost < count as f32 * half_area(&bounds)
-                        || count > MAX_LEAF as usize =>
-                {
-                    partition(&items, slots, &split)
-                }
-                // No plane separates the centroids, or splitting does not pay.
-                _ if count > MAX_LEAF as usize => count / 2,
-                _ => continue,
-            };
-            let left_count =
-                if left_count == 0 || left_count == count { count / 2 } else { left_count };
-            let left = nodes.len() as u32;
-            nodes[index as usize] = Node::new(bounds, left, 0);
-            nodes.push(Node::new(Aabb::EMPTY, first as u32, left_count as u32));
-            nodes.push(Node::new(
-                Aabb::EMPTY,
-                (first + left_count) as u32,
-                (count - left_count) as u32,
-            ));
-            todo.push((left, depth + 1));
-            todo.push((left + 1, depth + 1));
-        }
-        nodes.shrink_to_fit();
-        Bvh { nodes, order }
-    }
-
     /// The bounds of everything in the tree (empty for an empty tree).
     pub fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, Node::bounds)
@@ -311,80 +228,10 @@ impl Bvh {
     }
 }
 
-/// Half the surface area: the SAH only compares areas, so the factor 2 is left out.
-#[inline]
-fn half_area(b: &Aabb) -> f32 {
-    let e = (b.max - b.min).max(Vec3::ZERO);
-    e.x * e.y + e.y * e.z + e.z * e.x
-}
-
-/// The bin of a centroid coordinate, clamped into range (the largest centroid falls on
-/// the upper edge).
-#[inline]
-fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
-    (((c - lo) * scale) as usize).min(BINS - 1)
-}
-
-/// The cheapest binned SAH split of `slots`, `None` when the centroids coincide.
-fn best_split(items: &[Item], slots: &[u32], node_bounds: &Aabb) -> Option<Split> {
-    let cb = slots.iter().fold(Aabb::EMPTY, |b, &i| b.grow(items[i as usize].centroid));
-    let extent = cb.max - cb.min;
-    let mut best: Option<Split> = None;
-    for axis in 0..3 {
-        // Also skips a NaN extent.
-        if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-            continue;
-        }
-        let scale = BINS as f32 / extent[axis];
-        let mut bins = [(Aabb::EMPTY, 0u32); BINS];
-        for &i in slots {
-            let item = &items[i as usize];
-            let b = &mut bins[bin_of(item.centroid[axis], cb.min[axis], scale)];
-            b.0 = b.0.union(item.bounds);
-            b.1 += 1;
-        }
-        // Sweep from the right, then from the left: cost of splitting before bin k.
-        let mut right_cost = [0.0f32; BINS];
-        let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-        for k in (1..BINS).rev() {
-            acc = acc.union(bins[k].0);
-            n += bins[k].1;
-            right_cost[k] = if n > 0 { half_area(&acc) * n as f32 } else { 0.0 };
-        }
-        let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-        for k in 1..BINS {
-            acc = acc.union(bins[k - 1].0);
-            n += bins[k - 1].1;
-            if n == 0 || n as usize == slots.len() {
-                continue;
-            }
-            let cost = half_area(&acc) * n as f32 + right_cost[k];
-            if best.as_ref().is_none_or(|b| cost < b.cost) {
-                best = Some(Split { axis, bin: k, cost, lo: cb.min[axis], scale });
-            }
-        }
-    }
-    // In the units of `count * area`, with the traversal step on top.
-    let node_area = half_area(node_bounds);
-    best.map(|s| Split { cost: s.cost + TRAVERSAL_COST * node_area, ..s })
-}
-
-/// Moves the items left of `split` to the front of `slots`; returns how many there are.
-fn partition(items: &[Item], slots: &mut [u32], split: &Split) -> usize {
-    let mut left = 0;
-    for k in 0..slots.len() {
-        let c = items[slots[k] as usize].centroid[split.axis];
-        if bin_of(c, split.lo, split.scale) < split.bin {
-            slots.swap(k, left);
-            left += 1;
-        }
-    }
-    left
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::build::MAX_LEAF;
     use crate::geometry::{RayTri, Sphere};
     use crate::test_rng::Rng;
 

@@ -1,7 +1,9 @@
 //! Acceleration structures: what makes the closest-hit and any-hit queries fast.
 
+mod build;
 mod bvh;
 mod sphere_packets;
 
-pub use bvh::{BINS, Bvh, Node};
+pub use build::{BINS, BuildQuality, SPATIAL_BUDGET, triangle_bounds};
+pub use bvh::{Bvh, Node};
 pub use sphere_packets::SpherePackets;

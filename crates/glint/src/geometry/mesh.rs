@@ -11,7 +11,7 @@
 //! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
 
 use super::{Hit, RayTri, SurfacePoint};
-use crate::accel::Bvh;
+use crate::accel::{BuildQuality, Bvh};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
 use glam::Vec2;
@@ -19,6 +19,10 @@ use std::fmt;
 
 /// "Skip no triangle", for [`Mesh::intersect`] and [`Mesh::occluded`].
 pub const NO_PART: u32 = u32::MAX;
+
+/// The BVH quality of scene and benchmark meshes: static geometry, built once and traced
+/// many times, so spatial splits.
+pub const MESH_QUALITY: BuildQuality = BuildQuality::Spatial;
 
 /// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
 /// translate (the scene format's order).
@@ -62,6 +66,9 @@ pub struct Mesh {
     /// The OBJ (file order) index of the triangle at each slot.
     file_index: Vec<u32>,
     bvh: Bvh,
+    /// Distinct triangles: fewer than the slots where spatial splits name a triangle in
+    /// more than one leaf.
+    triangles: usize,
     /// Unit world-space vertex normals, and per slot the three indices into them; empty
     /// when no triangle has normals at all. A triangle without them has [`obj::NONE`].
     normals: Vec<Vec3>,
@@ -74,7 +81,8 @@ pub struct Mesh {
 impl fmt::Debug for Mesh {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Mesh")
-            .field("triangles", &self.tris.len())
+            .field("triangles", &self.triangles)
+            .field("slots", &self.tris.len())
             .field("bvh_nodes", &self.bvh.nodes.len())
             .field("smooth", &!self.normal_idx.is_empty())
             .field("uv", &!self.uv_idx.is_empty())
@@ -86,7 +94,12 @@ impl Mesh {
     /// A mesh of bare triangles (flat shaded, barycentric uv), kept in the order given
     /// as their file index.
     pub fn from_triangles(tris: &[[Vec3; 3]]) -> Mesh {
-        Mesh::assemble(tris, None, None)
+        Mesh::from_triangles_with(tris, MESH_QUALITY)
+    }
+
+    /// [`Mesh::from_triangles`] with a BVH of the given quality.
+    pub fn from_triangles_with(tris: &[[Vec3; 3]], quality: BuildQuality) -> Mesh {
+        Mesh::assemble(tris, None, None, quality)
     }
 
     /// A mesh from OBJ geometry placed by `transform`. Corners with normals give smooth
@@ -120,7 +133,7 @@ impl Mesh {
         let normals: Vec<Vec3> = obj.normals.iter().map(|&n| transform.normal(n, rot)).collect();
         let normal_idx = indices(|c| c.n, normals.len());
         let uv_idx = indices(|c| c.t, obj.uvs.len());
-        let mut mesh = Mesh::assemble(&tris, normal_idx, uv_idx);
+        let mut mesh = Mesh::assemble(&tris, normal_idx, uv_idx, MESH_QUALITY);
         if !mesh.normal_idx.is_empty() {
             mesh.normals = normals;
         }
@@ -131,35 +144,32 @@ impl Mesh {
     }
 
     /// Builds the BVH and lays the triangles (and their shading indices) out in its
-    /// slot order.
+    /// slot order; a triangle that spatial splits put in several leaves is stored once
+    /// per leaf, so a leaf still reads consecutive memory.
     fn assemble(
         tris: &[[Vec3; 3]],
         normal_idx: Option<Vec<[u32; 3]>>,
         uv_idx: Option<Vec<[u32; 3]>>,
+        quality: BuildQuality,
     ) -> Mesh {
-        let bounds: Vec<Aabb> = tris
-            .iter()
-            .map(|t| {
-                if t.iter().all(|v| v.is_finite()) {
-                    Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
-                } else {
-                    // `min`/`max` would drop a NaN; the BVH leaves this item out.
-                    Aabb { min: Vec3::NAN, max: Vec3::NAN }
-                }
-            })
-            .collect();
-        let bvh = Bvh::build(&bounds);
+        let bvh = Bvh::build_triangles(tris, quality);
         let reorder = |idx: Option<Vec<[u32; 3]>>| -> Vec<[u32; 3]> {
             idx.map_or_else(Vec::new, |idx| bvh.order.iter().map(|&i| idx[i as usize]).collect())
         };
         let slot_tris: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
-        let area = slot_tris.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()).sum();
+        // Over the distinct triangles in the tree: those with finite vertices.
+        let (mut triangles, mut area) = (0, 0.0);
+        for t in tris.iter().filter(|t| t.iter().all(|v| v.is_finite())) {
+            triangles += 1;
+            area += 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
+        }
         Mesh {
             tris: slot_tris,
             file_index: bvh.order.clone(),
             normal_idx: reorder(normal_idx),
             uv_idx: reorder(uv_idx),
             bvh,
+            triangles,
             normals: Vec::new(),
             uvs: Vec::new(),
             area,
@@ -168,11 +178,26 @@ impl Mesh {
 
     /// Triangles in the mesh (those with a non-finite vertex are not counted).
     pub fn len(&self) -> usize {
-        self.tris.len()
+        self.triangles
     }
 
     pub fn is_empty(&self) -> bool {
         self.tris.is_empty()
+    }
+
+    /// Leaf slots: [`Mesh::len`], plus the second and later leaves of triangles that
+    /// spatial splits cut. Every slot is a valid [`Hit::part`].
+    pub fn slots(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Whether the triangle at `slot` is the one at `skip` (the same slot, or another
+    /// leaf's copy of the same triangle).
+    #[inline(always)]
+    fn same_triangle(&self, slot: u32, skip: u32) -> bool {
+        slot == skip
+            || (skip != NO_PART
+                && self.file_index.get(skip as usize) == self.file_index.get(slot as usize))
     }
 
     /// The BVH over the triangles.
@@ -222,6 +247,11 @@ impl Mesh {
                 return None;
             }
             let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
+            // Another leaf's copy of the skipped triangle: checked only on a hit, where
+            // it costs nothing on the rays that miss.
+            if self.same_triangle(slot, skip) {
+                return None;
+            }
             best = Some(hit);
             Some(hit.t)
         });
@@ -233,7 +263,9 @@ impl Mesh {
     pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
         let rt = RayTri::new(ray);
         self.bvh.occluded(ray, t_max, |slot, t_max| {
-            slot != skip && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+            slot != skip
+                && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+                && !self.same_triangle(slot, skip)
         })
     }
 

@@ -23,7 +23,7 @@ mod watertight;
 pub use aabox::AaBox;
 pub use cylinder::Cylinder;
 pub use fractal::{Fractal, MAX_ITERATIONS as MAX_FRACTAL_ITERATIONS};
-pub use mesh::{Mesh, MeshTransform, NO_PART};
+pub use mesh::{MESH_QUALITY, Mesh, MeshTransform, NO_PART};
 pub use plane::Plane;
 pub use quad::Quad;
 pub use sphere::Sphere;

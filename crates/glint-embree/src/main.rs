@@ -1,0 +1,330 @@
+//! `glint-vs-embree MESH.obj [--camera ...] [--threads N]`: the rays of `glint bench`
+//! (docs/bench-rays.md) cast by glint and by Embree 3 alternately on the same thread pool,
+//! medians over the runs, the ratio glint / Embree per ray kind, both builds' times, and
+//! the check that both find the same checksums.
+
+use glint::accel::BuildQuality;
+use glint::bench::{BenchOptions, BenchSetup, Checksums, Kind, PrimaryHit, TILE, vertex_bounds};
+use glint::geometry::{Mesh, NO_PART};
+use glint::math::{Ray, Vec3};
+use glint_embree::embree::{Device, Packet8, Quality, Scene};
+use glint_embree::{Options, checksums_agree, median, tiles};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Err(e) = Options::parse(&args).and_then(|o| run(&o)) {
+        eprintln!("glint-vs-embree: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn quality(q: u32) -> Quality {
+    match q {
+        0 => Quality::Low,
+        2 => Quality::High,
+        _ => Quality::Medium,
+    }
+}
+
+/// What the tracers share: the triangles in file order and the rays.
+struct Setup {
+    tris: Vec<[Vec3; 3]>,
+    setup: BenchSetup,
+}
+
+/// One tracer's answers to the three queries, and its primary hits.
+trait Tracer: Sync {
+    /// `(t, file index)` of the closest hit.
+    fn closest(&self, ray: &Ray) -> Option<(f32, u32)>;
+    fn occluded(&self, ray: &Ray, t_max: f32) -> bool;
+}
+
+impl Tracer for Mesh {
+    #[inline]
+    fn closest(&self, ray: &Ray) -> Option<(f32, u32)> {
+        self.intersect(ray, f32::INFINITY, NO_PART).map(|h| (h.t, self.file_index(h.part)))
+    }
+    #[inline]
+    fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        Mesh::occluded(self, ray, t_max, NO_PART)
+    }
+}
+
+impl Tracer for Scene {
+    #[inline]
+    fn closest(&self, ray: &Ray) -> Option<(f32, u32)> {
+        self.intersect(ray.o.to_array(), ray.d.to_array(), f32::INFINITY)
+    }
+    #[inline]
+    fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        Scene::occluded(self, ray.o.to_array(), ray.d.to_array(), t_max)
+    }
+}
+
+/// One kind of ray over the pixels of one tile, as `glint::bench::cast` counts them.
+fn cast(
+    t: &impl Tracer,
+    s: &Setup,
+    kind: Kind,
+    hits: &[Option<PrimaryHit>],
+    frame: u32,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+) -> (u64, u64) {
+    let (mut count, mut ids) = (0u64, 0u64);
+    let setup = &s.setup;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let primary = || hits[(y * setup.width + x) as usize];
+            match kind {
+                Kind::Primary => {
+                    if let Some((_, id)) = t.closest(&setup.primary(x, y)) {
+                        count += 1;
+                        ids += u64::from(id);
+                    }
+                }
+                Kind::Shadow => {
+                    if let Some(p) = primary() {
+                        let (ray, t_max) = setup.shadow(&p);
+                        count += u64::from(t.occluded(&ray, t_max));
+                    }
+                }
+                Kind::Diffuse => {
+                    if let Some(p) = primary()
+                        && let Some((_, id)) = t.closest(&setup.diffuse(&p, frame, x, y))
+                    {
+                        count += 1;
+                        ids += u64::from(id);
+                    }
+                }
+            }
+        }
+    }
+    (count, ids)
+}
+
+/// Each tracer's own primary hits, from which its shadow and diffuse rays start.
+fn primary_hits(t: &impl Tracer, s: &Setup, pool: &rayon::ThreadPool) -> Vec<Option<PrimaryHit>> {
+    use rayon::prelude::*;
+    let setup = &s.setup;
+    pool.install(|| {
+        (0..setup.width * setup.height)
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = (i % setup.width, i / setup.width);
+                let ray = setup.primary(x, y);
+                let (t, id) = t.closest(&ray)?;
+                Some(setup.primary_hit(&ray, t, s.tris.get(id as usize)?))
+            })
+            .collect()
+    })
+}
+
+/// Embree's 8-wide packets: rows of 8 pixels of a tile (coherent primary rays) and their
+/// shadow rays.
+fn cast8(
+    scene: &Scene,
+    s: &Setup,
+    kind: Kind,
+    hits: &[Option<PrimaryHit>],
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+) -> (u64, u64) {
+    let setup = &s.setup;
+    let (mut count, mut ids) = (0u64, 0u64);
+    let mut packet = Packet8::default();
+    let mut out = [None; 8];
+    for y in y0..y1 {
+        for xs in (x0..x1).step_by(8) {
+            packet.clear();
+            for (k, x) in (xs..(xs + 8).min(x1)).enumerate() {
+                match kind {
+                    Kind::Primary => {
+                        let r = setup.primary(x, y);
+                        packet.set(k, r.o.to_array(), r.d.to_array(), f32::INFINITY);
+                    }
+                    _ => {
+                        if let Some(p) = hits[(y * setup.width + x) as usize] {
+                            let (r, t_max) = setup.shadow(&p);
+                            packet.set(k, r.o.to_array(), r.d.to_array(), t_max);
+                        }
+                    }
+                }
+            }
+            if kind == Kind::Primary {
+                scene.intersect8(&packet, &mut out);
+                for (_, id) in out.iter().flatten() {
+                    count += 1;
+                    ids += u64::from(*id);
+                }
+            } else {
+                count += scene.occluded8(&packet).iter().filter(|&&o| o).count() as u64;
+            }
+        }
+    }
+    (count, ids)
+}
+
+const KINDS: [Kind; 3] = [Kind::Primary, Kind::Shadow, Kind::Diffuse];
+
+fn run(o: &Options) -> Result<(), String> {
+    let text = std::fs::read_to_string(&o.mesh).map_err(|e| format!("{}: {e}", o.mesh))?;
+    let obj = glint::obj::parse(&text, glint::obj::Records::PositionsOnly)
+        .map_err(|e| format!("{}: {e}", o.mesh))?;
+    let options = BenchOptions { camera: o.camera, ..Default::default() };
+    let setup = BenchSetup::new(vertex_bounds(&obj), &options);
+    let at = |i: u32| obj.positions.get(i as usize).copied().unwrap_or(Vec3::NAN);
+    let tris: Vec<[Vec3; 3]> =
+        obj.triangles.iter().map(|t| [at(t[0].v), at(t[1].v), at(t[2].v)]).collect();
+    let positions: Vec<[f32; 3]> = obj.positions.iter().map(|p| p.to_array()).collect();
+    let indices: Vec<[u32; 3]> = obj.triangles.iter().map(|t| [t[0].v, t[1].v, t[2].v]).collect();
+    let s = Setup { tris, setup };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let threads = pool.current_num_threads();
+    let device = Device::new(Some(threads))?;
+    let runs = o.runs;
+
+    // Builds, alternating: every glint quality, every Embree quality, `runs` times.
+    let glint_q = [BuildQuality::Fast, BuildQuality::Sah, BuildQuality::Spatial];
+    let embree_q = [Quality::Low, Quality::Medium, Quality::High];
+    let (mut gb, mut eb) = (vec![vec![]; 3], vec![vec![]; 3]);
+    let (mut mesh, mut scene) = (None, None);
+    for _ in 0..runs {
+        for (k, q) in glint_q.iter().enumerate() {
+            let start = Instant::now();
+            let m = pool.install(|| Mesh::from_triangles_with(&s.tris, *q));
+            gb[k].push(start.elapsed().as_secs_f64());
+            if *q == o.quality {
+                mesh = Some(m);
+            }
+        }
+        for (k, q) in embree_q.iter().enumerate() {
+            let start = Instant::now();
+            let sc = Scene::new(&device, &positions, &indices, *q)?;
+            eb[k].push(start.elapsed().as_secs_f64());
+            if *q == quality(o.embree_quality) {
+                scene = Some(sc);
+            }
+        }
+    }
+    let (mesh, scene) = (mesh.ok_or("no glint mesh")?, scene.ok_or("no Embree scene")?);
+
+    // Each tracer's own primary hits and checksums (frame 0).
+    let checks =
+        |t: &(dyn Fn(Kind, &[Option<PrimaryHit>], (u32, u32, u32, u32)) -> (u64, u64) + Sync),
+         hits: &[Option<PrimaryHit>]| {
+            let whole = |k| tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| t(k, hits, r));
+            let (p, s_, d) = (whole(Kind::Primary), whole(Kind::Shadow), whole(Kind::Diffuse));
+            Checksums {
+                primary_hits: p.0,
+                primary_id_sum: p.1,
+                occluded: s_.0,
+                diffuse_hits: d.0,
+                diffuse_id_sum: d.1,
+            }
+        };
+    let g_hits = primary_hits(&mesh, &s, &pool);
+    let e_hits = primary_hits(&scene, &s, &pool);
+    let g_sums = checks(&|k, h, r| cast(&mesh, &s, k, h, 0, r), &g_hits);
+    let e_sums = checks(&|k, h, r| cast(&scene, &s, k, h, 0, r), &e_hits);
+    let e8 = |k, r| cast8(&scene, &s, k, &e_hits, r);
+    let e8_sums = (
+        tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| e8(Kind::Primary, r)),
+        tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| e8(Kind::Shadow, r)),
+    );
+
+    // Frames, alternating: per run and kind, `frames` glint frames then `frames` Embree
+    // frames (single rays, then 8-wide packets); Mrays/s of the median frame of each run.
+    let rays = |k: Kind, hits: &[Option<PrimaryHit>]| -> f64 {
+        if k == Kind::Primary {
+            f64::from(s.setup.width * s.setup.height)
+        } else {
+            hits.iter().filter(|h| h.is_some()).count() as f64
+        }
+    };
+    let frames = |f: &(dyn Fn(u32, (u32, u32, u32, u32)) -> (u64, u64) + Sync), n: f64| -> f64 {
+        let times: Vec<f64> = (1..=o.frames)
+            .map(|frame| {
+                let start = Instant::now();
+                tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| f(frame, r));
+                start.elapsed().as_secs_f64()
+            })
+            .collect();
+        n / median(times) / 1e6
+    };
+    let mut table = vec![vec![vec![]; 3]; 3];
+    for run in 0..runs {
+        for (k, kind) in KINDS.into_iter().enumerate() {
+            let g = frames(&|f, r| cast(&mesh, &s, kind, &g_hits, f, r), rays(kind, &g_hits));
+            let e = frames(&|f, r| cast(&scene, &s, kind, &e_hits, f, r), rays(kind, &e_hits));
+            let e8 = if kind == Kind::Diffuse {
+                0.0
+            } else {
+                frames(&|_, r| cast8(&scene, &s, kind, &e_hits, r), rays(kind, &e_hits))
+            };
+            table[k][0].push(g);
+            table[k][1].push(e);
+            table[k][2].push(e8);
+        }
+        eprint!("\rrun {}/{runs}", run + 1);
+    }
+    eprintln!();
+
+    let ms = |v: &Vec<f64>| median(v.clone()) * 1e3;
+    println!(
+        "{}: {} triangles, {threads} thread{}, {runs} alternating runs of {} frames, medians",
+        o.mesh,
+        obj.triangles.len(),
+        if threads == 1 { "" } else { "s" },
+        o.frames
+    );
+    println!(
+        "build ms    glint fast {:.1}  sah {:.1}  spatial {:.1}   Embree low {:.1}  medium {:.1}  high {:.1}",
+        ms(&gb[0]),
+        ms(&gb[1]),
+        ms(&gb[2]),
+        ms(&eb[0]),
+        ms(&eb[1]),
+        ms(&eb[2])
+    );
+    println!(
+        "traced: glint {:?} ({} slots, {:.1} MiB BVH), Embree {:?}",
+        o.quality,
+        mesh.slots(),
+        mesh.bvh().memory() as f64 / (1 << 20) as f64,
+        quality(o.embree_quality)
+    );
+    println!("Mrays/s    glint   Embree  glint/Embree   Embree 8-wide  glint/Embree8");
+    for (k, kind) in KINDS.into_iter().enumerate() {
+        let (g, e, e8) =
+            (median(table[k][0].clone()), median(table[k][1].clone()), median(table[k][2].clone()));
+        let packets = if kind == Kind::Diffuse {
+            "             -              -".to_string()
+        } else {
+            format!("{e8:14.2} {:14.2}", g / e8)
+        };
+        println!(
+            "{:<9} {g:7.2} {e:8.2} {:13.2}{packets}",
+            format!("{kind:?}").to_lowercase(),
+            g / e
+        );
+    }
+    println!("checksums glint  {g_sums:?}");
+    println!("checksums Embree {e_sums:?}");
+    println!(
+        "Embree 8-wide: primary hits {} id sum {}, occluded {}",
+        e8_sums.0.0, e8_sums.0.1, e8_sums.1.0
+    );
+    checksums_agree(&g_sums, &e_sums)?;
+    let e8 = Checksums {
+        primary_hits: e8_sums.0.0,
+        primary_id_sum: e8_sums.0.1,
+        occluded: e8_sums.1.0,
+        ..e_sums
+    };
+    checksums_agree(&e_sums, &e8).map_err(|e| format!("Embree's packets: {e}"))?;
+    println!("checksums agree (primary hits exactly, the rest to 0.1%)");
+    Ok(())
+}

@@ -1,0 +1,396 @@
+//! Building the binary [`Bvh`]: a binned SAH builder over boxes ([`sah`]) and a spatial
+//! split builder over triangles ([`sbvh`]), both parallel over rayon and both
+//! deterministic: the tree depends only on the input, never on the number of threads.
+//!
+//! Determinism comes from three rules. Work is split by item counts, never by thread
+//! counts. Every reduction is a union of boxes or a sum of integers, which are exact in any
+//! order (the one float that could differ, `-0.0` against `0.0`, is normalised away on
+//! input). And a subtree built on another thread writes its nodes into a vector of its
+//! own, which the parent appends in a fixed order (left, then right) and relocates.
+//!
+//! The node layout is the one traversal expects: root at 0, node 1 unused, siblings side
+//! by side at an even index, leaves naming slots `first..first + count` of [`Bvh::order`].
+
+mod sah;
+mod sbvh;
+
+use super::bvh::{Bvh, MAX_DEPTH, Node};
+use crate::math::{Aabb, Vec3};
+use glam::Vec4;
+
+/// Most items a leaf holds when splitting would still pay off by the SAH; more are split
+/// even when the SAH would not (a leaf of items with one and the same centroid is split
+/// in the middle of its range).
+pub(crate) const MAX_LEAF: u32 = 8;
+
+/// SAH cost of one traversal step relative to one item test.
+const TRAVERSAL_COST: f32 = 1.0;
+
+/// Nodes with at least this many items bin in parallel chunks and build their two
+/// children as parallel tasks; smaller ones are not worth a task.
+const PARALLEL_ITEMS: usize = 4096;
+
+/// Items per chunk of the parallel binning.
+const CHUNK: usize = 2048;
+
+/// How good a tree to build, at what cost in build time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BuildQuality {
+    /// Binned SAH with 8 bins per axis: about a third less build time than [`Sah`],
+    /// for geometry that is rebuilt often.
+    ///
+    /// [`Sah`]: BuildQuality::Sah
+    Fast,
+    /// Binned SAH with [`BINS`] bins per axis (Wald 2007).
+    #[default]
+    Sah,
+    /// Spatial splits (Stich, Friedrich and Dietrich 2009, "Spatial Splits in Bounding
+    /// Volume Hierarchies"): where the two boxes of the best object split overlap, a
+    /// triangle may be cut by the split plane and referenced from both sides. Better trees
+    /// for long thin triangles (Sponza), for static meshes: the build is slower, and a
+    /// leaf slot may hold the same triangle as another slot (at most
+    /// [`SPATIAL_BUDGET`] times as many slots as triangles). Boxes alone cannot be cut, so
+    /// [`Bvh::build_with`] builds [`Sah`](BuildQuality::Sah) for it.
+    Spatial,
+}
+
+/// Bins per axis of the SAH build.
+pub const BINS: usize = 16;
+
+/// Bins per axis of [`BuildQuality::Fast`].
+const FAST_BINS: usize = 8;
+
+/// Slots a spatial split tree may have per triangle: the memory bound of the references
+/// that spatial splits add.
+pub const SPATIAL_BUDGET: f32 = 1.5;
+
+impl Bvh {
+    /// Builds the hierarchy over `bounds`, one box per item, by binned SAH. Items whose
+    /// bounds are not finite (a NaN vertex) are left out of the tree: no ray can hit them.
+    pub fn build(bounds: &[Aabb]) -> Bvh {
+        Bvh::build_with(bounds, BuildQuality::Sah)
+    }
+
+    /// [`Bvh::build`] at the given quality ([`BuildQuality::Spatial`] needs triangles
+    /// and builds [`BuildQuality::Sah`] here).
+    pub fn build_with(bounds: &[Aabb], quality: BuildQuality) -> Bvh {
+        match quality {
+            BuildQuality::Fast => sah::build::<FAST_BINS>(bounds),
+            BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(bounds),
+        }
+    }
+
+    /// The hierarchy over triangles. With [`BuildQuality::Spatial`], [`Bvh::order`] may
+    /// name a triangle more than once (in different leaves, each leaf's box holding the
+    /// part of the triangle that lies in it); every triangle with finite vertices is named
+    /// at least once. Triangles with a non-finite vertex are left out.
+    pub fn build_triangles(tris: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
+        match quality {
+            BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET),
+            _ => Bvh::build_with(&triangle_bounds(tris), quality),
+        }
+    }
+
+    /// The SAH cost of the tree, in units of one item test for a ray that hits the root
+    /// box: traversal steps and item tests weighted by the chance (surface area ratio) of
+    /// reaching each node. The measure both builders minimise, for comparing trees.
+    pub fn sah_cost(&self) -> f32 {
+        let Some(root) = self.nodes.first() else { return 0.0 };
+        let root_area = half_area(&root.bounds());
+        if root_area <= 0.0 {
+            return 0.0;
+        }
+        let mut cost = 0.0f64;
+        let mut todo = vec![0usize];
+        while let Some(i) = todo.pop() {
+            let n = &self.nodes[i];
+            let a = f64::from(half_area(&n.bounds()));
+            if n.count() > 0 {
+                cost += a * f64::from(n.count());
+            } else {
+                cost += a * f64::from(TRAVERSAL_COST);
+                todo.push(n.first() as usize);
+                todo.push(n.first() as usize + 1);
+            }
+        }
+        (cost / f64::from(root_area)) as f32
+    }
+}
+
+/// Each triangle's box; a triangle with a non-finite vertex gets a NaN box, which the
+/// build leaves out (`min`/`max` would silently drop the NaN).
+pub fn triangle_bounds(tris: &[[Vec3; 3]]) -> Vec<Aabb> {
+    tris.iter()
+        .map(|t| {
+            if t.iter().all(|v| v.is_finite()) {
+                Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
+            } else {
+                Aabb { min: Vec3::NAN, max: Vec3::NAN }
+            }
+        })
+        .collect()
+}
+
+/// One item of the build: its box, with its index kept bit for bit in the fourth lane of
+/// the lower corner (32 bytes, two aligned loads, like a node).
+#[derive(Clone, Copy, Debug)]
+struct Prim {
+    lo: Vec4,
+    hi: Vec4,
+}
+
+impl Prim {
+    /// `None` for a box that is not finite or is inverted. `+ 0.0` turns `-0.0` into `0.0`,
+    /// so that min and max give the same bits in any order of reduction.
+    fn new(b: &Aabb, index: u32) -> Option<Prim> {
+        let ok = b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all();
+        ok.then(|| Prim::raw(Aabb { min: b.min + 0.0, max: b.max + 0.0 }, index))
+    }
+
+    fn raw(b: Aabb, index: u32) -> Prim {
+        Prim { lo: b.min.extend(f32::from_bits(index)), hi: b.max.extend(0.0) }
+    }
+
+    #[inline(always)]
+    fn bounds(&self) -> Aabb {
+        Aabb { min: Vec3::from_vec4(self.lo), max: Vec3::from_vec4(self.hi) }
+    }
+
+    #[inline(always)]
+    fn index(&self) -> u32 {
+        self.lo.w.to_bits()
+    }
+
+    /// Twice the centroid (the factor does not matter for binning and saves a multiply).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec3 {
+        Vec3::from_vec4(self.lo) + Vec3::from_vec4(self.hi)
+    }
+}
+
+/// Half the surface area: the SAH only compares areas, so the factor 2 is left out.
+#[inline]
+fn half_area(b: &Aabb) -> f32 {
+    let e = (b.max - b.min).max(Vec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+fn is_empty(b: &Aabb) -> bool {
+    !b.min.cmple(b.max).all()
+}
+
+fn intersection(a: &Aabb, b: &Aabb) -> Aabb {
+    Aabb { min: a.min.max(b.min), max: a.max.min(b.max) }
+}
+
+/// Bounds and centroid bounds of items, in parallel for many.
+fn bounds_of(items: &[Prim]) -> (Aabb, Aabb) {
+    use rayon::prelude::*;
+    let one = |c: &[Prim]| {
+        c.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, cb), p| {
+            (b.union(p.bounds()), cb.grow(p.centroid2()))
+        })
+    };
+    if items.len() < PARALLEL_ITEMS {
+        return one(items);
+    }
+    items
+        .par_chunks(CHUNK)
+        .map(one)
+        .reduce(|| (Aabb::EMPTY, Aabb::EMPTY), |a, b| (a.0.union(b.0), a.1.union(b.1)))
+}
+
+/// Centroid binning along the three axes: which bin a centroid falls in.
+#[derive(Clone, Copy, Debug)]
+struct Binning {
+    lo: Vec3,
+    /// Bins per unit length (of doubled centroids); 0 along an axis of no extent.
+    scale: Vec3,
+}
+
+impl Binning {
+    fn new<const N: usize>(cb: &Aabb) -> Binning {
+        let extent = cb.max - cb.min;
+        // Slightly fewer than N per extent, so the largest centroid lands in bin N - 1
+        // (the clamp below catches what rounding still pushes out).
+        let scale = Vec3::select(
+            extent.cmpgt(Vec3::ZERO),
+            Vec3::splat(N as f32 * (1.0 - 1e-6)) / extent,
+            Vec3::ZERO,
+        );
+        Binning { lo: cb.min, scale }
+    }
+
+    /// The bin along each axis. Evaluated with the same operations in binning and in
+    /// partitioning, so an item always goes where it was counted.
+    #[inline(always)]
+    fn bins<const N: usize>(&self, c: Vec3) -> [usize; 3] {
+        let b = ((c - self.lo) * self.scale).as_uvec3().min(glam::UVec3::splat(N as u32 - 1));
+        [b.x as usize, b.y as usize, b.z as usize]
+    }
+
+    #[inline(always)]
+    fn bin<const N: usize>(&self, c: Vec3, axis: usize) -> usize {
+        self.bins::<N>(c)[axis]
+    }
+}
+
+/// Boxes and counts per bin along each axis.
+#[derive(Clone, Copy, Debug)]
+struct Bins<const N: usize> {
+    bounds: [[Aabb; N]; 3],
+    counts: [[u32; N]; 3],
+}
+
+impl<const N: usize> Bins<N> {
+    fn empty() -> Self {
+        Bins { bounds: [[Aabb::EMPTY; N]; 3], counts: [[0; N]; 3] }
+    }
+
+    fn add(&mut self, items: &[Prim], binning: &Binning) {
+        for p in items {
+            let b = p.bounds();
+            let k = binning.bins::<N>(p.centroid2());
+            for axis in 0..3 {
+                self.bounds[axis][k[axis]] = self.bounds[axis][k[axis]].union(b);
+                self.counts[axis][k[axis]] += 1;
+            }
+        }
+    }
+
+    fn merge(mut self, other: &Self) -> Self {
+        for axis in 0..3 {
+            for k in 0..N {
+                self.bounds[axis][k] = self.bounds[axis][k].union(other.bounds[axis][k]);
+                self.counts[axis][k] += other.counts[axis][k];
+            }
+        }
+        self
+    }
+
+    /// The bins of `items`, in parallel chunks for many.
+    fn of(items: &[Prim], binning: &Binning) -> Self {
+        use rayon::prelude::*;
+        if items.len() < PARALLEL_ITEMS {
+            let mut bins = Self::empty();
+            bins.add(items, binning);
+            return bins;
+        }
+        items
+            .par_chunks(CHUNK)
+            .map(|c| {
+                let mut bins = Self::empty();
+                bins.add(c, binning);
+                bins
+            })
+            .reduce(Self::empty, |a, b| a.merge(&b))
+    }
+
+    /// The cheapest split "bins `< bin` left" over the three axes, with its cost
+    /// `sum(count * half_area)` of the two sides; `None` when every axis has all items
+    /// in one bin. Ties go to the first axis and plane, so the choice is deterministic.
+    fn best(&self, binning: &Binning) -> Option<ObjectSplit> {
+        let mut best: Option<ObjectSplit> = None;
+        for axis in 0..3 {
+            if binning.scale[axis] == 0.0 {
+                continue;
+            }
+            let (bounds, counts) = (&self.bounds[axis], &self.counts[axis]);
+            let total: u32 = counts.iter().sum();
+            let mut right = [(Aabb::EMPTY, 0.0f32); N];
+            let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
+            for k in (1..N).rev() {
+                acc = acc.union(bounds[k]);
+                n += counts[k];
+                right[k] = (acc, half_area(&acc) * n as f32);
+            }
+            let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
+            for k in 1..N {
+                acc = acc.union(bounds[k - 1]);
+                n += counts[k - 1];
+                if n == 0 || n == total {
+                    continue;
+                }
+                let cost = half_area(&acc) * n as f32 + right[k].1;
+                if best.as_ref().is_none_or(|b| cost < b.cost) {
+                    best = Some(ObjectSplit {
+                        axis,
+                        bin: k,
+                        cost,
+                        left: (acc, n),
+                        right: (right[k].0, total - n),
+                    });
+                }
+            }
+        }
+        best
+    }
+}
+
+/// A split of the items by centroid bin.
+#[derive(Clone, Copy, Debug)]
+struct ObjectSplit {
+    axis: usize,
+    /// Items in bins `< bin` go left.
+    bin: usize,
+    /// `sum(count * half_area)` of the two sides.
+    cost: f32,
+    /// Bounds and item counts of the two sides.
+    left: (Aabb, u32),
+    right: (Aabb, u32),
+}
+
+/// Moves the items left of `split` to the front; returns how many there are and the
+/// centroid bounds of the two sides.
+fn partition<const N: usize>(
+    items: &mut [Prim],
+    binning: &Binning,
+    split: &ObjectSplit,
+) -> (usize, Aabb, Aabb) {
+    let (mut i, mut j) = (0, items.len());
+    let (mut lc, mut rc) = (Aabb::EMPTY, Aabb::EMPTY);
+    while i < j {
+        let c = items[i].centroid2();
+        if binning.bin::<N>(c, split.axis) < split.bin {
+            lc = lc.grow(c);
+            i += 1;
+        } else {
+            rc = rc.grow(c);
+            j -= 1;
+            items.swap(i, j);
+        }
+    }
+    (i, lc, rc)
+}
+
+/// Whether a node of `count` items with a best split of cost `split_cost` (both sides,
+/// without the traversal step) becomes a leaf: when splitting would not pay and the leaf
+/// is small enough.
+fn make_leaf(count: usize, split_cost: Option<f32>, node_area: f32) -> bool {
+    if count <= 1 {
+        return true;
+    }
+    let leaf_cost = count as f32 * node_area;
+    count <= MAX_LEAF as usize
+        && split_cost.is_none_or(|c| c + TRAVERSAL_COST * node_area >= leaf_cost)
+}
+
+/// Adds `nodes` (a subtree built into a vector of its own, child indices relative to
+/// it) to `out`, and returns the offset the relocated indices were shifted by. Leaves'
+/// slots are shifted by `slot_offset`.
+fn append_relocated(out: &mut Vec<Node>, nodes: &[Node], slot_offset: u32) -> u32 {
+    let offset = out.len() as u32;
+    out.extend(nodes.iter().map(|n| relocate(n, offset, slot_offset)));
+    offset
+}
+
+fn relocate(n: &Node, node_offset: u32, slot_offset: u32) -> Node {
+    if n.count() > 0 {
+        Node::new(n.bounds(), n.first() + slot_offset, n.count())
+    } else {
+        Node::new(n.bounds(), n.first() + node_offset, 0)
+    }
+}
+
+#[cfg(test)]
+mod tests;

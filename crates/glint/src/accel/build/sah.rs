@@ -1,0 +1,103 @@
+//! The binned SAH builder (Wald 2007, "On fast Construction of SAH-based Bounding Volume
+//! Hierarchies"), parallel over rayon: at every node the centroids are dropped into `N`
+//! bins along each axis in one pass, and the split plane of least SAH cost is taken, or
+//! a leaf where splitting would not pay.
+//!
+//! The items themselves (box and index, 32 bytes) are partitioned in place, so binning
+//! a node reads consecutive memory, and a node's slots are its range of the array: the
+//! item order is the slot order once the build is done. Big nodes bin in parallel chunks
+//! and build their children as two rayon tasks.
+
+use super::{
+    Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, PARALLEL_ITEMS, Prim, append_relocated,
+    bounds_of, half_area, make_leaf, partition, relocate,
+};
+use crate::math::Aabb;
+
+pub(super) fn build<const N: usize>(bounds: &[Aabb]) -> Bvh {
+    use rayon::prelude::*;
+    let mut items: Vec<Prim> = if bounds.len() < PARALLEL_ITEMS {
+        bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)).collect()
+    } else {
+        // An indexed parallel iterator collects in input order.
+        bounds.par_iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)).collect()
+    };
+    if items.is_empty() {
+        return Bvh::default();
+    }
+    let (b, cb) = bounds_of(&items);
+    let mut nodes = Vec::with_capacity(2 * items.len());
+    nodes.extend([Node::default(); 2]);
+    let root = node::<N>(&mut items, 0, b, cb, 0, &mut nodes);
+    nodes[0] = root;
+    nodes.shrink_to_fit();
+    let order = items.iter().map(Prim::index).collect();
+    Bvh { nodes, order }
+}
+
+/// Builds the subtree over `items` (slots `first..`, box `bounds`, centroid box `cb`) and
+/// returns its root; its descendants are appended to `out`, children in pairs.
+fn node<const N: usize>(
+    items: &mut [Prim],
+    first: u32,
+    bounds: Aabb,
+    cb: Aabb,
+    depth: usize,
+    out: &mut Vec<Node>,
+) -> Node {
+    let count = items.len();
+    let leaf = Node::new(bounds, first, count as u32);
+    if count == 1 || depth >= MAX_DEPTH {
+        return leaf;
+    }
+    let area = half_area(&bounds);
+    let binning = Binning::new::<N>(&cb);
+    let split = Bins::<N>::of(items, &binning).best(&binning);
+    if make_leaf(count, split.map(|s| s.cost), area) {
+        return leaf;
+    }
+    // Split by the SAH when it pays, or when the leaf would be too big; in the middle of
+    // the range when no plane separates the centroids.
+    let (left_count, lb, lcb, rb, rcb) = match split {
+        Some(s)
+            if s.cost + super::TRAVERSAL_COST * area < count as f32 * area
+                || count > MAX_LEAF as usize =>
+        {
+            let (n, lcb, rcb) = partition::<N>(items, &binning, &s);
+            (n, s.left.0, lcb, s.right.0, rcb)
+        }
+        _ => {
+            let mid = count / 2;
+            let (l, r) = items.split_at(mid);
+            let ((lb, lcb), (rb, rcb)) = (bounds_of(l), bounds_of(r));
+            (mid, lb, lcb, rb, rcb)
+        }
+    };
+    let (l_items, r_items) = items.split_at_mut(left_count);
+    let right_first = first + left_count as u32;
+    let pair = out.len() as u32;
+    if count >= PARALLEL_ITEMS {
+        // Each side into a vector of its own, appended left then right: the same layout
+        // whichever thread built which side.
+        let ((l, lnodes), (r, rnodes)) = rayon::join(
+            || {
+                let mut v = Vec::new();
+                (node::<N>(l_items, first, lb, lcb, depth + 1, &mut v), v)
+            },
+            || {
+                let mut v = Vec::new();
+                (node::<N>(r_items, right_first, rb, rcb, depth + 1, &mut v), v)
+            },
+        );
+        out.extend([Node::default(); 2]);
+        let lo = append_relocated(out, &lnodes, 0);
+        let ro = append_relocated(out, &rnodes, 0);
+        out[pair as usize] = relocate(&l, lo, 0);
+        out[pair as usize + 1] = relocate(&r, ro, 0);
+    } else {
+        out.extend([Node::default(); 2]);
+        out[pair as usize] = node::<N>(l_items, first, lb, lcb, depth + 1, out);
+        out[pair as usize + 1] = node::<N>(r_items, right_first, rb, rcb, depth + 1, out);
+    }
+    Node::new(bounds, pair, 0)
+}
