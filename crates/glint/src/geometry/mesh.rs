@@ -20,9 +20,11 @@ use std::fmt;
 /// "Skip no triangle", for [`Mesh::intersect`] and [`Mesh::occluded`].
 pub const NO_PART: u32 = u32::MAX;
 
-/// The BVH quality of scene and benchmark meshes: static geometry, built once and traced
-/// many times, so spatial splits.
-pub const MESH_QUALITY: BuildQuality = BuildQuality::Spatial;
+/// The BVH quality of scene and benchmark meshes ([`Mesh::from_triangles`],
+/// [`Mesh::from_obj`]): binned SAH, which builds as fast as Embree's default. Spatial
+/// splits ([`Mesh::from_triangles_with`]) trace Sponza's primary rays with 40% fewer
+/// triangle tests but build several times slower.
+pub const MESH_QUALITY: BuildQuality = BuildQuality::Sah;
 
 /// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
 /// translate (the scene format's order).

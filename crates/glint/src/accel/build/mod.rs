@@ -30,6 +30,14 @@ const TRAVERSAL_COST: f32 = 1.0;
 /// children as parallel tasks; smaller ones are not worth a task.
 const PARALLEL_ITEMS: usize = 4096;
 
+/// Whether a node of `count` items goes parallel. Never on one thread: the parallel
+/// path lays the nodes out exactly as the sequential one does (a subtree's vector is
+/// appended where the sequential build would have written it), so the choice changes
+/// nothing but the copying, which one thread does not need.
+fn parallel(count: usize) -> bool {
+    count >= PARALLEL_ITEMS && rayon::current_num_threads() > 1
+}
+
 /// Items per chunk of the parallel binning.
 const CHUNK: usize = 2048;
 
@@ -74,10 +82,8 @@ impl Bvh {
     /// [`Bvh::build`] at the given quality ([`BuildQuality::Spatial`] needs triangles
     /// and builds [`BuildQuality::Sah`] here).
     pub fn build_with(bounds: &[Aabb], quality: BuildQuality) -> Bvh {
-        match quality {
-            BuildQuality::Fast => sah::build::<FAST_BINS>(bounds),
-            BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(bounds),
-        }
+        let items = bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32));
+        sah_build(items.collect(), quality)
     }
 
     /// The hierarchy over triangles. With [`BuildQuality::Spatial`], [`Bvh::order`] may
@@ -87,7 +93,14 @@ impl Bvh {
     pub fn build_triangles(tris: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
         match quality {
             BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET),
-            _ => Bvh::build_with(&triangle_bounds(tris), quality),
+            _ => {
+                // One pass from vertices to items, without a vector of boxes between.
+                let items = tris.iter().enumerate().filter_map(|(i, t)| {
+                    let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
+                    t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
+                });
+                sah_build(items.collect(), quality)
+            }
         }
     }
 
@@ -114,6 +127,13 @@ impl Bvh {
             }
         }
         (cost / f64::from(root_area)) as f32
+    }
+}
+
+fn sah_build(items: Vec<Prim>, quality: BuildQuality) -> Bvh {
+    match quality {
+        BuildQuality::Fast => sah::build::<FAST_BINS>(items),
+        BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(items),
     }
 }
 
@@ -151,9 +171,12 @@ impl Prim {
         Prim { lo: b.min.extend(f32::from_bits(index)), hi: b.max.extend(0.0) }
     }
 
+    /// The box, its fourth lanes cleared: the index's bits read as a float are a
+    /// denormal, and one denormal lane makes every SIMD operation on the vector take a
+    /// microcode assist on Intel CPUs (a whole build ran at a third of its speed).
     #[inline(always)]
     fn bounds(&self) -> Aabb {
-        Aabb { min: Vec3::from_vec4(self.lo), max: Vec3::from_vec4(self.hi) }
+        Aabb { min: xyz(self.lo), max: xyz(self.hi) }
     }
 
     #[inline(always)]
@@ -164,8 +187,14 @@ impl Prim {
     /// Twice the centroid (the factor does not matter for binning and saves a multiply).
     #[inline(always)]
     fn centroid2(&self) -> Vec3 {
-        Vec3::from_vec4(self.lo) + Vec3::from_vec4(self.hi)
+        xyz(self.lo) + xyz(self.hi)
     }
+}
+
+/// The first three lanes, the fourth set to 0.
+#[inline(always)]
+fn xyz(v: Vec4) -> Vec3 {
+    Vec3::from_vec4(Vec4::select(glam::BVec4A::new(true, true, true, false), v, Vec4::ZERO))
 }
 
 /// Half the surface area: the SAH only compares areas, so the factor 2 is left out.
@@ -191,7 +220,7 @@ fn bounds_of(items: &[Prim]) -> (Aabb, Aabb) {
             (b.union(p.bounds()), cb.grow(p.centroid2()))
         })
     };
-    if items.len() < PARALLEL_ITEMS {
+    if !parallel(items.len()) {
         return one(items);
     }
     items
@@ -206,32 +235,41 @@ struct Binning {
     lo: Vec3,
     /// Bins per unit length (of doubled centroids); 0 along an axis of no extent.
     scale: Vec3,
+    /// Bins in use, at most the `N` of the build: fewer for small nodes, whose splits
+    /// more bins would hardly improve while the sweep over them is most of their cost
+    /// (Embree's rule, `4 + count / 20`).
+    n: usize,
 }
 
 impl Binning {
-    fn new<const N: usize>(cb: &Aabb) -> Binning {
+    fn new<const N: usize>(cb: &Aabb, count: usize) -> Binning {
+        let n = N.min(4 + count / 20);
         let extent = cb.max - cb.min;
-        // Slightly fewer than N per extent, so the largest centroid lands in bin N - 1
+        // Slightly fewer than n per extent, so the largest centroid lands in bin n - 1
         // (the clamp below catches what rounding still pushes out).
         let scale = Vec3::select(
             extent.cmpgt(Vec3::ZERO),
-            Vec3::splat(N as f32 * (1.0 - 1e-6)) / extent,
+            Vec3::splat(n as f32 * (1.0 - 1e-6)) / extent,
             Vec3::ZERO,
         );
-        Binning { lo: cb.min, scale }
+        Binning { lo: cb.min, scale, n }
     }
 
     /// The bin along each axis. Evaluated with the same operations in binning and in
-    /// partitioning, so an item always goes where it was counted.
+    /// partitioning, so an item always goes where it was counted. Clamped in `f32` and
+    /// then converted without Rust's saturating checks, which cost more than the rest.
     #[inline(always)]
-    fn bins<const N: usize>(&self, c: Vec3) -> [usize; 3] {
-        let b = ((c - self.lo) * self.scale).as_uvec3().min(glam::UVec3::splat(N as u32 - 1));
-        [b.x as usize, b.y as usize, b.z as usize]
+    fn bins(&self, c: Vec3) -> [usize; 3] {
+        let f = ((c - self.lo) * self.scale).clamp(Vec3::ZERO, Vec3::splat((self.n - 1) as f32));
+        // SAFETY: finite (items and bins are finite) and within 0..N after the clamp.
+        f.to_array().map(|x| unsafe { x.to_int_unchecked::<u32>() } as usize)
     }
 
     #[inline(always)]
-    fn bin<const N: usize>(&self, c: Vec3, axis: usize) -> usize {
-        self.bins::<N>(c)[axis]
+    fn bin(&self, c: Vec3, axis: usize) -> usize {
+        let f = ((c[axis] - self.lo[axis]) * self.scale[axis]).clamp(0.0, (self.n - 1) as f32);
+        // SAFETY: as in `bins`.
+        unsafe { f.to_int_unchecked::<u32>() as usize }
     }
 }
 
@@ -250,7 +288,7 @@ impl<const N: usize> Bins<N> {
     fn add(&mut self, items: &[Prim], binning: &Binning) {
         for p in items {
             let b = p.bounds();
-            let k = binning.bins::<N>(p.centroid2());
+            let k = binning.bins(p.centroid2());
             for axis in 0..3 {
                 self.bounds[axis][k[axis]] = self.bounds[axis][k[axis]].union(b);
                 self.counts[axis][k[axis]] += 1;
@@ -261,6 +299,7 @@ impl<const N: usize> Bins<N> {
     fn merge(mut self, other: &Self) -> Self {
         for axis in 0..3 {
             for k in 0..N {
+                // (Bins past the binning's `n` are empty on both sides.)
                 self.bounds[axis][k] = self.bounds[axis][k].union(other.bounds[axis][k]);
                 self.counts[axis][k] += other.counts[axis][k];
             }
@@ -271,7 +310,7 @@ impl<const N: usize> Bins<N> {
     /// The bins of `items`, in parallel chunks for many.
     fn of(items: &[Prim], binning: &Binning) -> Self {
         use rayon::prelude::*;
-        if items.len() < PARALLEL_ITEMS {
+        if !parallel(items.len()) {
             let mut bins = Self::empty();
             bins.add(items, binning);
             return bins;
@@ -290,40 +329,39 @@ impl<const N: usize> Bins<N> {
     /// `sum(count * half_area)` of the two sides; `None` when every axis has all items
     /// in one bin. Ties go to the first axis and plane, so the choice is deterministic.
     fn best(&self, binning: &Binning) -> Option<ObjectSplit> {
-        let mut best: Option<ObjectSplit> = None;
+        // (cost, axis, bin); the boxes of the winner are gathered at the end.
+        let mut best: Option<(f32, usize, usize)> = None;
+        let n_bins = binning.n;
         for axis in 0..3 {
             if binning.scale[axis] == 0.0 {
                 continue;
             }
             let (bounds, counts) = (&self.bounds[axis], &self.counts[axis]);
             let total: u32 = counts.iter().sum();
-            let mut right = [(Aabb::EMPTY, 0.0f32); N];
+            let mut right_cost = [0.0f32; N];
             let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-            for k in (1..N).rev() {
+            for k in (1..n_bins).rev() {
                 acc = acc.union(bounds[k]);
                 n += counts[k];
-                right[k] = (acc, half_area(&acc) * n as f32);
+                right_cost[k] = half_area(&acc) * n as f32;
             }
             let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-            for k in 1..N {
+            for k in 1..n_bins {
                 acc = acc.union(bounds[k - 1]);
                 n += counts[k - 1];
-                if n == 0 || n == total {
-                    continue;
-                }
-                let cost = half_area(&acc) * n as f32 + right[k].1;
-                if best.as_ref().is_none_or(|b| cost < b.cost) {
-                    best = Some(ObjectSplit {
-                        axis,
-                        bin: k,
-                        cost,
-                        left: (acc, n),
-                        right: (right[k].0, total - n),
-                    });
+                let cost = half_area(&acc) * n as f32 + right_cost[k];
+                if n > 0 && n < total && best.is_none_or(|b| cost < b.0) {
+                    best = Some((cost, axis, k));
                 }
             }
         }
-        best
+        let (cost, axis, bin) = best?;
+        let side = |range: std::ops::Range<usize>| {
+            range.fold((Aabb::EMPTY, 0), |(b, n), k| {
+                (b.union(self.bounds[axis][k]), n + self.counts[axis][k])
+            })
+        };
+        Some(ObjectSplit { axis, bin, cost, left: side(0..bin), right: side(bin..n_bins) })
     }
 }
 
@@ -342,16 +380,12 @@ struct ObjectSplit {
 
 /// Moves the items left of `split` to the front; returns how many there are and the
 /// centroid bounds of the two sides.
-fn partition<const N: usize>(
-    items: &mut [Prim],
-    binning: &Binning,
-    split: &ObjectSplit,
-) -> (usize, Aabb, Aabb) {
+fn partition(items: &mut [Prim], binning: &Binning, split: &ObjectSplit) -> (usize, Aabb, Aabb) {
     let (mut i, mut j) = (0, items.len());
     let (mut lc, mut rc) = (Aabb::EMPTY, Aabb::EMPTY);
     while i < j {
         let c = items[i].centroid2();
-        if binning.bin::<N>(c, split.axis) < split.bin {
+        if binning.bin(c, split.axis) < split.bin {
             lc = lc.grow(c);
             i += 1;
         } else {

@@ -9,19 +9,13 @@
 //! and build their children as two rayon tasks.
 
 use super::{
-    Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, PARALLEL_ITEMS, Prim, append_relocated,
-    bounds_of, half_area, make_leaf, partition, relocate,
+    Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, bounds_of, half_area,
+    make_leaf, parallel, partition, relocate,
 };
 use crate::math::Aabb;
 
-pub(super) fn build<const N: usize>(bounds: &[Aabb]) -> Bvh {
-    use rayon::prelude::*;
-    let mut items: Vec<Prim> = if bounds.len() < PARALLEL_ITEMS {
-        bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)).collect()
-    } else {
-        // An indexed parallel iterator collects in input order.
-        bounds.par_iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)).collect()
-    };
+/// The tree over `items` (their indices name the input boxes).
+pub(super) fn build<const N: usize>(mut items: Vec<Prim>) -> Bvh {
     if items.is_empty() {
         return Bvh::default();
     }
@@ -51,7 +45,7 @@ fn node<const N: usize>(
         return leaf;
     }
     let area = half_area(&bounds);
-    let binning = Binning::new::<N>(&cb);
+    let binning = Binning::new::<N>(&cb, count);
     let split = Bins::<N>::of(items, &binning).best(&binning);
     if make_leaf(count, split.map(|s| s.cost), area) {
         return leaf;
@@ -63,7 +57,7 @@ fn node<const N: usize>(
             if s.cost + super::TRAVERSAL_COST * area < count as f32 * area
                 || count > MAX_LEAF as usize =>
         {
-            let (n, lcb, rcb) = partition::<N>(items, &binning, &s);
+            let (n, lcb, rcb) = partition(items, &binning, &s);
             (n, s.left.0, lcb, s.right.0, rcb)
         }
         _ => {
@@ -76,7 +70,7 @@ fn node<const N: usize>(
     let (l_items, r_items) = items.split_at_mut(left_count);
     let right_first = first + left_count as u32;
     let pair = out.len() as u32;
-    if count >= PARALLEL_ITEMS {
+    if parallel(count) {
         // Each side into a vector of its own, appended left then right: the same layout
         // whichever thread built which side.
         let ((l, lnodes), (r, rnodes)) = rayon::join(

@@ -16,8 +16,8 @@
 //! box widened by their rounding error, so a box never misses a point of its part.
 
 use super::{
-    BINS, Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, PARALLEL_ITEMS, Prim, TRAVERSAL_COST,
-    append_relocated, half_area, intersection, is_empty, make_leaf, partition, relocate,
+    BINS, Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, TRAVERSAL_COST, append_relocated,
+    half_area, intersection, is_empty, make_leaf, partition, relocate,
 };
 use crate::math::{Aabb, Vec3};
 
@@ -84,7 +84,7 @@ fn node(
         return leaf(order, &refs);
     }
     let area = half_area(&bounds);
-    let binning = Binning::new::<BINS>(&cb);
+    let binning = Binning::new::<BINS>(&cb, count);
     let object = Bins::<BINS>::of(&refs, &binning).best(&binning);
     let overlap = object.map_or(f32::INFINITY, |s| {
         let o = intersection(&s.left.0, &s.right.0);
@@ -118,7 +118,7 @@ fn node(
         None => {
             let n = match object {
                 Some(o) if pays(o.cost) || count > MAX_LEAF as usize => {
-                    partition::<BINS>(&mut refs, &binning, &o).0
+                    partition(&mut refs, &binning, &o).0
                 }
                 // No plane separates the centroids: split in the middle.
                 _ => count / 2,
@@ -135,7 +135,7 @@ fn node(
     let r_budget = rest - l_budget;
     let pair = out.len() as u32;
     out.extend([Node::default(); 2]);
-    if count >= PARALLEL_ITEMS {
+    if super::parallel(count) {
         let sub = |refs: Vec<Prim>, b: Aabb, cb: Aabb, budget: usize| {
             let (mut nodes, mut order) = (Vec::new(), Vec::new());
             let root = node(ctx, refs, b, cb, budget, depth + 1, &mut nodes, &mut order);
@@ -284,6 +284,11 @@ fn split_spatially(
 /// each intersected with `within` (the box of the reference being cut). Either may be
 /// empty.
 fn cut(tri: &[Vec3; 3], within: &Aabb, axis: usize, p: f32) -> (Aabb, Aabb) {
+    // Lane `axis` replaced by selects, not by a store into the vector: a lane store then
+    // a vector load stalls on store forwarding, and this runs for every slab a
+    // reference crosses.
+    let on_axis = glam::BVec3A::new(axis == 0, axis == 1, axis == 2);
+    let plane = Vec3::splat(p);
     let (mut l, mut r) = (Aabb::EMPTY, Aabb::EMPTY);
     for i in 0..3 {
         let (v0, v1) = (tri[i], tri[(i + 1) % 3]);
@@ -296,12 +301,11 @@ fn cut(tri: &[Vec3; 3], within: &Aabb, axis: usize, p: f32) -> (Aabb, Aabb) {
         }
         if (a0 < p && a1 > p) || (a0 > p && a1 < p) {
             let t = (p - a0) / (a1 - a0);
-            let mut x = v0 + (v1 - v0) * t;
-            x[axis] = p;
+            let x = Vec3::select(on_axis, plane, v0 + (v1 - v0) * t);
             // A few rounding errors of the larger endpoint in each other coordinate:
             // the true crossing lies within.
-            let mut slack = v0.abs().max(v1.abs()) * (8.0 * f32::EPSILON);
-            slack[axis] = 0.0;
+            let slack =
+                Vec3::select(on_axis, Vec3::ZERO, v0.abs().max(v1.abs()) * (8.0 * f32::EPSILON));
             for q in [x - slack, x + slack] {
                 l = l.grow(q);
                 r = r.grow(q);

@@ -212,26 +212,43 @@ fn spatial_split_trees_agree_with_brute_force() {
     }
 }
 
-/// Rays through a crossing of many long thin triangles: spatial splits name some of
-/// them twice, and a ray then tests fewer triangles than in the object split tree (the
-/// point of spatial splits), while the hits stay the same.
+/// A tilted square cut into long thin strips along its diagonal (Sponza's kind): most
+/// strips' boxes cover much of the square, so object splits cannot separate them. Spatial
+/// splits cut them (within the budget), and rays then test a third fewer triangles, with
+/// the same hits.
 #[test]
 fn spatial_splits_cut_the_triangle_tests_of_thin_triangles() {
     let mut rng = Rng(0xfeed_beef);
-    let tris = random_triangles(&mut rng, 4000, 20.0, 0.2, true);
+    let lift = |x: f32, y: f32| Vec3::new(x, y, 0.3 * x + 0.2 * y);
+    let mut tris = Vec::new();
+    for k in 0..100 {
+        let c = k as f32 * 0.1;
+        // The strip along y = x - c, and its mirror along x = y - c.
+        for flip in [false, true] {
+            let p = |x: f32, y: f32| if flip { lift(y, x) } else { lift(x, y) };
+            let (a, b) = ((c, 0.0), (10.0, 10.0 - c));
+            let (a2, b2) = ((c + 0.1, 0.0), (10.0, 9.9 - c));
+            tris.push([p(a.0, a.1), p(b.0, b.1), p(b2.0, b2.1)]);
+            tris.push([p(a.0, a.1), p(b2.0, b2.1), p(a2.0, a2.1)]);
+        }
+    }
     let sah = Bvh::build_triangles(&tris, BuildQuality::Sah);
     let sbvh = Bvh::build_triangles(&tris, BuildQuality::Spatial);
     assert!(sbvh.order.len() > tris.len(), "no reference was split");
-    let (mut tests_sah, mut tests_sbvh) = (0, 0);
-    for (ray, t_max) in random_rays(&mut rng, 4000, 20.0) {
-        let a = through(&sah, &tris, &ray, t_max);
-        let b = through(&sbvh, &tris, &ray, t_max);
+    let (mut tests_sah, mut tests_sbvh, mut hits) = (0, 0, 0);
+    for _ in 0..4000 {
+        let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 8.0);
+        let ray = Ray::new(o, (rng.vec(1.0) - Vec3::Z).normalize());
+        let a = through(&sah, &tris, &ray, f32::INFINITY);
+        let b = through(&sbvh, &tris, &ray, f32::INFINITY);
         assert_eq!((a.0, a.1), (b.0, b.1));
+        assert_eq!(a.0, brute(&tris, &ray, f32::INFINITY));
         tests_sah += a.2;
         tests_sbvh += b.2;
+        hits += a.1 as u32;
     }
-    eprintln!("slots {} sah {} {}", sbvh.order.len(), sah.sah_cost(), sbvh.sah_cost());
-    assert!(tests_sbvh * 10 < tests_sah * 9, "{tests_sbvh} tests against {tests_sah}");
+    assert!(hits > 2000, "{hits} hits");
+    assert!(tests_sbvh * 10 < tests_sah * 7, "{tests_sbvh} tests against {tests_sah}");
     assert!(sbvh.sah_cost() < sah.sah_cost());
 }
 
