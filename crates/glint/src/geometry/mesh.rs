@@ -367,10 +367,16 @@ mod tests {
             translate: Vec3::new(1e3, -7.0, 0.5),
         };
         let mesh = Mesh::from_obj(&obj, &transform);
+        // The same triangles in a spatial split tree, where some are cut between leaves.
+        let tris: Vec<[Vec3; 3]> =
+            (0..mesh.slots() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        let spatial = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
+        assert!(spatial.slots() > spatial.len());
         let centre = transform.translate;
         let mut rng = Rng(0xdead_beef);
         let mut misses = 0;
         for k in 0..1_000_000 {
+            let mesh = if k % 2 == 0 { &mesh } else { &spatial };
             let o = if k % 4 == 0 {
                 centre
             } else {
@@ -390,6 +396,63 @@ mod tests {
             }
         }
         assert_eq!(misses, 0);
+    }
+
+    /// A mesh whose spatial split tree names triangles in several leaves: the closest and
+    /// any hit are the brute-force loop's, and a ray leaving a triangle (by any of its
+    /// slots) never hits that triangle again.
+    #[test]
+    fn spatial_split_meshes_agree_with_brute_force_and_skip_every_copy() {
+        let mut rng = Rng(0x5eed_1234);
+        // Long thin strips across a tilted square, and some small triangles above it.
+        let lift = |x: f32, y: f32| Vec3::new(x, y, 0.3 * x + 0.2 * y);
+        let mut tris = Vec::new();
+        for k in 0..60 {
+            let c = k as f32 * 0.15;
+            tris.push([lift(c, 0.0), lift(10.0, 10.0 - c), lift(10.0, 9.85 - c)]);
+            tris.push([lift(0.0, c), lift(10.0 - c, 10.0), lift(9.85 - c, 10.0)]);
+        }
+        for _ in 0..300 {
+            let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 3.0 + rng.next() * 3.0);
+            tris.push([o, o + Vec3::new(0.4, 0.0, 0.1), o + Vec3::new(0.0, 0.4, -0.1)]);
+        }
+        let mesh = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
+        assert_eq!(mesh.len(), tris.len());
+        assert!(mesh.slots() > tris.len(), "no triangle was cut");
+        let brute = |ray: &Ray, skip: Option<u32>| {
+            let rt = RayTri::new(ray);
+            let mut best: Option<(f32, u32)> = None;
+            for (i, t) in tris.iter().enumerate().filter(|(i, _)| Some(*i as u32) != skip) {
+                if let Some(h) = rt.intersect(t, best.map_or(f32::INFINITY, |b| b.0), 0) {
+                    best = Some((h.t, i as u32));
+                }
+            }
+            best
+        };
+        let mut bounces = 0;
+        for _ in 0..3000 {
+            let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 9.0);
+            let d = (Vec3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) - Vec3::Z).normalize();
+            let ray = Ray::new(o, d);
+            let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART);
+            let expected = brute(&ray, None);
+            assert_eq!(hit.map(|h| h.t), expected.map(|e| e.0));
+            assert_eq!(mesh.occluded(&ray, f32::INFINITY, NO_PART), expected.is_some());
+            let Some(h) = hit else { continue };
+            // Onward from the hit point in the same direction, leaving that triangle: it
+            // is not hit again through another of its slots.
+            let file = mesh.file_index(h.part);
+            let onward = Ray::new(ray.at(h.t), d);
+            let next = mesh.intersect(&onward, f32::INFINITY, h.part);
+            assert!(next.is_none_or(|n| mesh.file_index(n.part) != file));
+            assert_eq!(next.map(|n| n.t), brute(&onward, Some(file)).map(|e| e.0));
+            assert_eq!(
+                mesh.occluded(&onward, f32::INFINITY, h.part),
+                brute(&onward, Some(file)).is_some()
+            );
+            bounces += 1;
+        }
+        assert!(bounces > 1000, "{bounces}");
     }
 
     fn quad_obj(text_extra: &str) -> ObjMesh {

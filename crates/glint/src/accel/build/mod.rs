@@ -381,20 +381,24 @@ struct ObjectSplit {
 /// Moves the items left of `split` to the front; returns how many there are and the
 /// centroid bounds of the two sides.
 fn partition(items: &mut [Prim], binning: &Binning, split: &ObjectSplit) -> (usize, Aabb, Aabb) {
-    let (mut i, mut j) = (0, items.len());
+    // Branchless (every item swapped with the first right one): which side an item goes
+    // is a coin toss at the top of the tree, and mispredicted branches cost more than
+    // the swaps.
+    let mut left = 0;
     let (mut lc, mut rc) = (Aabb::EMPTY, Aabb::EMPTY);
-    while i < j {
-        let c = items[i].centroid2();
-        if binning.bin(c, split.axis) < split.bin {
-            lc = lc.grow(c);
-            i += 1;
-        } else {
-            rc = rc.grow(c);
-            j -= 1;
-            items.swap(i, j);
-        }
+    let (inf, neg) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    for k in 0..items.len() {
+        let c = items[k].centroid2();
+        let goes_left = binning.bin(c, split.axis) < split.bin;
+        let m = glam::BVec3A::splat(goes_left);
+        lc.min = lc.min.min(Vec3::select(m, c, inf));
+        lc.max = lc.max.max(Vec3::select(m, c, neg));
+        rc.min = rc.min.min(Vec3::select(m, inf, c));
+        rc.max = rc.max.max(Vec3::select(m, neg, c));
+        items.swap(k, left);
+        left += goes_left as usize;
     }
-    (i, lc, rc)
+    (left, lc, rc)
 }
 
 /// Whether a node of `count` items with a best split of cost `split_cost` (both sides,

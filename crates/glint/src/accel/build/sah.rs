@@ -20,11 +20,11 @@ pub(super) fn build<const N: usize>(mut items: Vec<Prim>) -> Bvh {
         return Bvh::default();
     }
     let (b, cb) = bounds_of(&items);
-    let mut nodes = Vec::with_capacity(2 * items.len());
+    // About one node per item for SAH trees; more grow the vector.
+    let mut nodes = Vec::with_capacity(items.len() + items.len() / 4 + 2);
     nodes.extend([Node::default(); 2]);
     let root = node::<N>(&mut items, 0, b, cb, 0, &mut nodes);
     nodes[0] = root;
-    nodes.shrink_to_fit();
     let order = items.iter().map(Prim::index).collect();
     Bvh { nodes, order }
 }
