@@ -166,6 +166,12 @@ fn cast8(
 
 const KINDS: [Kind; 3] = [Kind::Primary, Kind::Shadow, Kind::Diffuse];
 
+/// A tile's pixels, `(x0, y0, x1, y1)`.
+type Rect = (u32, u32, u32, u32);
+
+/// One kind of ray over one tile, from given primary hits: `(count, id sum)`.
+type KindCast<'a> = dyn Fn(Kind, &[Option<PrimaryHit>], Rect) -> (u64, u64) + Sync + 'a;
+
 fn run(o: &Options) -> Result<(), String> {
     let text = std::fs::read_to_string(&o.mesh).map_err(|e| format!("{}: {e}", o.mesh))?;
     let obj = glint::obj::parse(&text, glint::obj::Records::PositionsOnly)
@@ -212,19 +218,17 @@ fn run(o: &Options) -> Result<(), String> {
     let (mesh, scene) = (mesh.ok_or("no glint mesh")?, scene.ok_or("no Embree scene")?);
 
     // Each tracer's own primary hits and checksums (frame 0).
-    let checks =
-        |t: &(dyn Fn(Kind, &[Option<PrimaryHit>], (u32, u32, u32, u32)) -> (u64, u64) + Sync),
-         hits: &[Option<PrimaryHit>]| {
-            let whole = |k| tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| t(k, hits, r));
-            let (p, s_, d) = (whole(Kind::Primary), whole(Kind::Shadow), whole(Kind::Diffuse));
-            Checksums {
-                primary_hits: p.0,
-                primary_id_sum: p.1,
-                occluded: s_.0,
-                diffuse_hits: d.0,
-                diffuse_id_sum: d.1,
-            }
-        };
+    let checks = |t: &KindCast, hits: &[Option<PrimaryHit>]| {
+        let whole = |k| tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| t(k, hits, r));
+        let (p, s_, d) = (whole(Kind::Primary), whole(Kind::Shadow), whole(Kind::Diffuse));
+        Checksums {
+            primary_hits: p.0,
+            primary_id_sum: p.1,
+            occluded: s_.0,
+            diffuse_hits: d.0,
+            diffuse_id_sum: d.1,
+        }
+    };
     let g_hits = primary_hits(&mesh, &s, &pool);
     let e_hits = primary_hits(&scene, &s, &pool);
     let g_sums = checks(&|k, h, r| cast(&mesh, &s, k, h, 0, r), &g_hits);
@@ -244,7 +248,7 @@ fn run(o: &Options) -> Result<(), String> {
             hits.iter().filter(|h| h.is_some()).count() as f64
         }
     };
-    let frames = |f: &(dyn Fn(u32, (u32, u32, u32, u32)) -> (u64, u64) + Sync), n: f64| -> f64 {
+    let frames = |f: &(dyn Fn(u32, Rect) -> (u64, u64) + Sync), n: f64| -> f64 {
         let times: Vec<f64> = (1..=o.frames)
             .map(|frame| {
                 let start = Instant::now();

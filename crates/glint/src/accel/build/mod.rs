@@ -289,9 +289,9 @@ impl<const N: usize> Bins<N> {
         for p in items {
             let b = p.bounds();
             let k = binning.bins(p.centroid2());
-            for axis in 0..3 {
-                self.bounds[axis][k[axis]] = self.bounds[axis][k[axis]].union(b);
-                self.counts[axis][k[axis]] += 1;
+            for (axis, &k) in k.iter().enumerate() {
+                self.bounds[axis][k] = self.bounds[axis][k].union(b);
+                self.counts[axis][k] += 1;
             }
         }
     }
