@@ -44,8 +44,10 @@ const CHUNK: usize = 2048;
 /// How good a tree to build, at what cost in build time.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BuildQuality {
-    /// Binned SAH with 8 bins per axis: about a third less build time than [`Sah`],
-    /// for geometry that is rebuilt often.
+    /// Binned SAH with 8 bins per axis at big nodes, for geometry that is rebuilt often.
+    /// Small nodes, most of the work, bin alike at every quality (`4 + count / 20`
+    /// bins), so on meshes of 70k triangles it builds no faster than [`Sah`]: its tree
+    /// is a little worse for a little less binning at the top.
     ///
     /// [`Sah`]: BuildQuality::Sah
     Fast,
