@@ -11,7 +11,7 @@
 //! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
 
 use super::{Hit, RayTri, SurfacePoint};
-use crate::accel::Bvh;
+use crate::accel::{BuildQuality, Bvh};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
 use glam::Vec2;
@@ -19,6 +19,12 @@ use std::fmt;
 
 /// "Skip no triangle", for [`Mesh::intersect`] and [`Mesh::occluded`].
 pub const NO_PART: u32 = u32::MAX;
+
+/// The BVH quality of scene and benchmark meshes ([`Mesh::from_triangles`],
+/// [`Mesh::from_obj`]): binned SAH, which builds as fast as Embree's default. Spatial
+/// splits ([`Mesh::from_triangles_with`]) trace Sponza's primary rays with 40% fewer
+/// triangle tests but build several times slower.
+pub const MESH_QUALITY: BuildQuality = BuildQuality::Sah;
 
 /// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
 /// translate (the scene format's order).
@@ -62,6 +68,9 @@ pub struct Mesh {
     /// The OBJ (file order) index of the triangle at each slot.
     file_index: Vec<u32>,
     bvh: Bvh,
+    /// Distinct triangles: fewer than the slots where spatial splits name a triangle in
+    /// more than one leaf.
+    triangles: usize,
     /// Unit world-space vertex normals, and per slot the three indices into them; empty
     /// when no triangle has normals at all. A triangle without them has [`obj::NONE`].
     normals: Vec<Vec3>,
@@ -74,7 +83,8 @@ pub struct Mesh {
 impl fmt::Debug for Mesh {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Mesh")
-            .field("triangles", &self.tris.len())
+            .field("triangles", &self.triangles)
+            .field("slots", &self.tris.len())
             .field("bvh_nodes", &self.bvh.nodes.len())
             .field("smooth", &!self.normal_idx.is_empty())
             .field("uv", &!self.uv_idx.is_empty())
@@ -86,7 +96,12 @@ impl Mesh {
     /// A mesh of bare triangles (flat shaded, barycentric uv), kept in the order given
     /// as their file index.
     pub fn from_triangles(tris: &[[Vec3; 3]]) -> Mesh {
-        Mesh::assemble(tris, None, None)
+        Mesh::from_triangles_with(tris, MESH_QUALITY)
+    }
+
+    /// [`Mesh::from_triangles`] with a BVH of the given quality.
+    pub fn from_triangles_with(tris: &[[Vec3; 3]], quality: BuildQuality) -> Mesh {
+        Mesh::assemble(tris, None, None, quality)
     }
 
     /// A mesh from OBJ geometry placed by `transform`. Corners with normals give smooth
@@ -120,7 +135,7 @@ impl Mesh {
         let normals: Vec<Vec3> = obj.normals.iter().map(|&n| transform.normal(n, rot)).collect();
         let normal_idx = indices(|c| c.n, normals.len());
         let uv_idx = indices(|c| c.t, obj.uvs.len());
-        let mut mesh = Mesh::assemble(&tris, normal_idx, uv_idx);
+        let mut mesh = Mesh::assemble(&tris, normal_idx, uv_idx, MESH_QUALITY);
         if !mesh.normal_idx.is_empty() {
             mesh.normals = normals;
         }
@@ -131,35 +146,32 @@ impl Mesh {
     }
 
     /// Builds the BVH and lays the triangles (and their shading indices) out in its
-    /// slot order.
+    /// slot order; a triangle that spatial splits put in several leaves is stored once
+    /// per leaf, so a leaf still reads consecutive memory.
     fn assemble(
         tris: &[[Vec3; 3]],
         normal_idx: Option<Vec<[u32; 3]>>,
         uv_idx: Option<Vec<[u32; 3]>>,
+        quality: BuildQuality,
     ) -> Mesh {
-        let bounds: Vec<Aabb> = tris
-            .iter()
-            .map(|t| {
-                if t.iter().all(|v| v.is_finite()) {
-                    Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
-                } else {
-                    // `min`/`max` would drop a NaN; the BVH leaves this item out.
-                    Aabb { min: Vec3::NAN, max: Vec3::NAN }
-                }
-            })
-            .collect();
-        let bvh = Bvh::build(&bounds);
+        let bvh = Bvh::build_triangles(tris, quality);
         let reorder = |idx: Option<Vec<[u32; 3]>>| -> Vec<[u32; 3]> {
             idx.map_or_else(Vec::new, |idx| bvh.order.iter().map(|&i| idx[i as usize]).collect())
         };
         let slot_tris: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
-        let area = slot_tris.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()).sum();
+        // Over the distinct triangles in the tree: those with finite vertices.
+        let (mut triangles, mut area) = (0, 0.0);
+        for t in tris.iter().filter(|t| t.iter().all(|v| v.is_finite())) {
+            triangles += 1;
+            area += 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
+        }
         Mesh {
             tris: slot_tris,
             file_index: bvh.order.clone(),
             normal_idx: reorder(normal_idx),
             uv_idx: reorder(uv_idx),
             bvh,
+            triangles,
             normals: Vec::new(),
             uvs: Vec::new(),
             area,
@@ -168,11 +180,26 @@ impl Mesh {
 
     /// Triangles in the mesh (those with a non-finite vertex are not counted).
     pub fn len(&self) -> usize {
-        self.tris.len()
+        self.triangles
     }
 
     pub fn is_empty(&self) -> bool {
         self.tris.is_empty()
+    }
+
+    /// Leaf slots: [`Mesh::len`], plus the second and later leaves of triangles that
+    /// spatial splits cut. Every slot is a valid [`Hit::part`].
+    pub fn slots(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Whether the triangle at `slot` is the one at `skip` (the same slot, or another
+    /// leaf's copy of the same triangle).
+    #[inline(always)]
+    fn same_triangle(&self, slot: u32, skip: u32) -> bool {
+        slot == skip
+            || (skip != NO_PART
+                && self.file_index.get(skip as usize) == self.file_index.get(slot as usize))
     }
 
     /// The BVH over the triangles.
@@ -222,6 +249,11 @@ impl Mesh {
                 return None;
             }
             let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
+            // Another leaf's copy of the skipped triangle: checked only on a hit, where
+            // it costs nothing on the rays that miss.
+            if self.same_triangle(slot, skip) {
+                return None;
+            }
             best = Some(hit);
             Some(hit.t)
         });
@@ -233,7 +265,9 @@ impl Mesh {
     pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
         let rt = RayTri::new(ray);
         self.bvh.occluded(ray, t_max, |slot, t_max| {
-            slot != skip && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+            slot != skip
+                && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+                && !self.same_triangle(slot, skip)
         })
     }
 
@@ -359,10 +393,16 @@ mod tests {
             translate: Vec3::new(1e3, -7.0, 0.5),
         };
         let mesh = Mesh::from_obj(&obj, &transform);
+        // The same triangles in a spatial split tree, where some are cut between leaves.
+        let tris: Vec<[Vec3; 3]> =
+            (0..mesh.slots() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        let spatial = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
+        assert!(spatial.slots() > spatial.len());
         let centre = transform.translate;
         let mut rng = Rng(0xdead_beef);
         let mut misses = 0;
         for k in 0..1_000_000 {
+            let mesh = if k % 2 == 0 { &mesh } else { &spatial };
             let o = if k % 4 == 0 {
                 centre
             } else {
@@ -382,6 +422,63 @@ mod tests {
             }
         }
         assert_eq!(misses, 0);
+    }
+
+    /// A mesh whose spatial split tree names triangles in several leaves: the closest and
+    /// any hit are the brute-force loop's, and a ray leaving a triangle (by any of its
+    /// slots) never hits that triangle again.
+    #[test]
+    fn spatial_split_meshes_agree_with_brute_force_and_skip_every_copy() {
+        let mut rng = Rng(0x5eed_1234);
+        // Long thin strips across a tilted square, and some small triangles above it.
+        let lift = |x: f32, y: f32| Vec3::new(x, y, 0.3 * x + 0.2 * y);
+        let mut tris = Vec::new();
+        for k in 0..60 {
+            let c = k as f32 * 0.15;
+            tris.push([lift(c, 0.0), lift(10.0, 10.0 - c), lift(10.0, 9.85 - c)]);
+            tris.push([lift(0.0, c), lift(10.0 - c, 10.0), lift(9.85 - c, 10.0)]);
+        }
+        for _ in 0..300 {
+            let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 3.0 + rng.next() * 3.0);
+            tris.push([o, o + Vec3::new(0.4, 0.0, 0.1), o + Vec3::new(0.0, 0.4, -0.1)]);
+        }
+        let mesh = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
+        assert_eq!(mesh.len(), tris.len());
+        assert!(mesh.slots() > tris.len(), "no triangle was cut");
+        let brute = |ray: &Ray, skip: Option<u32>| {
+            let rt = RayTri::new(ray);
+            let mut best: Option<(f32, u32)> = None;
+            for (i, t) in tris.iter().enumerate().filter(|(i, _)| Some(*i as u32) != skip) {
+                if let Some(h) = rt.intersect(t, best.map_or(f32::INFINITY, |b| b.0), 0) {
+                    best = Some((h.t, i as u32));
+                }
+            }
+            best
+        };
+        let mut bounces = 0;
+        for _ in 0..3000 {
+            let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 9.0);
+            let d = (Vec3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) - Vec3::Z).normalize();
+            let ray = Ray::new(o, d);
+            let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART);
+            let expected = brute(&ray, None);
+            assert_eq!(hit.map(|h| h.t), expected.map(|e| e.0));
+            assert_eq!(mesh.occluded(&ray, f32::INFINITY, NO_PART), expected.is_some());
+            let Some(h) = hit else { continue };
+            // Onward from the hit point in the same direction, leaving that triangle: it
+            // is not hit again through another of its slots.
+            let file = mesh.file_index(h.part);
+            let onward = Ray::new(ray.at(h.t), d);
+            let next = mesh.intersect(&onward, f32::INFINITY, h.part);
+            assert!(next.is_none_or(|n| mesh.file_index(n.part) != file));
+            assert_eq!(next.map(|n| n.t), brute(&onward, Some(file)).map(|e| e.0));
+            assert_eq!(
+                mesh.occluded(&onward, f32::INFINITY, h.part),
+                brute(&onward, Some(file)).is_some()
+            );
+            bounces += 1;
+        }
+        assert!(bounces > 1000, "{bounces}");
     }
 
     fn quad_obj(text_extra: &str) -> ObjMesh {
