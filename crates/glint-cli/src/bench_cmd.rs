@@ -11,14 +11,11 @@ use std::io::Write;
 
 /// Runs `glint bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
-    let bytes = std::fs::read(&args.mesh)
-        .with_context(|| format!("cannot read {}", args.mesh.display()))?;
-    let text = String::from_utf8_lossy(&bytes);
-    let mesh = obj::parse(&text, Records::PositionsOnly)
-        .map_err(|e| anyhow::anyhow!("{}:{}: {}", args.mesh.display(), e.line, e.message))?;
-    if mesh.triangles.is_empty() {
-        anyhow::bail!("{}: no triangles (no f records)", args.mesh.display());
-    }
+    // Hardening (issue 9): the shared memory budget before any buffer is made, and the
+    // mesh read as a bounded regular file (no FIFO, no /dev/zero, no empty mesh).
+    glint::limits::check_pixels(args.width, args.height, glint::limits::BENCH_BYTES_PER_PIXEL)
+        .map_err(anyhow::Error::msg)?;
+    let mesh = obj::read_file(&args.mesh, Records::PositionsOnly)?;
     let options = BenchOptions {
         width: args.width,
         height: args.height,

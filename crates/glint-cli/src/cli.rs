@@ -8,6 +8,11 @@ use std::path::PathBuf;
 /// The largest image side `--width` and `--height` accept.
 pub const MAX_SIDE: u32 = 32768;
 
+/// The most worker threads `--threads` accepts. More threads than cores only add
+/// switching: 10,000 threads turned a 0.01 s render into 70 s, and a thread each costs
+/// its stack. 1024 is far above any core count glint runs on.
+pub const MAX_THREADS: u64 = 1024;
+
 const LONG_ABOUT: &str = "\
 glint is a small, fast ray tracer. It reads a scene described in a TOML file \
 (camera, lights, materials, objects) and renders it to an image file, using either \
@@ -109,8 +114,9 @@ pub struct ViewArgs {
     #[arg(long, value_name = "OUT.png")]
     pub screenshot: Option<PathBuf>,
 
-    /// Worker threads, at least 1. By default glint uses every core.
-    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    /// Worker threads, 1 to 1024. By default glint uses every core.
+    #[arg(long, value_name = "N",
+          value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS))]
     pub threads: Option<usize>,
 }
 
@@ -161,8 +167,9 @@ pub struct BenchArgs {
           value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
 
-    /// Worker threads, at least 1. By default glint uses every core.
-    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    /// Worker threads, 1 to 1024. By default glint uses every core.
+    #[arg(long, value_name = "N",
+          value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS))]
     pub threads: Option<usize>,
 
     /// Print the results as one JSON object instead of text.
@@ -254,8 +261,9 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
 
-    /// Worker threads, at least 1. By default glint uses every core.
-    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    /// Worker threads, 1 to 1024. By default glint uses every core.
+    #[arg(long, value_name = "N",
+          value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS))]
     pub threads: Option<usize>,
 
     /// Exposure in stops, instead of the scene's: the radiance is multiplied by

@@ -2,8 +2,8 @@
 
 use crate::cli::RenderArgs;
 use crate::progress::Progress;
-use anyhow::{Result, bail};
-use glint::desc::{MAX_FILM_BYTES, RenderDesc, SceneDesc};
+use anyhow::Result;
+use glint::desc::{RenderDesc, SceneDesc};
 use glint::output::{ImageFormat, write_image};
 use glint::{RenderOptions, RenderStats};
 use std::io::Write;
@@ -29,7 +29,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     progress.finish();
     let (film, stats) = rendered?;
 
-    write_image(&args.output, &film, desc.render.exposure)?;
+    let written = write_image(&args.output, &film, desc.render.exposure)?;
+    if written.clamped > 0 {
+        eprintln!(
+            "warning: {} channel values overflowed f32 at exposure {} and were written as \
+             +-3.4e38 (NaN as 0)",
+            written.clamped, desc.render.exposure
+        );
+    }
 
     if stats.non_finite > 0 {
         eprintln!(
@@ -74,16 +81,8 @@ fn apply_overrides(render: &mut RenderDesc, args: &RenderArgs) {
 
 /// The parser checked the file's size; the overrides may have made it larger.
 fn check_film_size(width: u32, height: u32) -> Result<()> {
-    let bytes = u64::from(width) * u64::from(height) * 12;
-    if bytes > MAX_FILM_BYTES {
-        bail!(
-            "a {width}x{height} image needs {:.1} GiB of film memory, more than the limit \
-             of {:.1} GiB; choose a smaller --width or --height",
-            bytes as f64 / (1u64 << 30) as f64,
-            MAX_FILM_BYTES as f64 / (1u64 << 30) as f64,
-        );
-    }
-    Ok(())
+    glint::limits::check_pixels(width, height, glint::limits::FILM_BYTES_PER_PIXEL)
+        .map_err(anyhow::Error::msg)
 }
 
 /// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s[, N non-finite ...]`.

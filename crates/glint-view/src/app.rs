@@ -687,15 +687,20 @@ impl Viewer {
     }
 
     /// Writes the picture as an image file (PNG by its extension).
+    /// Writes the window picture as a PNG, atomically (temporary file, fsync, rename): a
+    /// full disk or a signal leaves the old file whole, never a truncated one.
     pub fn save(&self, path: &Path) -> Result<(), Error> {
-        image::save_buffer(
-            path,
-            &self.rgb_bytes(),
-            WIDTH as u32,
-            HEIGHT as u32,
-            image::ColorType::Rgb8,
-        )
-        .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
+        use image::ImageEncoder;
+        let bytes = self.rgb_bytes();
+        glint::output::write_atomic(path, |out| {
+            image::codecs::png::PngEncoder::new(out)
+                .write_image(&bytes, WIDTH as u32, HEIGHT as u32, image::ExtendedColorType::Rgb8)
+                .map_err(|source| glint::output::OutputError::Encode {
+                    path: path.to_path_buf(),
+                    source,
+                })
+        })
+        .map_err(|e| e.to_string().into())
     }
 }
 
@@ -757,6 +762,10 @@ pub fn headless(
     frames: u32,
     out: &Path,
 ) -> Result<HeadlessReport, Error> {
+    // The picture is always a PNG; a typo in the name must not cost the frames.
+    if glint::output::ImageFormat::from_path(out).ok() != Some(glint::output::ImageFormat::Png) {
+        return Err(format!("{}: --screenshot writes a PNG; name a .png file", out.display()).into());
+    }
     let mut viewer = Viewer::new(path, threads)?;
     viewer.overlay_in_3d = false;
     let start = Instant::now();

@@ -36,10 +36,16 @@ impl Camera {
     /// A camera for an image of `width` x `height`. The description is already validated
     /// (`look_at != position`, `up` not parallel to the view).
     pub fn new(desc: &CameraDesc, width: u32, height: u32) -> Camera {
-        let to_target = desc.look_at - desc.position;
-        let forward = to_target.normalize();
-        let right = forward.cross(desc.up).normalize();
-        let up = right.cross(forward);
+        // The frame is built in f64, each vector normalised by its largest component
+        // first: in f32 an `up` of [0, 1e-23, 0] squares to 0 and one of [0, 1e20, 0] to
+        // infinity, and a `look_at` 2e19 away overflows its squared distance. The parser
+        // refused only what no normalisation can save (zero, or parallel vectors).
+        let to_target = desc.look_at.as_dvec3() - desc.position.as_dvec3();
+        let unit = |v: glam::DVec3| crate::limits::normalize_f64(v).unwrap_or(glam::DVec3::Z);
+        let forward64 = unit(to_target);
+        let right64 = unit(forward64.cross(unit(desc.up.as_dvec3())));
+        let (forward, right) = (forward64.as_vec3a(), right64.as_vec3a());
+        let up = right64.cross(forward64).as_vec3a();
         let tan_half = (desc.fov.to_radians() * 0.5).tan();
         let aspect = width as f32 / height as f32;
         Camera {
@@ -50,7 +56,7 @@ impl Camera {
             tan_half,
             aspect,
             aperture: desc.aperture,
-            focus_distance: desc.focus_distance.unwrap_or(to_target.length()),
+            focus_distance: desc.focus_distance.unwrap_or(to_target.length() as f32),
             width,
             height,
             right_extent: right * (tan_half * aspect),

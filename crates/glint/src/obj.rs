@@ -18,9 +18,11 @@
 //! An own reader rather than `tobj`: it keeps the file order and fan of the benchmark
 //! exactly, and it can say which line is wrong.
 
+use crate::limits::{MAX_COORD, ReadError};
 use crate::math::Vec3;
 use glam::Vec2;
 use std::fmt;
+use std::path::{Path, PathBuf};
 
 /// "No texture coordinate" or "no normal" in a [`Corner`].
 pub const NONE: u32 = u32::MAX;
@@ -70,8 +72,9 @@ impl fmt::Display for ObjError {
 
 impl std::error::Error for ObjError {}
 
-/// Parses OBJ text.
+/// Parses OBJ text. A leading byte-order mark is not part of the first record.
 pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut mesh = ObjMesh::default();
     let mut corners: Vec<Corner> = Vec::new();
     for (index, raw) in text.lines().enumerate() {
@@ -83,6 +86,13 @@ pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
         match (keyword, records) {
             ("v", _) => {
                 let [x, y, z] = numbers::<3>(&mut tokens, "v", 3).map_err(err)?;
+                if let Some(far) = [x, y, z].into_iter().find(|c| f64::from(c.abs()) > MAX_COORD)
+                {
+                    return Err(err(format!(
+                        "v: {far:e} is beyond {MAX_COORD:e}, the largest coordinate the \
+                         renderer's f32 ray tests can represent"
+                    )));
+                }
                 mesh.positions.push(Vec3::new(x, y, z));
             }
             ("vt", Records::All) => {
@@ -115,6 +125,48 @@ pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
             }
             _ => {}
         }
+    }
+    Ok(mesh)
+}
+
+/// Why [`read_file`] could not give a mesh. `Display` starts with the file.
+#[derive(Debug)]
+pub enum ObjFileError {
+    /// Not a readable regular file within [`crate::limits::MAX_MESH_FILE_BYTES`].
+    Read(PathBuf, ReadError),
+    /// A bad record.
+    Obj(PathBuf, ObjError),
+    /// No triangles: an empty file, or not an OBJ at all (an image, random bytes).
+    Empty(PathBuf),
+}
+
+impl fmt::Display for ObjFileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ObjFileError::Read(p, e) => write!(f, "cannot read {}: {e}", p.display()),
+            ObjFileError::Obj(p, e) => write!(f, "{}:{}: {}", p.display(), e.line, e.message),
+            ObjFileError::Empty(p) => write!(
+                f,
+                "{}: no triangles (no f records): empty, or not a Wavefront OBJ file",
+                p.display()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ObjFileError {}
+
+/// Reads and parses the OBJ file at `path` (a regular file only, with a size limit; see
+/// [`crate::limits::read_regular_file`]). A file without triangles is an error: nothing
+/// would render, and a mesh path naming the wrong file should not pass in silence.
+pub fn read_file(path: &Path, records: Records) -> Result<ObjMesh, ObjFileError> {
+    let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_MESH_FILE_BYTES)
+        .map_err(|e| ObjFileError::Read(path.to_path_buf(), e))?;
+    // OBJ is ASCII; a stray Latin-1 byte in a comment or a name should not refuse a mesh.
+    let text = String::from_utf8_lossy(&bytes);
+    let mesh = parse(&text, records).map_err(|e| ObjFileError::Obj(path.to_path_buf(), e))?;
+    if mesh.triangles.is_empty() {
+        return Err(ObjFileError::Empty(path.to_path_buf()));
     }
     Ok(mesh)
 }

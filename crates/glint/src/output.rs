@@ -5,7 +5,9 @@
 //!   case-insensitive); anything else is an error naming the extension.
 //! - [`write_image`]`(path, film, exposure_stops)` scales by `2^exposure`, encodes, writes
 //!   to a temporary file beside `path` and renames it over `path`, so an interrupted render
-//!   never leaves a half-written image.
+//!   never leaves a half-written image; [`write_atomic`] does the same for any file, and
+//!   [`remove_temp_files_and_exit`] removes what is being written when a signal ends glint.
+//! - No non-finite value reaches a file: `2^exposure` overflows are clamped and counted.
 //! - [`srgb_encode`] is the exact sRGB curve, clamped, rounded to nearest.
 //!
 //! As `docs/scene-format.md` fixes: PNG holds the clamped linear radiance, sRGB-encoded,
@@ -16,6 +18,7 @@ use image::{ExtendedColorType, ImageEncoder};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The extensions [`ImageFormat::from_path`] accepts, for messages.
@@ -92,17 +95,27 @@ pub enum OutputError {
     },
 }
 
+/// What [`write_image`] had to change to write the film.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WriteStats {
+    /// Channel values of an EXR or PFM that were not finite once scaled by
+    /// `2^exposure` (an exposure of 128 or more, or huge radiance): written as
+    /// `+-f32::MAX` (NaN as 0) instead. A PNG clamps to [0, 1] anyway and counts none.
+    pub clamped: u64,
+}
+
 /// Writes `film` to `path` in the format its extension names, after scaling the radiance
 /// by `2^exposure` (stops).
 ///
 /// The image goes to a temporary file beside `path` (`.{name}.tmp-{pid}-{n}`), which is
 /// then renamed over `path`: an existing file is replaced whole or not at all, and a
-/// failure leaves no temporary file behind.
+/// failure leaves no temporary file behind (see [`write_atomic`]). No non-finite value is
+/// ever written: those the scaling makes are clamped and counted in [`WriteStats`].
 ///
 /// # Errors
 /// An unknown extension, a non-finite exposure, an empty or inconsistent film, or any
 /// I/O or encoder failure, each as an [`OutputError`] naming `path`.
-pub fn write_image(path: &Path, film: &Film, exposure: f32) -> Result<(), OutputError> {
+pub fn write_image(path: &Path, film: &Film, exposure: f32) -> Result<WriteStats, OutputError> {
     let format = ImageFormat::from_path(path)?;
     let invalid = |reason: String| OutputError::Invalid { path: path.to_path_buf(), reason };
     if !exposure.is_finite() {
@@ -120,15 +133,104 @@ pub fn write_image(path: &Path, film: &Film, exposure: f32) -> Result<(), Output
             film.pixels.len()
         )));
     }
+    let mut stats = WriteStats::default();
+    let scale = Scale::new(exposure);
+    write_atomic(path, |out| encode(out, path, format, film, &scale, &mut stats))?;
+    Ok(stats)
+}
 
+/// `2^exposure`, applied so that no value becomes infinite or NaN.
+struct Scale {
+    /// `2^exposure` in `f32`: infinite from 128 stops, so it is only the fast path.
+    s32: f32,
+    s64: f64,
+}
+
+impl Scale {
+    fn new(exposure: f32) -> Scale {
+        Scale { s32: exposure.exp2(), s64: f64::from(exposure).exp2() }
+    }
+
+    /// `v * 2^exposure`, finite: an overflow saturates at `+-f32::MAX` and NaN becomes 0,
+    /// each counted in `clamped`.
+    #[inline]
+    fn apply(&self, v: f32, clamped: &mut u64) -> f32 {
+        let x = v * self.s32;
+        if x.is_finite() {
+            return x;
+        }
+        if v == 0.0 {
+            return 0.0;
+        }
+        // Once more in f64: a tiny value times an f32-infinite scale may still fit.
+        let y = (f64::from(v) * self.s64) as f32;
+        if y.is_finite() {
+            return y;
+        }
+        *clamped += 1;
+        if y.is_nan() { 0.0 } else { f32::MAX.copysign(y) }
+    }
+}
+
+/// Temporary files being written right now, for [`remove_temp_files_and_exit`].
+static LIVE_TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live_temps() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the list was held leaves it valid: every change is a single push or
+    // remove.
+    LIVE_TEMPS.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Writes a file atomically: `write` fills a temporary file beside `path`, which is
+/// flushed, `fsync`ed and renamed over `path`. Readers (and a full disk) see the old file
+/// or the new one, never a torn one. On any error the temporary file is removed; while it
+/// exists it is listed for [`remove_temp_files_and_exit`], so a signal handler can remove
+/// it too.
+///
+/// # Errors
+/// What `write` returns, or an [`OutputError::Io`] naming `path`.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), OutputError>,
+) -> Result<(), OutputError> {
     let temp = temp_path(path);
-    let result = write_to(&temp, path, format, film, exposure.exp2())
-        .and_then(|()| std::fs::rename(&temp, path).map_err(|e| io_error(path, e)));
+    let file = {
+        // Created under the lock: a signal handler holding it either sees this file
+        // listed or keeps it from ever being created.
+        let mut live = live_temps();
+        let file = File::create(&temp).map_err(|e| io_error(path, e))?;
+        live.push(temp.clone());
+        file
+    };
+    let result = (|| {
+        let mut out = BufWriter::new(file);
+        write(&mut out)?;
+        let file = out.into_inner().map_err(|e| io_error(path, e.into_error()))?;
+        // Without this a crash soon after the rename can leave an empty file under the
+        // final name on some file systems, which is what the temporary file is there to
+        // avoid.
+        file.sync_all().map_err(|e| io_error(path, e))?;
+        std::fs::rename(&temp, path).map_err(|e| io_error(path, e))
+    })();
+    let mut live = live_temps();
     if result.is_err() {
         // Best effort: the write error is the one worth reporting, not a failed cleanup.
         let _ = std::fs::remove_file(&temp);
     }
+    live.retain(|t| t != &temp);
     result
+}
+
+/// Removes every temporary file [`write_atomic`] is writing and exits with `code`,
+/// without returning: for a SIGINT or SIGTERM handler (run on an ordinary thread, not in
+/// signal context). The list stays locked until the process is gone, so no writer can
+/// create a new temporary file in between.
+pub fn remove_temp_files_and_exit(code: i32) -> ! {
+    let live = live_temps();
+    for temp in live.iter() {
+        let _ = std::fs::remove_file(temp);
+    }
+    std::process::exit(code)
 }
 
 /// The exact sRGB transfer function applied to linear `linear`, clamped to [0, 1] and
@@ -160,22 +262,27 @@ fn io_error(path: &Path, source: io::Error) -> OutputError {
     OutputError::Io { path: path.to_path_buf(), source }
 }
 
-/// Encodes the scaled film into `temp`; errors name `target`, the file the user asked for.
-fn write_to(
-    temp: &Path,
+/// Encodes the scaled film into `out`; errors name `target`, the file the user asked for.
+fn encode(
+    out: &mut BufWriter<File>,
     target: &Path,
     format: ImageFormat,
     film: &Film,
-    scale: f32,
+    scale: &Scale,
+    stats: &mut WriteStats,
 ) -> Result<(), OutputError> {
-    let file = File::create(temp).map_err(|e| io_error(target, e))?;
-    let mut out = BufWriter::new(file);
     let encode_error = |source| OutputError::Encode { path: target.to_path_buf(), source };
     match format {
         ImageFormat::Png => {
-            let bytes: Vec<u8> =
-                film.pixels.iter().flat_map(|&p| (p * scale).to_array()).map(srgb_encode).collect();
-            image::codecs::png::PngEncoder::new(&mut out)
+            // The sRGB encoding clamps to [0, 1]: nothing is lost that a count would tell.
+            let mut ignored = 0;
+            let bytes: Vec<u8> = film
+                .pixels
+                .iter()
+                .flat_map(|&p| p.to_array())
+                .map(|c| srgb_encode(scale.apply(c, &mut ignored)))
+                .collect();
+            image::codecs::png::PngEncoder::new(out)
                 .write_image(&bytes, film.width, film.height, ExtendedColorType::Rgb8)
                 .map_err(encode_error)?;
         }
@@ -184,32 +291,36 @@ fn write_to(
             let bytes: Vec<u8> = film
                 .pixels
                 .iter()
-                .flat_map(|&p| (p * scale).to_array())
-                .flat_map(f32::to_ne_bytes)
+                .flat_map(|&p| p.to_array())
+                .flat_map(|c| scale.apply(c, &mut stats.clamped).to_ne_bytes())
                 .collect();
-            image::codecs::openexr::OpenExrEncoder::new(&mut out)
+            image::codecs::openexr::OpenExrEncoder::new(out)
                 .write_image(&bytes, film.width, film.height, ExtendedColorType::Rgb32F)
                 .map_err(encode_error)?;
         }
-        ImageFormat::Pfm => write_pfm(&mut out, film, scale).map_err(|e| io_error(target, e))?,
+        ImageFormat::Pfm => {
+            write_pfm(out, film, scale, &mut stats.clamped).map_err(|e| io_error(target, e))?
+        }
     }
-    let file = out.into_inner().map_err(|e| io_error(target, e.into_error()))?;
-    // Without this a crash soon after the rename can leave an empty file under the final
-    // name on some file systems, which is exactly what the temporary file is there to avoid.
-    file.sync_all().map_err(|e| io_error(target, e))
+    Ok(())
 }
 
 /// PFM: `PF` (colour), the size, a negative scale meaning little-endian, then rows from
 /// the bottom of the image to the top, as the format defines.
-fn write_pfm(out: &mut impl Write, film: &Film, scale: f32) -> io::Result<()> {
+fn write_pfm(
+    out: &mut impl Write,
+    film: &Film,
+    scale: &Scale,
+    clamped: &mut u64,
+) -> io::Result<()> {
     write!(out, "PF\n{} {}\n-1.0\n", film.width, film.height)?;
     let width = film.width as usize;
     let mut row_bytes = Vec::with_capacity(width * 12);
     for row in film.pixels.chunks_exact(width).rev() {
         row_bytes.clear();
         for &p in row {
-            for c in (p * scale).to_array() {
-                row_bytes.extend_from_slice(&c.to_le_bytes());
+            for c in p.to_array() {
+                row_bytes.extend_from_slice(&scale.apply(c, clamped).to_le_bytes());
             }
         }
         out.write_all(&row_bytes)?;

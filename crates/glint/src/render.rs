@@ -81,11 +81,13 @@ impl Renderer {
         let samples = scene.settings.samples;
         let mut film = Film::new(scene.settings.width, scene.settings.height);
         let stats = self.for_each_tile(scene, &mut film.pixels, progress, |x, y, stats| {
-            let mut sum = Rgb::ZERO;
+            // In f64: finite samples near f32::MAX would overflow an f32 sum to infinity;
+            // their mean is at most the largest of them, finite again as f32.
+            let mut sum = glam::DVec3::ZERO;
             for s in 0..samples {
-                sum += sample(scene, x, y, s, stats);
+                sum += sample(scene, x, y, s, stats).as_dvec3();
             }
-            sum / samples as f32
+            (sum / f64::from(samples)).as_vec3a()
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
@@ -105,7 +107,9 @@ impl Renderer {
             sample(scene, x, y, sample_index, stats)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
-            *s += p;
+            // A running f32 sum of huge samples saturates at f32::MAX instead of
+            // becoming infinite: the viewer divides it by the pass count.
+            *s = (*s + p).min(Rgb::splat(f32::MAX));
         }
         RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats }
     }

@@ -18,7 +18,7 @@ use crate::geometry::{Mesh, MeshTransform, NO_PART};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
-use crate::obj::{self, ObjMesh};
+use crate::obj::{self, ObjFileError, ObjMesh};
 use crate::texture::image::LoadError;
 use crate::texture::{ImageTexture, Noise, Sky, Texture};
 use std::collections::HashMap;
@@ -236,15 +236,8 @@ impl Scene {
                 }
                 ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
                     let obj = objs.load(&desc.file, path).map_err(|e| match e {
-                        ObjLoadError::Read(e) => err(
-                            o.line_of("path"),
-                            format!(
-                                "objects[{}].path: cannot read {:?}: {e}",
-                                o.index,
-                                path.display().to_string()
-                            ),
-                        ),
-                        ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                        ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                        other => err(o.line_of("path"), format!("objects[{}].path: {other}", o.index)),
                     })?;
                     let transform = MeshTransform { scale, rotate_y, translate };
                     (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
@@ -499,13 +492,6 @@ impl Scene {
     }
 }
 
-/// Why a mesh's OBJ could not be had.
-enum ObjLoadError {
-    Read(std::io::Error),
-    /// The OBJ file (as resolved) and where it is wrong.
-    Obj(PathBuf, obj::ObjError),
-}
-
 /// OBJ files read so far in one build, so that a mesh used by several objects is read
 /// once.
 #[derive(Default)]
@@ -515,7 +501,7 @@ struct ObjCache {
 
 impl ObjCache {
     /// The OBJ at `path`, relative to the directory of the scene file `scene`.
-    fn load(&mut self, scene: &Path, path: &Path) -> Result<Arc<ObjMesh>, ObjLoadError> {
+    fn load(&mut self, scene: &Path, path: &Path) -> Result<Arc<ObjMesh>, ObjFileError> {
         let full = match scene.parent() {
             Some(dir) => dir.join(path),
             None => path.to_path_buf(),
@@ -523,11 +509,7 @@ impl ObjCache {
         if let Some(obj) = self.files.get(&full) {
             return Ok(obj.clone());
         }
-        let bytes = std::fs::read(&full).map_err(ObjLoadError::Read)?;
-        let text = String::from_utf8_lossy(&bytes);
-        let obj = Arc::new(
-            obj::parse(&text, obj::Records::All).map_err(|e| ObjLoadError::Obj(full.clone(), e))?,
-        );
+        let obj = Arc::new(obj::read_file(&full, obj::Records::All)?);
         self.files.insert(full, obj.clone());
         Ok(obj)
     }

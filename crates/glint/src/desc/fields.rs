@@ -19,15 +19,23 @@ pub(super) type Res<T> = Result<T, SceneError>;
 /// Byte offsets to 1-based line numbers, for one scene text.
 pub(super) struct Ctx<'f> {
     file: &'f Path,
+    /// The scene text, for messages that quote it (a duplicate key).
+    text: &'f str,
     /// Byte offset of the start of each line.
     line_starts: Vec<usize>,
 }
 
 impl<'f> Ctx<'f> {
-    pub(super) fn new(file: &'f Path, text: &str) -> Self {
+    pub(super) fn new(file: &'f Path, text: &'f str) -> Self {
         let mut line_starts = vec![0];
         line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        Ctx { file, line_starts }
+        Ctx { file, text, line_starts }
+    }
+
+    /// The text of `span`, if it is a short, valid slice of one line.
+    pub(super) fn text(&self, span: Range<usize>) -> Option<&'f str> {
+        let t = self.text.get(span)?;
+        (!t.is_empty() && t.len() <= 200 && !t.contains('\n')).then_some(t)
     }
 
     /// The 1-based line holding byte `offset`.
@@ -250,11 +258,16 @@ impl<'a, 'i> Field<'a, 'i> {
         let Some(x) = as_f64(value.get_ref()) else {
             return Err(self.ctx.err(line, format!("{path} must be a number")));
         };
-        let narrowed = x as f32;
-        if narrowed.is_finite() {
-            Ok(narrowed)
-        } else {
-            Err(self.ctx.err(line, format!("{path} must be finite")))
+        match crate::limits::to_f32(x) {
+            crate::limits::F32Range::Ok(narrowed) => Ok(narrowed),
+            crate::limits::F32Range::Underflows => Err(self.ctx.err(
+                line,
+                format!(
+                    "{path} is {x:e}: too small for the renderer's f32 numbers (non-zero \
+                     values must be at least 1.2e-38 in magnitude, or exactly 0)"
+                ),
+            )),
+            _ => Err(self.ctx.err(line, format!("{path} must be finite"))),
         }
     }
 

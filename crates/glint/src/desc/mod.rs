@@ -28,6 +28,7 @@
 //! ```
 
 mod error;
+mod extent;
 mod fields;
 mod parse;
 #[cfg(test)]
@@ -42,7 +43,7 @@ use std::path::PathBuf;
 
 /// The largest film glint agrees to allocate, in bytes of linear RGB `f32` pixels.
 /// `width * height * 12` above this is refused when the scene is read.
-pub const MAX_FILM_BYTES: u64 = 2 << 30;
+pub use crate::limits::MAX_FILM_BYTES;
 
 /// A whole scene file, parsed and validated (names resolve, values are in range).
 #[derive(Clone, Debug, PartialEq)]

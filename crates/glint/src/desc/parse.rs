@@ -103,11 +103,28 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
     })
 }
 
-/// Reads and parses a scene file; an unreadable file is an error with line 0.
+/// Reads and parses a scene file; an unreadable file is an error with line 0, text that
+/// is not UTF-8 an error at the line of the first bad byte.
 pub fn parse_file(path: &Path) -> Result<SceneDesc, SceneError> {
-    let text = std::fs::read_to_string(path)
+    let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_SCENE_FILE_BYTES)
         .map_err(|e| SceneError::new(path, 0, format!("cannot read the scene file: {e}")))?;
-    parse_str(&text, path)
+    let text = scene_text(&bytes).map_err(|(line, message)| SceneError::new(path, line, message))?;
+    parse_str(text, path)
+}
+
+/// The bytes of a scene file as text, without a leading byte-order mark; else the line
+/// of the first byte that is not UTF-8 and a message.
+pub(super) fn scene_text(bytes: &[u8]) -> Result<&str, (u32, String)> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    std::str::from_utf8(bytes).map_err(|e| {
+        let good = &bytes[..e.valid_up_to()];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let column = good.len() - good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1) + 1;
+        (
+            u32::try_from(line).unwrap_or(u32::MAX),
+            format!("byte {column} of this line is not UTF-8 text (scene files must be UTF-8)"),
+        )
+    })
 }
 
 /// `invalid TOML: MESSAGE` at the line `toml` points at. Only the first line of its
@@ -117,6 +134,13 @@ fn syntax_error(ctx: &Ctx<'_>, e: &toml::de::Error) -> SceneError {
     // `toml` locates its parse errors; should one come without a span, line 1 still keeps
     // the `file:line:` form every caller expects.
     let line = e.span().map_or(1, |span| ctx.line(span.start));
+    // `toml` says "duplicate key" without naming it; its span covers the key's text.
+    if message == "duplicate key"
+        && let Some(key) = e.span().and_then(|span| ctx.text(span))
+    {
+        let key = key.trim().trim_matches(|c| c == '"' || c == '\'');
+        return ctx.err(line, format!("invalid TOML: duplicate key `{key}`"));
+    }
     ctx.err(line, format!("invalid TOML: {message}"))
 }
 
@@ -200,6 +224,7 @@ fn parse_camera(s: &Section<'_, '_>) -> Res<CameraDesc> {
     s.check_fields(&["position", "look_at", "up", "fov", "aperture", "focus_distance"])?;
     let d = CameraDesc::default();
     let position = s.vec3_or("position", d.position)?;
+    super::extent::point(s, "position", &[position])?;
     let look_at = s.vec3_or("look_at", d.look_at)?;
     let up = match s.get("up") {
         Some(f) => f.nonzero_vec3()?,
@@ -262,10 +287,9 @@ fn parse_light(s: &Section<'_, '_>) -> Res<LightDesc> {
     match kind {
         "point" => {
             s.check_fields(&["type", "position", "intensity"])?;
-            Ok(LightDesc::Point {
-                position: s.required("position")?.vec3()?,
-                intensity: s.required("intensity")?.rgb()?,
-            })
+            let position = s.required("position")?.vec3()?;
+            super::extent::point(s, "position", &[position])?;
+            Ok(LightDesc::Point { position, intensity: s.required("intensity")?.rgb()? })
         }
         "spot" => {
             s.check_fields(&[
@@ -277,6 +301,7 @@ fn parse_light(s: &Section<'_, '_>) -> Res<LightDesc> {
                 "falloff_angle",
             ])?;
             let position = s.required("position")?.vec3()?;
+            super::extent::point(s, "position", &[position])?;
             let direction = s.required("direction")?.direction()?;
             let intensity = s.required("intensity")?.rgb()?;
             let cone_angle = match s.get("cone_angle") {
@@ -579,6 +604,7 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
             ShapeDesc::Box { min, max }
         }
     };
+    super::extent::shape(s, &shape)?;
     Ok(ObjectDesc { shape, material: material.to_string(), origin: s.origin(index) })
 }
 

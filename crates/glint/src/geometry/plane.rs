@@ -17,10 +17,14 @@ pub struct Plane {
 impl Plane {
     /// The plane `P . normal + offset = 0` for a non-zero `normal` of any length.
     pub fn new(normal: Vec3, offset: f32) -> Plane {
-        let len = normal.length();
-        let n = normal / len;
+        // In f64, scaled first: the f32 length of [0, 1e-25, 0] is 0 and of [0, 1e20, 0]
+        // infinite, and either would make the normal NaN or zero.
+        let n64 = normal.as_dvec3();
+        let len = n64.length();
+        let n = crate::limits::normalize_f64(n64).unwrap_or(glam::DVec3::Y).as_vec3a();
+        let offset = (f64::from(offset) / len) as f32;
         let u_axis = n.cross(Vec3::Z).try_normalize().unwrap_or(Vec3::X);
-        Plane { normal: n, offset: offset / len, u_axis, v_axis: u_axis.cross(n) }
+        Plane { normal: n, offset, u_axis, v_axis: u_axis.cross(n) }
     }
 
     #[inline(always)]

@@ -24,8 +24,15 @@ const ROULETTE_AFTER: u32 = 3;
 
 #[inline]
 fn power_heuristic(a: f32, b: f32) -> f32 {
-    let (a2, b2) = (a * a, b * b);
-    if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
+    // As a ratio of the two: squaring the densities themselves overflows for a tiny
+    // emitter (radius 1e-10 has a pdf of 3e19, its square is infinite) and inf / inf
+    // made half of such a scene's samples NaN.
+    if a >= b {
+        if a > 0.0 { 1.0 / (1.0 + (b / a) * (b / a)) } else { 0.0 }
+    } else {
+        let r = a / b;
+        r * r / (1.0 + r * r)
+    }
 }
 
 /// How the path arrived at its current vertex: what MIS needs to weigh an emitter it hits.

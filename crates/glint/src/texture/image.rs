@@ -37,8 +37,9 @@ pub enum Filter {
 pub struct Image {
     width: u32,
     height: u32,
-    /// Row-major, row 0 the bottom row of the picture.
-    pixels: Vec<[f32; 3]>,
+    /// Row-major, row 0 the bottom row of the picture. Shared: a clone of an image (one
+    /// file named by several textures) costs no texel memory.
+    pixels: std::sync::Arc<[[f32; 3]]>,
 }
 
 impl Image {
@@ -46,19 +47,31 @@ impl Image {
     /// `width * height >= 1` entries.
     pub fn from_rows_bottom_up(width: u32, height: u32, pixels: Vec<[f32; 3]>) -> Option<Image> {
         let n = u64::from(width) * u64::from(height);
-        (n >= 1 && pixels.len() as u64 == n).then_some(Image { width, height, pixels })
+        (n >= 1 && pixels.len() as u64 == n).then(|| Image { width, height, pixels: pixels.into() })
     }
 
     /// An image from rows listed top row first, as files store them.
-    pub fn from_rows_top_down(width: u32, height: u32, pixels: Vec<[f32; 3]>) -> Option<Image> {
-        let mut img = Image::from_rows_bottom_up(width, height, pixels)?;
+    pub fn from_rows_top_down(
+        width: u32,
+        height: u32,
+        mut pixels: Vec<[f32; 3]>,
+    ) -> Option<Image> {
+        let n = u64::from(width) * u64::from(height);
+        if n < 1 || pixels.len() as u64 != n {
+            return None;
+        }
         let w = width as usize;
         let h = height as usize;
         for y in 0..h / 2 {
-            let (top, bottom) = img.pixels.split_at_mut((h - 1 - y) * w);
+            let (top, bottom) = pixels.split_at_mut((h - 1 - y) * w);
             top[y * w..(y + 1) * w].swap_with_slice(&mut bottom[..w]);
         }
-        Some(img)
+        Image::from_rows_bottom_up(width, height, pixels)
+    }
+
+    /// Bytes of texel memory this image holds (shared between its clones).
+    pub fn texel_bytes(&self) -> u64 {
+        self.pixels.len() as u64 * 12
     }
 
     pub fn width(&self) -> u32 {
@@ -146,7 +159,7 @@ impl Image {
                 out[y * nw + x] = c;
             }
         }
-        Image { width: nw as u32, height: nh as u32, pixels: out }
+        Image { width: nw as u32, height: nh as u32, pixels: out.into() }
     }
 }
 
@@ -220,15 +233,27 @@ pub enum LoadError {
 
 /// Loads an image file as linear RGB, bottom row first. 8- and 16-bit images (PNG, JPEG)
 /// are sRGB-decoded when `srgb` is set (colour textures) and read as stored otherwise
-/// (normal maps); float images (HDR, EXR) are linear already. Alpha is ignored. The size
-/// is checked from the header before anything is decoded.
+/// (normal maps); float images (HDR, EXR) are linear already. Alpha is ignored.
+///
+/// Hostile files cost a bounded amount: the path must be a regular file of at most
+/// [`crate::limits::MAX_IMAGE_FILE_BYTES`] (a FIFO or `/dev/zero` is refused, not read);
+/// the size is checked from the header before anything is decoded, and the decoder runs
+/// under its own [`::image::Limits`] as well. Each file is decoded once: while any scene
+/// holds an image of it, another texture naming the same file (same canonical path,
+/// length and modification time) shares those texels. All images alive at once may hold
+/// at most [`crate::limits::MAX_TEXTURE_BYTES`].
 pub fn load(path: &Path, srgb: bool) -> Result<Image, LoadError> {
-    let reader =
-        || -> Result<::image::ImageReader<std::io::BufReader<std::fs::File>>, LoadError> {
-            let r =
-                ::image::ImageReader::open(path).map_err(|e| LoadError::Read(io_message(&e)))?;
-            r.with_guessed_format().map_err(|e| LoadError::Read(io_message(&e)))
-        };
+    cache::load(path, srgb)
+}
+
+/// Decodes image file bytes (see [`load`]); `budget` is how many texel bytes this image
+/// may take.
+pub fn decode(bytes: &[u8], srgb: bool, budget: u64) -> Result<Image, LoadError> {
+    let reader = || {
+        ::image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| LoadError::Read(crate::limits::io_message(&e)))
+    };
     let (w, h) = reader()?.into_dimensions().map_err(image_error)?;
     if w == 0 || h == 0 {
         return Err(LoadError::Size(format!("is {w} x {h}: an image texture needs pixels")));
@@ -239,6 +264,15 @@ pub fn load(path: &Path, srgb: bool) -> Result<Image, LoadError> {
             MAX_IMAGE_PIXELS >> 20
         )));
     }
+    let bytes_needed = u64::from(w) * u64::from(h) * 12;
+    if bytes_needed > budget {
+        return Err(LoadError::Size(format!(
+            "is {w} x {h}: its {} MiB of texels would take the scene's decoded images over \
+             the limit of {} MiB",
+            bytes_needed.div_ceil(1 << 20),
+            crate::limits::MAX_TEXTURE_BYTES >> 20
+        )));
+    }
     let mut r = reader()?;
     let mut limits = ::image::Limits::default();
     limits.max_image_width = Some(MAX_IMAGE_SIDE);
@@ -247,36 +281,101 @@ pub fn load(path: &Path, srgb: bool) -> Result<Image, LoadError> {
     limits.max_alloc = Some(MAX_IMAGE_PIXELS * 16);
     r.limits(limits);
     let img = r.decode().map_err(image_error)?;
-    let float = matches!(
-        img,
-        ::image::DynamicImage::ImageRgb32F(_) | ::image::DynamicImage::ImageRgba32F(_)
-    );
-    let rgb = img.into_rgb32f();
-    let (w, h) = rgb.dimensions();
-    let decode = srgb && !float;
-    let pixels: Vec<[f32; 3]> = rgb
-        .pixels()
-        .map(|p| {
-            let c = p.0.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 });
-            if decode { c.map(srgb_to_linear) } else { c }
-        })
-        .collect();
+    let (w, h) = (img.width(), img.height());
+    // Straight from the decoder's buffer to linear texels: no f32 copy of the whole image
+    // in between (that copy made a 196 KB PNG at the size limit cost 1.5 GB).
+    let pixels: Vec<[f32; 3]> = match img {
+        ::image::DynamicImage::ImageRgb32F(_) | ::image::DynamicImage::ImageRgba32F(_) => img
+            .into_rgb32f()
+            .pixels()
+            .map(|p| p.0.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 }))
+            .collect(),
+        ::image::DynamicImage::ImageLuma16(_)
+        | ::image::DynamicImage::ImageLumaA16(_)
+        | ::image::DynamicImage::ImageRgb16(_)
+        | ::image::DynamicImage::ImageRgba16(_) => {
+            let decode = |x: u16| {
+                let c = f32::from(x) / 65535.0;
+                if srgb { srgb_to_linear(c) } else { c }
+            };
+            img.into_rgb16().pixels().map(|p| p.0.map(decode)).collect()
+        }
+        _ => {
+            let table: Vec<f32> = (0..=255u8)
+                .map(|x| {
+                    let c = f32::from(x) / 255.0;
+                    if srgb { srgb_to_linear(c) } else { c }
+                })
+                .collect();
+            img.into_rgb8().pixels().map(|p| p.0.map(|x| table[x as usize])).collect()
+        }
+    };
     Image::from_rows_top_down(w, h, pixels)
         .ok_or_else(|| LoadError::Size(format!("is {w} x {h}: an image texture needs pixels")))
 }
 
-/// An I/O error without Rust's ` (os error N)` suffix: `No such file or directory`.
-fn io_message(e: &std::io::Error) -> String {
-    let s = e.to_string();
-    match s.find(" (os error") {
-        Some(i) => s[..i].to_string(),
-        None => s,
+/// The process-wide table of decoded images, so that a file named by several textures
+/// (or by a scene reloaded in the viewer) is decoded once.
+mod cache {
+    use super::{Image, LoadError};
+    use std::collections::HashMap;
+    use std::path::{Path, PathBuf};
+    use std::sync::{Arc, Mutex, Weak};
+    use std::time::SystemTime;
+
+    /// A file as it was when decoded: a rewritten file is a new entry.
+    #[derive(Clone, Debug, Hash, PartialEq, Eq)]
+    struct Key {
+        canonical: PathBuf,
+        srgb: bool,
+        len: u64,
+        modified: Option<SystemTime>,
+    }
+
+    /// The texels of one decoded file, held weakly: the entry lives as long as a texture
+    /// uses it, so the table never keeps memory alive on its own.
+    struct Entry {
+        width: u32,
+        height: u32,
+        pixels: Weak<[[f32; 3]]>,
+    }
+
+    static TABLE: Mutex<Option<HashMap<Key, Entry>>> = Mutex::new(None);
+
+    pub(super) fn load(path: &Path, srgb: bool) -> Result<Image, LoadError> {
+        let read = |e: crate::limits::ReadError| LoadError::Read(e.to_string());
+        let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_IMAGE_FILE_BYTES)
+            .map_err(read)?;
+        let meta = std::fs::metadata(path).map_err(|e| read(crate::limits::ReadError::Io(e)))?;
+        let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let key = Key { canonical, srgb, len: meta.len(), modified: meta.modified().ok() };
+
+        // The lock is held through the decode: two threads asking for one file must not
+        // both decode it, and the budget must count what the other is about to add.
+        let mut guard = TABLE.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let table = guard.get_or_insert_with(HashMap::new);
+        table.retain(|_, e| e.pixels.strong_count() > 0);
+        if let Some(e) = table.get(&key)
+            && let Some(pixels) = e.pixels.upgrade()
+        {
+            return Ok(Image { width: e.width, height: e.height, pixels });
+        }
+        let live: u64 = table.values().map(|e| e.pixels.upgrade().map_or(0, |p| p.len() as u64 * 12)).sum();
+        let budget = crate::limits::MAX_TEXTURE_BYTES.saturating_sub(live);
+        let image = super::decode(&bytes, srgb, budget)?;
+        let entry = Entry {
+            width: image.width,
+            height: image.height,
+            pixels: Arc::downgrade(&image.pixels),
+        };
+        table.insert(key, entry);
+        Ok(image)
     }
 }
 
 fn image_error(e: ::image::ImageError) -> LoadError {
     match e {
-        ::image::ImageError::IoError(io) => LoadError::Read(io_message(&io)),
+        ::image::ImageError::IoError(io) => LoadError::Read(crate::limits::io_message(&io)),
         other => LoadError::Decode(other.to_string()),
     }
 }
