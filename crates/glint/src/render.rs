@@ -81,13 +81,21 @@ impl Renderer {
         let samples = scene.settings.samples;
         let mut film = Film::new(scene.settings.width, scene.settings.height);
         let stats = self.for_each_tile(scene, &mut film.pixels, progress, |x, y, stats| {
-            // In f64: finite samples near f32::MAX would overflow an f32 sum to infinity;
-            // their mean is at most the largest of them, finite again as f32.
-            let mut sum = glam::DVec3::ZERO;
+            // Finite samples near f32::MAX overflow an f32 sum to infinity; their mean is at
+            // most the largest of them, so the f64 sum gives it finite. The f32 sum stays
+            // the answer otherwise: it is what the viewer's sample passes add up to, bit
+            // for bit.
+            let (mut sum, mut sum64) = (Rgb::ZERO, glam::DVec3::ZERO);
             for s in 0..samples {
-                sum += sample(scene, x, y, s, stats).as_dvec3();
+                let l = sample(scene, x, y, s, stats);
+                sum += l;
+                sum64 += l.as_dvec3();
             }
-            (sum / f64::from(samples)).as_vec3a()
+            if sum.is_finite() {
+                sum / samples as f32
+            } else {
+                (sum64 / f64::from(samples)).as_vec3a()
+            }
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }

@@ -17,7 +17,7 @@ macro_rules! with_m {
 const CASES: &[(&str, &str)] = &[
     // TOML itself.
     ("[render\nwidth = 1\n", "scene.toml:1: invalid TOML: unclosed table, expected `]`"),
-    ("[render]\nwidth = 64\nwidth = 32\n", "scene.toml:3: invalid TOML: duplicate key"),
+    ("[render]\nwidth = 64\nwidth = 32\n", "scene.toml:3: invalid TOML: duplicate key `width`"),
     (
         "[camera]\nfov = \n",
         "scene.toml:2: invalid TOML: string values must be quoted, expected literal string",
