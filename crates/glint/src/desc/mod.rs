@@ -35,7 +35,7 @@ mod parse;
 mod tests;
 
 pub use error::SceneError;
-pub use parse::{parse_file, parse_str};
+pub use parse::{parse_bytes, parse_file, parse_str};
 
 use crate::math::{Rgb, Vec3};
 pub use crate::texture::{Filter, NoiseKind, Wrap};

@@ -108,13 +108,19 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
 pub fn parse_file(path: &Path) -> Result<SceneDesc, SceneError> {
     let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_SCENE_FILE_BYTES)
         .map_err(|e| SceneError::new(path, 0, format!("cannot read the scene file: {e}")))?;
-    let text = scene_text(&bytes).map_err(|(line, message)| SceneError::new(path, line, message))?;
-    parse_str(text, path)
+    parse_bytes(&bytes, path)
+}
+
+/// Parses the bytes of a scene file: UTF-8 (a leading byte-order mark is skipped), else an
+/// error at the line of the first bad byte.
+pub fn parse_bytes(bytes: &[u8], file: &Path) -> Result<SceneDesc, SceneError> {
+    let text = scene_text(bytes).map_err(|(line, message)| SceneError::new(file, line, message))?;
+    parse_str(text, file)
 }
 
 /// The bytes of a scene file as text, without a leading byte-order mark; else the line
 /// of the first byte that is not UTF-8 and a message.
-pub(super) fn scene_text(bytes: &[u8]) -> Result<&str, (u32, String)> {
+fn scene_text(bytes: &[u8]) -> Result<&str, (u32, String)> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| {
         let good = &bytes[..e.valid_up_to()];

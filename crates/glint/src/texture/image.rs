@@ -69,6 +69,12 @@ impl Image {
         Image::from_rows_bottom_up(width, height, pixels)
     }
 
+    /// Whether `self` and `other` are one decoded image, sharing their texel memory (as
+    /// every texture naming the same file does).
+    pub fn shares_texels_with(&self, other: &Image) -> bool {
+        std::sync::Arc::ptr_eq(&self.pixels, &other.pixels)
+    }
+
     /// Bytes of texel memory this image holds (shared between its clones).
     pub fn texel_bytes(&self) -> u64 {
         self.pixels.len() as u64 * 12

@@ -1,0 +1,14 @@
+//! Arbitrary bytes as a Wavefront OBJ file, then as a mesh.
+#![no_main]
+
+#[path = "../../crates/glint/tests/fuzz_harness/mod.rs"]
+mod fuzz_harness;
+
+#[allow(dead_code)]
+fn assets() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    fuzz_harness::obj_bytes(data);
+});
