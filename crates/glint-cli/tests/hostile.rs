@@ -11,8 +11,8 @@ struct TestDir(PathBuf);
 
 impl TestDir {
     fn new(name: &str) -> TestDir {
-        let dir = std::env::temp_dir()
-            .join(format!("glint-cli-hostile-{}-{name}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("glint-cli-hostile-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         TestDir(dir)
@@ -248,10 +248,22 @@ fn mirrors_at_max_depth_10000_do_not_overflow_the_stack() {
     let scene = scene.to_str().unwrap();
     let out = glint(
         &dir,
-        &["render", scene, "--max-depth", "10000", "--width", "32", "--height", "24", "-o", "m.png"],
+        &[
+            "render",
+            scene,
+            "--max-depth",
+            "10000",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "-o",
+            "m.png",
+        ],
     );
     assert!(out.status.success(), "{:?}: {}", out.status, stderr(&out));
-    let mirrors = std::fs::read_to_string(scene).unwrap().replace("max_depth = 16", "max_depth = 10000");
+    let mirrors =
+        std::fs::read_to_string(scene).unwrap().replace("max_depth = 16", "max_depth = 10000");
     std::fs::write(dir.path("deep.toml"), mirrors).unwrap();
     let out = glint(&dir, &["view", "deep.toml", "--screenshot", "shot.png"]);
     assert!(out.status.success(), "{:?}: {}", out.status, stderr(&out));

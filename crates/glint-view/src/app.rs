@@ -764,7 +764,9 @@ pub fn headless(
 ) -> Result<HeadlessReport, Error> {
     // The picture is always a PNG; a typo in the name must not cost the frames.
     if glint::output::ImageFormat::from_path(out).ok() != Some(glint::output::ImageFormat::Png) {
-        return Err(format!("{}: --screenshot writes a PNG; name a .png file", out.display()).into());
+        return Err(
+            format!("{}: --screenshot writes a PNG; name a .png file", out.display()).into()
+        );
     }
     let mut viewer = Viewer::new(path, threads)?;
     viewer.overlay_in_3d = false;

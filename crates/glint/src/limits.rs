@@ -26,9 +26,14 @@ pub const BENCH_BYTES_PER_PIXEL: u64 = 48;
 /// for generated ones with many thousands of objects.
 pub const MAX_SCENE_FILE_BYTES: u64 = 64 << 20;
 
-/// Largest OBJ file read, in bytes (Sponza is 20 MiB). Parsing holds the text and the
-/// mesh at once, so this bounds a mesh's memory to a few times it.
-pub const MAX_MESH_FILE_BYTES: u64 = 1 << 30;
+/// Largest OBJ file read, in bytes (Sponza is 4.4 MiB).
+pub const MAX_MESH_FILE_BYTES: u64 = 512 << 20;
+
+/// Most triangles one OBJ file may make (Sponza has 262,267). A polygon's fan makes a
+/// triangle for every 2 bytes of `f 1 1 1 1 ...`, so the file size alone would let a
+/// 512 MiB file ask for 9 GiB of triangles; with this a mesh holds at most about
+/// 2.5 GiB (some 150 bytes a triangle once its BVH is built).
+pub const MAX_MESH_TRIANGLES: usize = 1 << 24;
 
 /// Largest compressed image file read, in bytes.
 pub const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;

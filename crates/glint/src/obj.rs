@@ -18,7 +18,7 @@
 //! An own reader rather than `tobj`: it keeps the file order and fan of the benchmark
 //! exactly, and it can say which line is wrong.
 
-use crate::limits::{MAX_COORD, ReadError};
+use crate::limits::{MAX_COORD, MAX_MESH_TRIANGLES, ReadError};
 use crate::math::Vec3;
 use glam::Vec2;
 use std::fmt;
@@ -86,8 +86,7 @@ pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
         match (keyword, records) {
             ("v", _) => {
                 let [x, y, z] = numbers::<3>(&mut tokens, "v", 3).map_err(err)?;
-                if let Some(far) = [x, y, z].into_iter().find(|c| f64::from(c.abs()) > MAX_COORD)
-                {
+                if let Some(far) = [x, y, z].into_iter().find(|c| f64::from(c.abs()) > MAX_COORD) {
                     return Err(err(format!(
                         "v: {far:e} is beyond {MAX_COORD:e}, the largest coordinate the \
                          renderer's f32 ray tests can represent"
@@ -112,6 +111,14 @@ pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
                 corners.clear();
                 for tok in tokens {
                     corners.push(corner(tok, &mesh, records).map_err(err)?);
+                    // One line of a huge polygon is refused before it holds more corners
+                    // than the triangle limit could use.
+                    if mesh.triangles.len() + corners.len() > MAX_MESH_TRIANGLES + 2 {
+                        return Err(err(format!(
+                            "f: more than {MAX_MESH_TRIANGLES} triangles, the most one mesh \
+                             may have"
+                        )));
+                    }
                 }
                 if corners.len() < 3 {
                     return Err(err(format!(

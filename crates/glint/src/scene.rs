@@ -237,7 +237,9 @@ impl Scene {
                 ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
                     let obj = objs.load(&desc.file, path).map_err(|e| match e {
                         ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
-                        other => err(o.line_of("path"), format!("objects[{}].path: {other}", o.index)),
+                        other => {
+                            err(o.line_of("path"), format!("objects[{}].path: {other}", o.index))
+                        }
                     })?;
                     let transform = MeshTransform { scale, rotate_y, translate };
                     (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")

@@ -83,7 +83,8 @@ fn dev_zero_as_the_scene_or_a_mesh_is_refused_at_once() {
         err.unwrap_err().to_string(),
         "/dev/zero: cannot read the scene file: is a device, not a regular file"
     );
-    let text = format!("{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"/dev/zero\"\nmaterial = \"m\"\n");
+    let text =
+        format!("{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"/dev/zero\"\nmaterial = \"m\"\n");
     let message = within(Duration::from_secs(5), move || build_error(&text));
     assert_eq!(
         message,
@@ -95,7 +96,13 @@ fn dev_zero_as_the_scene_or_a_mesh_is_refused_at_once() {
 fn a_directory_as_the_scene_is_refused_naming_it() {
     let dir = TestDir::new("dir-scene");
     let err = parse_file(&dir.0).unwrap_err().to_string();
-    assert_eq!(err, format!("{}: cannot read the scene file: is a directory, not a regular file", dir.0.display()));
+    assert_eq!(
+        err,
+        format!(
+            "{}: cannot read the scene file: is a directory, not a regular file",
+            dir.0.display()
+        )
+    );
 }
 
 #[test]
@@ -174,7 +181,10 @@ fn an_image_over_the_texture_budget_is_refused_before_decoding() {
     assert!(message.contains("over the limit of 1024 MiB"), "{message}");
     assert!(start.elapsed() < Duration::from_secs(2));
     // Over the pixel limit: refused as well, from the header.
-    let message = format!("{:?}", glint::texture::image::decode(&png_header(16384, 4097), true, u64::MAX).unwrap_err());
+    let message = format!(
+        "{:?}",
+        glint::texture::image::decode(&png_header(16384, 4097), true, u64::MAX).unwrap_err()
+    );
     assert!(message.contains("over the limit of 16384 on a side and 64 Mi pixels"), "{message}");
 }
 
@@ -186,9 +196,11 @@ fn a_fifo_as_a_mesh_or_a_texture_is_refused_not_waited_on() {
     mkfifo(&dir.path("mesh.obj"));
     mkfifo(&dir.path("tex.png"));
     let scene = dir.path("scene.toml");
-    let text = format!("{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"mesh.obj\"\nmaterial = \"m\"\n");
+    let text =
+        format!("{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"mesh.obj\"\nmaterial = \"m\"\n");
     let desc = parse_str(&text, &scene).unwrap();
-    let message = within(Duration::from_secs(5), move || Scene::build(&desc).unwrap_err().to_string());
+    let message =
+        within(Duration::from_secs(5), move || Scene::build(&desc).unwrap_err().to_string());
     assert_eq!(
         message,
         format!(
@@ -199,10 +211,14 @@ fn a_fifo_as_a_mesh_or_a_texture_is_refused_not_waited_on() {
     );
     let text = "[[textures]]\nname = \"t\"\ntype = \"image\"\npath = \"tex.png\"\n";
     let desc = parse_str(text, &scene).unwrap();
-    let message = within(Duration::from_secs(5), move || Scene::build(&desc).unwrap_err().to_string());
+    let message =
+        within(Duration::from_secs(5), move || Scene::build(&desc).unwrap_err().to_string());
     assert_eq!(
         message,
-        format!("{}:4: textures[0].path: cannot read \"tex.png\": is a FIFO, not a regular file", scene.display())
+        format!(
+            "{}:4: textures[0].path: cannot read \"tex.png\": is a FIFO, not a regular file",
+            scene.display()
+        )
     );
 }
 
@@ -219,7 +235,10 @@ fn a_failed_atomic_write_keeps_the_old_file_whole_and_leaves_no_temporary() {
         out.write_all(&[0u8; 100_000]).unwrap();
         Err(OutputError::Invalid { path: path.clone(), reason: "disk full".into() })
     });
-    assert_eq!(result.unwrap_err().to_string(), format!("cannot write {}: disk full", path.display()));
+    assert_eq!(
+        result.unwrap_err().to_string(),
+        format!("cannot write {}: disk full", path.display())
+    );
     assert_eq!(std::fs::read(&path).unwrap(), b"the good old file");
     assert_eq!(dir.entries(), ["shot.png"]);
 }
@@ -234,13 +253,20 @@ fn read_pfm_floats(path: &Path) -> Vec<f32> {
         newlines += usize::from(b == b'\n');
         newlines == 3
     });
-    bytes[start.unwrap() + 1..].chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect()
+    bytes[start.unwrap() + 1..]
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect()
 }
 
 #[test]
 fn exposure_of_128_stops_is_clamped_and_counted_not_written_as_infinity() {
     let dir = TestDir::new("exposure");
-    let film = Film { width: 2, height: 1, pixels: vec![glint::math::Rgb::new(1.0, 0.0, 1e-30), glint::math::Rgb::ONE] };
+    let film = Film {
+        width: 2,
+        height: 1,
+        pixels: vec![glint::math::Rgb::new(1.0, 0.0, 1e-30), glint::math::Rgb::ONE],
+    };
     let path = dir.path("a.pfm");
     // 2^127 is still an f32: written exactly, nothing clamped.
     assert_eq!(write_image(&path, &film, 127.0).unwrap().clamped, 0);
@@ -265,7 +291,9 @@ fn exposure_of_128_stops_is_clamped_and_counted_not_written_as_infinity() {
 #[test]
 fn sample_sums_near_f32_max_stay_finite() {
     // Every sample is the background, 3e38: four of them sum past f32::MAX.
-    let (film, stats) = render_text("[render]\nwidth = 4\nheight = 4\nsamples = 4\nbackground = [3e38, 3e38, 3e38]\n");
+    let (film, stats) = render_text(
+        "[render]\nwidth = 4\nheight = 4\nsamples = 4\nbackground = [3e38, 3e38, 3e38]\n",
+    );
     assert_eq!(stats.non_finite, 0);
     for p in &film.pixels {
         assert_eq!(p.to_array(), [3e38f32; 3]);
@@ -282,10 +310,13 @@ fn render_with(extra: &str) -> Vec<glint::math::Rgb> {
 
 #[test]
 fn up_vectors_of_any_length_give_the_same_image() {
-    let reference = render_with("[camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, -3]\nup = [0, 1, 0]\n");
+    let reference =
+        render_with("[camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, -3]\nup = [0, 1, 0]\n");
     assert!(reference.iter().any(|p| p.x > 0.05), "the sphere is in view");
     for up in ["[0, 1e-23, 0]", "[0, 1e20, 0]"] {
-        let image = render_with(&format!("[camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, -3]\nup = {up}\n"));
+        let image = render_with(&format!(
+            "[camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, -3]\nup = {up}\n"
+        ));
         assert_eq!(image, reference, "up = {up}");
     }
 }
@@ -299,7 +330,9 @@ fn a_look_at_2e19_away_looks_the_same_way() {
 
 #[test]
 fn a_plane_normal_of_1e_minus_25_is_the_unit_normal() {
-    let plane = |n: &str| format!("[[objects]]\ntype = \"plane\"\nnormal = {n}\noffset = 1e-25\nmaterial = \"red\"\n");
+    let plane = |n: &str| {
+        format!("[[objects]]\ntype = \"plane\"\nnormal = {n}\noffset = 1e-25\nmaterial = \"red\"\n")
+    };
     // offset / |normal| = 1: the plane y = -1 either way.
     let reference = render_with(&plane("[0, 1, 0]").replace("offset = 1e-25", "offset = 1"));
     assert!(reference.iter().filter(|p| p.x > 0.0).count() > 100, "the plane is in view");
@@ -308,25 +341,33 @@ fn a_plane_normal_of_1e_minus_25_is_the_unit_normal() {
 
 #[test]
 fn geometry_f32_cannot_represent_is_refused_naming_the_field() {
-    let sphere = format!("{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1e20\nmaterial = \"m\"\n");
+    let sphere = format!(
+        "{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1e20\nmaterial = \"m\"\n"
+    );
     assert_eq!(
         parse_error(&sphere),
         "scene.toml:7: objects[0].radius is 1e20: beyond 1e18, the largest length the renderer's \
          f32 ray tests can represent (its square would overflow)"
     );
-    let fractal = format!("{MATERIAL}[[objects]]\ntype = \"fractal\"\ncenter = [0, 0, 0]\nscale = 1e30\nmaterial = \"m\"\n");
+    let fractal = format!(
+        "{MATERIAL}[[objects]]\ntype = \"fractal\"\ncenter = [0, 0, 0]\nscale = 1e30\nmaterial = \"m\"\n"
+    );
     assert_eq!(
         parse_error(&fractal),
         "scene.toml:7: objects[0].scale is 1e30: beyond 1e18, the largest length the renderer's \
          f32 ray tests can represent (its square would overflow)"
     );
-    let tiny = format!("{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1e-25\nmaterial = \"m\"\n");
+    let tiny = format!(
+        "{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1e-25\nmaterial = \"m\"\n"
+    );
     assert_eq!(
         parse_error(&tiny),
         "scene.toml:7: objects[0].radius is 1e-25: below 1e-18, the smallest length the \
          renderer's f32 ray tests can represent (its square would underflow to 0)"
     );
-    let far = format!("{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 1e20, 0]\nradius = 1\nmaterial = \"m\"\n");
+    let far = format!(
+        "{MATERIAL}[[objects]]\ntype = \"sphere\"\ncenter = [0, 1e20, 0]\nradius = 1\nmaterial = \"m\"\n"
+    );
     assert_eq!(
         parse_error(&far),
         "scene.toml:6: objects[0].center has a coordinate of 1e20: beyond 1e18, the largest the \
@@ -360,11 +401,17 @@ fn a_mesh_path_naming_a_file_that_is_no_obj_is_an_error_naming_it() {
     let dir = TestDir::new("not-obj");
     std::fs::write(dir.path("empty.obj"), b"").unwrap();
     std::fs::write(dir.path("text.obj"), b"hello, this is a note\nnot a mesh\n").unwrap();
-    std::fs::write(dir.path("random.obj"), (0..4096u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect::<Vec<u8>>()).unwrap();
+    std::fs::write(
+        dir.path("random.obj"),
+        (0..4096u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect::<Vec<u8>>(),
+    )
+    .unwrap();
     std::fs::write(dir.path("image.obj"), png_header(4, 4)).unwrap();
     let scene = dir.path("scene.toml");
     for name in ["empty.obj", "text.obj", "random.obj", "image.obj"] {
-        let text = format!("{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"{name}\"\nmaterial = \"m\"\n");
+        let text = format!(
+            "{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"{name}\"\nmaterial = \"m\"\n"
+        );
         let desc = parse_str(&text, &scene).unwrap();
         let message = Scene::build(&desc).unwrap_err().to_string();
         // Random bytes may hold a malformed record: that names its line instead.
@@ -373,7 +420,10 @@ fn a_mesh_path_naming_a_file_that_is_no_obj_is_an_error_naming_it() {
             scene.display(),
             dir.path(name).display()
         );
-        assert!(message == empty || message.starts_with(&format!("{}:", dir.path(name).display())), "{name}: {message}");
+        assert!(
+            message == empty || message.starts_with(&format!("{}:", dir.path(name).display())),
+            "{name}: {message}"
+        );
         if name != "random.obj" {
             assert_eq!(message, empty);
         }
@@ -382,20 +432,29 @@ fn a_mesh_path_naming_a_file_that_is_no_obj_is_an_error_naming_it() {
 
 #[test]
 fn an_obj_with_a_byte_order_mark_keeps_its_first_vertex() {
-    let mesh = glint::obj::parse("\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", glint::obj::Records::All).unwrap();
+    let mesh =
+        glint::obj::parse("\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", glint::obj::Records::All)
+            .unwrap();
     assert_eq!(mesh.positions.len(), 3);
     assert_eq!(mesh.triangles.len(), 1);
 }
 
 #[test]
 fn a_duplicate_key_is_named() {
-    assert_eq!(parse_error("[camera]\nfov = 40\nfov = 50\n"), "scene.toml:3: invalid TOML: duplicate key `fov`");
+    assert_eq!(
+        parse_error("[camera]\nfov = 40\nfov = 50\n"),
+        "scene.toml:3: invalid TOML: duplicate key `fov`"
+    );
 }
 
 #[test]
 fn a_scene_that_is_not_utf8_is_an_error_at_its_line() {
-    let err = parse_bytes(b"[render]\n# caf\xe9\nwidth = 4\n", Path::new("scene.toml")).unwrap_err();
-    assert_eq!(err.to_string(), "scene.toml:2: byte 6 of this line is not UTF-8 text (scene files must be UTF-8)");
+    let err =
+        parse_bytes(b"[render]\n# caf\xe9\nwidth = 4\n", Path::new("scene.toml")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "scene.toml:2: byte 6 of this line is not UTF-8 text (scene files must be UTF-8)"
+    );
     // A byte-order mark is not an error.
     assert!(parse_bytes(b"\xEF\xBB\xBF[render]\nwidth = 4\n", Path::new("scene.toml")).is_ok());
 }
@@ -403,5 +462,8 @@ fn a_scene_that_is_not_utf8_is_an_error_at_its_line() {
 #[test]
 fn io_errors_say_their_cause_once() {
     let message = parse_file(Path::new("/no/such/scene.toml")).unwrap_err().to_string();
-    assert_eq!(message, "/no/such/scene.toml: cannot read the scene file: No such file or directory");
+    assert_eq!(
+        message,
+        "/no/such/scene.toml: cannot read the scene file: No such file or directory"
+    );
 }

@@ -15,7 +15,8 @@ use crate::math::Vec3;
 
 /// Refuses a point (a position, a corner, an edge) beyond [`MAX_COORD`] on any axis.
 pub(super) fn point(s: &Section<'_, '_>, key: &str, points: &[Vec3]) -> Res<()> {
-    let Some(far) = points.iter().flat_map(|p| p.to_array()).find(|x| f64::from(x.abs()) > MAX_COORD)
+    let Some(far) =
+        points.iter().flat_map(|p| p.to_array()).find(|x| f64::from(x.abs()) > MAX_COORD)
     else {
         return Ok(());
     };
@@ -33,9 +34,13 @@ pub(super) fn point(s: &Section<'_, '_>, key: &str, points: &[Vec3]) -> Res<()> 
 pub(super) fn length(s: &Section<'_, '_>, key: &str, x: f32) -> Res<()> {
     let v = f64::from(x);
     let why = if v > MAX_COORD {
-        format!("beyond {MAX_COORD:e}, the largest length the renderer's f32 ray tests can represent (its square would overflow)")
+        format!(
+            "beyond {MAX_COORD:e}, the largest length the renderer's f32 ray tests can represent (its square would overflow)"
+        )
     } else if v < MIN_LENGTH {
-        format!("below {MIN_LENGTH:e}, the smallest length the renderer's f32 ray tests can represent (its square would underflow to 0)")
+        format!(
+            "below {MIN_LENGTH:e}, the smallest length the renderer's f32 ray tests can represent (its square would underflow to 0)"
+        )
     } else {
         return Ok(());
     };

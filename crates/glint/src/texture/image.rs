@@ -51,11 +51,7 @@ impl Image {
     }
 
     /// An image from rows listed top row first, as files store them.
-    pub fn from_rows_top_down(
-        width: u32,
-        height: u32,
-        mut pixels: Vec<[f32; 3]>,
-    ) -> Option<Image> {
+    pub fn from_rows_top_down(width: u32, height: u32, mut pixels: Vec<[f32; 3]>) -> Option<Image> {
         let n = u64::from(width) * u64::from(height);
         if n < 1 || pixels.len() as u64 != n {
             return None;
@@ -366,7 +362,8 @@ mod cache {
         {
             return Ok(Image { width: e.width, height: e.height, pixels });
         }
-        let live: u64 = table.values().map(|e| e.pixels.upgrade().map_or(0, |p| p.len() as u64 * 12)).sum();
+        let live: u64 =
+            table.values().map(|e| e.pixels.upgrade().map_or(0, |p| p.len() as u64 * 12)).sum();
         let budget = crate::limits::MAX_TEXTURE_BYTES.saturating_sub(live);
         let image = super::decode(&bytes, srgb, budget)?;
         let entry = Entry {

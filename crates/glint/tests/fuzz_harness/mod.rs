@@ -97,9 +97,9 @@ enum Num {
 }
 
 const EDGES: &[&str] = &[
-    "0", "1", "-1", "0.5", "1e-10", "1e-20", "1e-25", "1e-38", "1e-40", "1e-45", "1e18",
-    "1e19", "2e19", "1e20", "1e30", "3.4e38", "1e39", "-1e20", "127", "128", "1000", "1e-5",
-    "179.99", "0.0001",
+    "0", "1", "-1", "0.5", "1e-10", "1e-20", "1e-25", "1e-38", "1e-40", "1e-45", "1e18", "1e19",
+    "2e19", "1e20", "1e30", "3.4e38", "1e39", "-1e20", "127", "128", "1000", "1e-5", "179.99",
+    "0.0001",
 ];
 
 impl Num {
@@ -212,7 +212,12 @@ impl FuzzScene {
             let _ = writeln!(t, "ambient = {}", c.text());
         }
         if let Some((position, look_at, up, fov, aperture)) = &self.camera {
-            let _ = writeln!(t, "[camera]\nposition = {}\nlook_at = {}", position.text(), look_at.text());
+            let _ = writeln!(
+                t,
+                "[camera]\nposition = {}\nlook_at = {}",
+                position.text(),
+                look_at.text()
+            );
             if let Some(up) = up {
                 let _ = writeln!(t, "up = {}", up.text());
             }
@@ -235,16 +240,32 @@ impl FuzzScene {
         for l in self.lights.iter().take(4) {
             match l {
                 Light::Point(p, i) => {
-                    let _ = writeln!(t, "[[lights]]\ntype = \"point\"\nposition = {}\nintensity = {}", p.text(), i.text());
+                    let _ = writeln!(
+                        t,
+                        "[[lights]]\ntype = \"point\"\nposition = {}\nintensity = {}",
+                        p.text(),
+                        i.text()
+                    );
                 }
                 Light::Spot(p, d, i, cone) => {
-                    let _ = writeln!(t, "[[lights]]\ntype = \"spot\"\nposition = {}\ndirection = {}\nintensity = {}", p.text(), d.text(), i.text());
+                    let _ = writeln!(
+                        t,
+                        "[[lights]]\ntype = \"spot\"\nposition = {}\ndirection = {}\nintensity = {}",
+                        p.text(),
+                        d.text(),
+                        i.text()
+                    );
                     if let Some(c) = cone {
                         let _ = writeln!(t, "cone_angle = {}", c.text());
                     }
                 }
                 Light::Directional(d, i) => {
-                    let _ = writeln!(t, "[[lights]]\ntype = \"directional\"\ndirection = {}\nirradiance = {}", d.text(), i.text());
+                    let _ = writeln!(
+                        t,
+                        "[[lights]]\ntype = \"directional\"\ndirection = {}\nirradiance = {}",
+                        d.text(),
+                        i.text()
+                    );
                 }
             }
         }
@@ -253,16 +274,26 @@ impl FuzzScene {
             let _ = writeln!(t, "[[textures]]\nname = \"t{i}\"");
             match tex {
                 Texture::Checker(s, a, b) => {
-                    let _ = writeln!(t, "type = \"checker\"\nscale = {}\neven = {}\nodd = {}", s.text(), a.text(), b.text());
+                    let _ = writeln!(
+                        t,
+                        "type = \"checker\"\nscale = {}\neven = {}\nodd = {}",
+                        s.text(),
+                        a.text(),
+                        b.text()
+                    );
                 }
                 Texture::Image(filter, clamp) => {
                     let filter = ["nearest", "bilinear", "trilinear"][*filter as usize % 3];
                     let wrap = if *clamp { "clamp" } else { "repeat" };
-                    let _ = writeln!(t, "type = \"image\"\npath = \"tex.png\"\nfilter = \"{filter}\"\nwrap = \"{wrap}\"");
+                    let _ = writeln!(
+                        t,
+                        "type = \"image\"\npath = \"tex.png\"\nfilter = \"{filter}\"\nwrap = \"{wrap}\""
+                    );
                 }
                 Texture::Noise(kind, s) => {
                     let kind = ["perlin", "worley", "sin"][*kind as usize % 3];
-                    let _ = writeln!(t, "type = \"noise\"\nkind = \"{kind}\"\nscale = {}", s.text());
+                    let _ =
+                        writeln!(t, "type = \"noise\"\nkind = \"{kind}\"\nscale = {}", s.text());
                 }
             }
         }
@@ -288,9 +319,16 @@ impl FuzzScene {
                         _ => Ok(()),
                     }
                 }
-                Material::Mirror(c) => writeln!(t, "type = \"mirror\"\nreflectance = {}", colour(c)),
+                Material::Mirror(c) => {
+                    writeln!(t, "type = \"mirror\"\nreflectance = {}", colour(c))
+                }
                 Material::Dielectric(ior, a) => {
-                    writeln!(t, "type = \"dielectric\"\nior = {}\nabsorption = {}", ior.text(), a.text())
+                    writeln!(
+                        t,
+                        "type = \"dielectric\"\nior = {}\nabsorption = {}",
+                        ior.text(),
+                        a.text()
+                    )
                 }
                 Material::Emissive(r, two) => {
                     writeln!(t, "type = \"emissive\"\nradiance = {}\ntwo_sided = {two}", r.text())
@@ -331,7 +369,9 @@ impl FuzzScene {
                     u.text(),
                     v.text()
                 ),
-                Shape::Box(a, b) => writeln!(t, "type = \"box\"\nmin = {}\nmax = {}", a.text(), b.text()),
+                Shape::Box(a, b) => {
+                    writeln!(t, "type = \"box\"\nmin = {}\nmax = {}", a.text(), b.text())
+                }
                 Shape::Cylinder(a, b, r) => writeln!(
                     t,
                     "type = \"cylinder\"\nbase = {}\ntop = {}\nradius = {}",
