@@ -132,12 +132,21 @@ struct FuzzScene {
     background: Option<V3>,
     ambient: Option<V3>,
     area_lights: bool,
-    camera: Option<(V3, V3, Option<V3>, Option<Num>, Option<Num>)>,
+    camera: Option<Camera>,
     sky: Option<Sky>,
     lights: Vec<Light>,
     textures: Vec<Texture>,
     materials: Vec<Material>,
     objects: Vec<Object>,
+}
+
+#[derive(Arbitrary, Debug)]
+struct Camera {
+    position: V3,
+    look_at: V3,
+    up: Option<V3>,
+    fov: Option<Num>,
+    aperture: Option<Num>,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -211,7 +220,7 @@ impl FuzzScene {
         if let Some(c) = &self.ambient {
             let _ = writeln!(t, "ambient = {}", c.text());
         }
-        if let Some((position, look_at, up, fov, aperture)) = &self.camera {
+        if let Some(Camera { position, look_at, up, fov, aperture }) = &self.camera {
             let _ = writeln!(
                 t,
                 "[camera]\nposition = {}\nlook_at = {}",
