@@ -290,10 +290,20 @@ fn exposure_of_128_stops_is_clamped_and_counted_not_written_as_infinity() {
 
 #[test]
 fn sample_sums_near_f32_max_stay_finite() {
-    // Every sample is the background, 3e38: four of them sum past f32::MAX.
-    let (film, stats) = render_text(
-        "[render]\nwidth = 4\nheight = 4\nsamples = 4\nbackground = [3e38, 3e38, 3e38]\n",
+    // The parser keeps colours within 1e18 (products of two must fit an f32) ...
+    assert_eq!(
+        parse_error("[render]\nbackground = [3e38, 0, 0]\n"),
+        "scene.toml:2: render.background has a component of 3e38: beyond 1e18, the largest the \
+         renderer's f32 shading can carry (its products would overflow)"
     );
+    // ... and a scene built in code may still hold samples of 3e38: four of them sum past
+    // f32::MAX, their mean does not.
+    let mut desc =
+        parse_str("[render]\nwidth = 4\nheight = 4\nsamples = 4\n", Path::new("s.toml")).unwrap();
+    desc.render.background = glint::math::Rgb::splat(3e38);
+    let scene = Scene::build(&desc).unwrap();
+    let (film, stats) =
+        render(&scene, &RenderOptions { threads: Some(2), progress: None }).unwrap();
     assert_eq!(stats.non_finite, 0);
     for p in &film.pixels {
         assert_eq!(p.to_array(), [3e38f32; 3]);

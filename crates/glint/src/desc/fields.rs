@@ -323,10 +323,22 @@ impl<'a, 'i> Field<'a, 'i> {
         Ok((v / v.length()).as_vec3a())
     }
 
-    /// An RGB triple of finite numbers >= 0.
+    /// An RGB triple of finite numbers in `[0, MAX_COORD]`: a product of two such values
+    /// (a light times a reflectance) still fits an `f32`.
     pub(super) fn rgb(&self) -> Res<Rgb> {
         let c = self.vec3()?;
-        if c.min_element() < 0.0 { Err(self.err("must be >= 0")) } else { Ok(c) }
+        if c.min_element() < 0.0 {
+            return Err(self.err("must be >= 0"));
+        }
+        let max = crate::limits::MAX_COORD;
+        if f64::from(c.max_element()) > max {
+            return Err(self.err(format_args!(
+                "has a component of {:e}: beyond {max:e}, the largest the renderer's f32 \
+                 shading can carry (its products would overflow)",
+                c.max_element()
+            )));
+        }
+        Ok(c)
     }
 
     /// An RGB triple, or the name of one of `textures`.
