@@ -383,6 +383,11 @@ fn geometry_f32_cannot_represent_is_refused_naming_the_field() {
         "scene.toml:6: objects[0].center has a coordinate of 1e20: beyond 1e18, the largest the \
          renderer's f32 ray tests can represent (its square would overflow)"
     );
+    // Found by the fuzzer: a Phong exponent of 3.4e38 made inf * 0 = NaN in its lobe.
+    assert_eq!(
+        parse_error("[[materials]]\nname = \"p\"\ntype = \"phong\"\nexponent = 3.4e38\n"),
+        "scene.toml:4: materials[0].exponent must be >= 0 and <= 1e6"
+    );
     assert_eq!(
         parse_error("[camera]\nup = [0, 1e-40, 0]\n"),
         "scene.toml:2: camera.up is 1e-40: too small for the renderer's f32 numbers (non-zero \

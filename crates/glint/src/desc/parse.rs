@@ -493,7 +493,9 @@ fn parse_material(
             specular: s.rgb_or("specular", Rgb::splat(0.2))?,
             exponent: match s.get("exponent") {
                 None => 32.0,
-                Some(f) => checked(&f, |x| x >= 0.0, "must be >= 0")?,
+                // Above 1e6 the lobe is a mirror to f32 precision, and its normalisation
+                // `(exponent + 2) / 2pi` times `cos^exponent` becomes inf * 0 = NaN.
+                Some(f) => checked(&f, |x| (0.0..=1e6).contains(&x), "must be >= 0 and <= 1e6")?,
             },
         },
     };
