@@ -388,6 +388,11 @@ fn geometry_f32_cannot_represent_is_refused_naming_the_field() {
         parse_error("[[materials]]\nname = \"p\"\ntype = \"phong\"\nexponent = 3.4e38\n"),
         "scene.toml:4: materials[0].exponent must be >= 0 and <= 1e6"
     );
+    // Found by the fuzzer: a sky scale of 3.4e38 times a mirror's reflectance.
+    assert_eq!(
+        parse_error("[sky]\nimage = \"sky.hdr\"\nscale = 3.4e38\n"),
+        "scene.toml:3: sky.scale must be >= 0 and <= 1e18"
+    );
     assert_eq!(
         parse_error("[camera]\nup = [0, 1e-40, 0]\n"),
         "scene.toml:2: camera.up is 1e-40: too small for the renderer's f32 numbers (non-zero \

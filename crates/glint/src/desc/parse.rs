@@ -428,7 +428,9 @@ fn parse_sky(s: &Section<'_, '_>) -> Res<SkyDesc> {
         }
         let scale = match s.get("scale") {
             None => 1.0,
-            Some(f) => checked(&f, |x| x >= 0.0, "must be >= 0")?,
+            // Like a colour (see `Field::rgb`): a sky radiance times a reflectance must
+            // still fit an f32 (found by the fuzzer: a scale of 3.4e38).
+            Some(f) => checked(&f, |x| (0.0..=1e18).contains(&x), "must be >= 0 and <= 1e18")?,
         };
         SkyKind::Image { path: file_path(&image)?, scale }
     } else {

@@ -290,7 +290,9 @@ pub fn decode(bytes: &[u8], srgb: bool, budget: u64) -> Result<Image, LoadError>
         ::image::DynamicImage::ImageRgb32F(_) | ::image::DynamicImage::ImageRgba32F(_) => img
             .into_rgb32f()
             .pixels()
-            .map(|p| p.0.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 }))
+            // Within [0, 1e18], like a colour in the scene file: an HDR texel of 3e38
+            // times a reflectance would overflow.
+            .map(|p| p.0.map(|x| if x.is_finite() { x.clamp(0.0, 1e18) } else { 0.0 }))
             .collect(),
         ::image::DynamicImage::ImageLuma16(_)
         | ::image::DynamicImage::ImageLumaA16(_)
