@@ -237,6 +237,14 @@ impl Scene {
                 ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
                     let obj = objs.load(&desc.file, path).map_err(|e| match e {
                         ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                        ObjFileError::Read(_, why) => err(
+                            o.line_of("path"),
+                            format!(
+                                "objects[{}].path: cannot read {:?}: {why}",
+                                o.index,
+                                path.display().to_string()
+                            ),
+                        ),
                         other => {
                             err(o.line_of("path"), format!("objects[{}].path: {other}", o.index))
                         }

@@ -54,7 +54,10 @@ const CASES: &[(&str, &str)] = &[
         "[sky]\nzenith = [0, 0, 1]\nhorizon = [1, 1, 1]\nscale = 2\n",
         "scene.toml:4: sky.scale only applies to sky.image",
     ),
-    ("[sky]\nimage = \"sky.hdr\"\nscale = -1\n", "scene.toml:3: sky.scale must be >= 0 and <= 1e18"),
+    (
+        "[sky]\nimage = \"sky.hdr\"\nscale = -1\n",
+        "scene.toml:3: sky.scale must be >= 0 and <= 1e18",
+    ),
     ("[sky]\nimage = \"\"\n", "scene.toml:2: sky.image must not be empty"),
     ("[sky]\nimage = 1\n", "scene.toml:2: sky.image must be a string"),
     ("[sky]\nzenith = [0, 0, 1]\nhorizon = [1, -1, 1]\n", "scene.toml:3: sky.horizon must be >= 0"),

@@ -88,7 +88,7 @@ fn dev_zero_as_the_scene_or_a_mesh_is_refused_at_once() {
     let message = within(Duration::from_secs(5), move || build_error(&text));
     assert_eq!(
         message,
-        "scene.toml:6: objects[0].path: cannot read /dev/zero: is a device, not a regular file"
+        "scene.toml:6: objects[0].path: cannot read \"/dev/zero\": is a device, not a regular file"
     );
 }
 
@@ -204,9 +204,8 @@ fn a_fifo_as_a_mesh_or_a_texture_is_refused_not_waited_on() {
     assert_eq!(
         message,
         format!(
-            "{}:6: objects[0].path: cannot read {}: is a FIFO, not a regular file",
-            scene.display(),
-            dir.path("mesh.obj").display()
+            "{}:6: objects[0].path: cannot read \"mesh.obj\": is a FIFO, not a regular file",
+            scene.display()
         )
     );
     let text = "[[textures]]\nname = \"t\"\ntype = \"image\"\npath = \"tex.png\"\n";

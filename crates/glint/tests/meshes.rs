@@ -137,13 +137,21 @@ fn a_missing_obj_names_the_scene_line_and_a_bad_one_names_its_own_line() {
     let desc = parse_str(&scene("nan.obj"), &file).unwrap();
     let e = Scene::build(&desc).unwrap_err().to_string();
     assert!(e.ends_with("nan.obj:1: v: \"nan\" is not a finite number"), "{e}");
-    // Not UTF-8, and an empty mesh: neither panics, and the empty one simply renders.
+    // Not UTF-8: no panic. A mesh without triangles is an error naming it (issue 9: it
+    // used to render as nothing, in silence).
     std::fs::write(dir.join("odd.obj"), b"v 0 0 0\xff\n".as_slice()).unwrap();
     let _ = parse_str(&scene("odd.obj"), &file).map(|d| Scene::build(&d));
     std::fs::write(dir.join("empty.obj"), "# nothing\n").unwrap();
     let desc = parse_str(&scene("empty.obj"), &file).unwrap();
-    let s = Scene::build(&desc).unwrap();
-    assert!(s.intersect(&Ray::new(Vec3::ZERO, Vec3::Z), f32::INFINITY, Leaving::NOTHING).is_none());
+    assert_eq!(
+        Scene::build(&desc).unwrap_err().to_string(),
+        format!(
+            "{}:8: objects[0].path: {}: no triangles (no f records): empty, or not a Wavefront \
+             OBJ file",
+            file.display(),
+            dir.join("empty.obj").display()
+        )
+    );
 }
 
 /// The bench scenes read the shared meshes from beside the project; they are there in
