@@ -37,6 +37,7 @@ pub mod film_srgb;
 pub mod geometry;
 pub mod integrator;
 pub mod light;
+pub mod limits;
 pub mod material;
 pub mod math;
 pub mod obj;

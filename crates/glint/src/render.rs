@@ -81,11 +81,7 @@ impl Renderer {
         let samples = scene.settings.samples;
         let mut film = Film::new(scene.settings.width, scene.settings.height);
         let stats = self.for_each_tile(scene, &mut film.pixels, progress, |x, y, stats| {
-            let mut sum = Rgb::ZERO;
-            for s in 0..samples {
-                sum += sample(scene, x, y, s, stats);
-            }
-            sum / samples as f32
+            pixel_mean(scene, x, y, samples, stats)
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
@@ -105,7 +101,9 @@ impl Renderer {
             sample(scene, x, y, sample_index, stats)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
-            *s += p;
+            // A running f32 sum of huge samples saturates at f32::MAX instead of
+            // becoming infinite: the viewer divides it by the pass count.
+            *s = (*s + p).min(Rgb::splat(f32::MAX));
         }
         RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats }
     }
@@ -187,4 +185,20 @@ pub fn sample(scene: &Scene, x: u32, y: u32, s: u32, stats: &mut TileStats) -> R
         stats.non_finite += 1;
         Rgb::ZERO
     }
+}
+
+/// The value of pixel `(x, y)`: the mean of its `samples` samples, summed in sample order
+/// in `f32`. Finite samples near `f32::MAX` overflow an `f32` sum to infinity; their mean
+/// is at most the largest of them, so the `f64` sum gives it finite. The `f32` sum stays
+/// the answer otherwise: it is what the viewer's sample passes add up to, bit for bit, and
+/// what a farm tile ([`crate::tiles`]) must reproduce, so both call this one function.
+#[inline]
+pub fn pixel_mean(scene: &Scene, x: u32, y: u32, samples: u32, stats: &mut TileStats) -> Rgb {
+    let (mut sum, mut sum64) = (Rgb::ZERO, glam::DVec3::ZERO);
+    for s in 0..samples {
+        let l = sample(scene, x, y, s, stats);
+        sum += l;
+        sum64 += l.as_dvec3();
+    }
+    if sum.is_finite() { sum / samples as f32 } else { (sum64 / f64::from(samples)).as_vec3a() }
 }

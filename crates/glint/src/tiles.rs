@@ -11,7 +11,7 @@
 //! exactly as [`crate::render::Renderer::render`] does (a test holds it to that).
 
 use crate::math::Rgb;
-use crate::render::{RenderStats, TileStats, sample};
+use crate::render::{RenderStats, TileStats, pixel_mean};
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::fmt;
@@ -148,13 +148,9 @@ pub fn render_rows(
                     let k = chunk * CHUNK + i;
                     let (x, y) = ((k % width) as u32, rows[k / width]);
                     debug_assert!(y < height, "row {y} outside the image");
-                    // The same sum, in the same order, and the same division as
-                    // `Renderer::render`: that is what makes a part bit-identical.
-                    let mut sum = Rgb::ZERO;
-                    for s in 0..samples {
-                        sum += sample(scene, x, y, s, &mut stats);
-                    }
-                    *p = sum / samples as f32;
+                    // `Renderer::render`'s own per-pixel function: that is what makes a part
+                    // bit-identical to the whole image.
+                    *p = pixel_mean(scene, x, y, samples, &mut stats);
                 }
                 if let Some(progress) = progress {
                     let n = out.len() as u64;

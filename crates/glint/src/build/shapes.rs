@@ -2,11 +2,12 @@
 //! (degenerate triangles, quads, cylinders and tori are refused with the object's line),
 //! its meshes read through the OBJ cache, its material named by index.
 
-use super::obj_cache::{ObjCache, ObjLoadError};
+use super::obj_cache::ObjCache;
 use crate::desc::{FractalKind, SceneDesc, SceneError, ShapeDesc};
 use crate::geometry::{
     AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
 };
+use crate::obj::ObjFileError;
 use crate::scene::Primitive;
 use std::sync::Arc;
 
@@ -63,15 +64,16 @@ pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), S
             ),
             ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
                 let obj = objs.load(&desc.file, path).map_err(|e| match e {
-                    ObjLoadError::Read(e) => err(
+                    ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                    ObjFileError::Read(_, why) => err(
                         o.line_of("path"),
                         format!(
-                            "objects[{}].path: cannot read {:?}: {e}",
+                            "objects[{}].path: cannot read {:?}: {why}",
                             o.index,
                             path.display().to_string()
                         ),
                     ),
-                    ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+                    other => err(o.line_of("path"), format!("objects[{}].path: {other}", o.index)),
                 })?;
                 let transform = MeshTransform { scale, rotate_y, translate };
                 (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")

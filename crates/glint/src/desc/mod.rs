@@ -29,6 +29,7 @@
 
 mod animation;
 mod error;
+mod extent;
 mod fields;
 mod parse;
 #[cfg(test)]
@@ -36,7 +37,7 @@ mod tests;
 
 pub use animation::{AnimationDesc, CameraKey, MAX_FRAMES};
 pub use error::SceneError;
-pub use parse::{parse_file, parse_str};
+pub use parse::{parse_bytes, parse_file, parse_str};
 
 use crate::math::{Rgb, Vec3};
 pub use crate::texture::{Filter, NoiseKind, Wrap};
@@ -44,7 +45,7 @@ use std::path::PathBuf;
 
 /// The largest film glint agrees to allocate, in bytes of linear RGB `f32` pixels.
 /// `width * height * 12` above this is refused when the scene is read.
-pub const MAX_FILM_BYTES: u64 = 2 << 30;
+pub use crate::limits::MAX_FILM_BYTES;
 
 /// A whole scene file, parsed and validated (names resolve, values are in range).
 #[derive(Clone, Debug, PartialEq)]
