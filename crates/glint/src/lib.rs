@@ -24,6 +24,7 @@ pub mod camera;
 pub mod desc;
 pub mod emitter;
 pub mod film;
+pub mod fp;
 pub mod geometry;
 pub mod integrator;
 pub mod light;

@@ -14,7 +14,7 @@
 //! computed once per query.
 
 use crate::math::{Aabb, Ray, Vec3, gamma};
-use glam::Vec4;
+use glam::{BVec4A, Vec4};
 
 /// Bins per axis of the SAH build.
 pub const BINS: usize = 16;
@@ -80,14 +80,35 @@ impl Node {
     /// or enters it at or beyond `t_max`. The exit distance is rounded up by
     /// `1 + 2 gamma(3)` (pbrt's conservative slab test), so that rounding never culls a
     /// box that a watertight triangle test would hit.
+    ///
+    /// The arithmetic is done on all four lanes with the fourth one defined: the integer
+    /// bits kept there (`first`, `count`: small integers, denormal as floats) are
+    /// replaced by 0 and +inf with a bitwise select before any float operation. Left to
+    /// the compiler, the three-lane code was vectorised to four lanes with those bits in
+    /// the fourth, and `first - o.w` came out denormal whenever the ray origin's lane
+    /// there was 0 (a camera exactly on the plane z = 0): a microcode assist on Intel
+    /// CPUs at every box test, 10x slower primary rays on Sponza.
     #[inline(always)]
-    fn entry(&self, o: Vec3, inv_d: Vec3, t_max: f32) -> f32 {
-        let t0 = (Vec3::from_vec4(self.lo) - o) * inv_d;
-        let t1 = (Vec3::from_vec4(self.hi) - o) * inv_d;
+    fn entry(&self, o: Vec4, inv_d: Vec4, t_max: f32) -> f32 {
+        let lo = Vec4::select(XYZ, self.lo, Vec4::ZERO);
+        let hi = Vec4::select(XYZ, self.hi, Vec4::INFINITY);
+        // Lane w: (0 - 0) * 1 = 0 and (inf - 0) * 1 = inf, which leave the entry and
+        // the exit distance alone.
+        let t0 = (lo - o) * inv_d;
+        let t1 = (hi - o) * inv_d;
         let near = t0.min(t1).max_element().max(0.0);
         let far = t0.max(t1).min_element() * ROUND_UP;
         if near <= far && near < t_max { near } else { f32::INFINITY }
     }
+}
+
+/// The x, y, z lanes of a node vector.
+const XYZ: BVec4A = BVec4A::from_array([true, true, true, false]);
+
+/// The ray for [`Node::entry`]: origin with w = 0, inverse direction with w = 1.
+#[inline(always)]
+fn lanes(ray: &Ray) -> (Vec4, Vec4) {
+    (ray.o.extend(0.0), ray.d.recip().extend(1.0))
 }
 
 const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
@@ -196,7 +217,7 @@ impl Bvh {
         mut leaf: impl FnMut(u32, f32) -> Option<f32>,
     ) -> f32 {
         let Some(root) = self.nodes.first() else { return t_max };
-        let (o, inv_d) = (ray.o, ray.d.recip());
+        let (o, inv_d) = lanes(ray);
         if root.entry(o, inv_d, t_max) == f32::INFINITY {
             return t_max;
         }
@@ -248,7 +269,7 @@ impl Bvh {
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, mut leaf: impl FnMut(u32, f32) -> bool) -> bool {
         let Some(root) = self.nodes.first() else { return false };
-        let (o, inv_d) = (ray.o, ray.d.recip());
+        let (o, inv_d) = lanes(ray);
         if root.entry(o, inv_d, t_max) == f32::INFINITY {
             return false;
         }

@@ -2,6 +2,8 @@
 
 mod bvh;
 mod sphere_packets;
+mod wide;
 
 pub use bvh::{BINS, Bvh, Node};
 pub use sphere_packets::SpherePackets;
+pub use wide::{Isa, Observer, PACKET, TraversalStats, TriPacket, WideBvh, WideNode};

@@ -11,7 +11,7 @@
 //! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
 
 use super::{Hit, RayTri, SurfacePoint};
-use crate::accel::Bvh;
+use crate::accel::{Bvh, Isa, Observer, WideBvh};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
 use glam::Vec2;
@@ -69,6 +69,72 @@ pub struct Mesh {
     uvs: Vec<Vec2>,
     uv_idx: Vec<[u32; 3]>,
     area: f32,
+    /// How `intersect` and `occluded` traverse, and the wide tree they use.
+    traversal: Traversal,
+    wide: Wide,
+}
+
+/// How a mesh's queries traverse its triangles: the binary BVH with one triangle at a time
+/// (the reference), or a BVH4 or BVH8 with packed triangles on one instruction set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Traversal {
+    Binary,
+    Bvh4(Isa),
+    Bvh8(Isa),
+}
+
+impl Default for Traversal {
+    fn default() -> Self {
+        Traversal::best()
+    }
+}
+
+impl Traversal {
+    /// The fastest on this CPU: BVH8 where registers hold 8 floats, else BVH4.
+    pub fn best() -> Traversal {
+        let isa = Isa::best();
+        if isa.width() == 8 { Traversal::Bvh8(isa) } else { Traversal::Bvh4(isa) }
+    }
+
+    /// Every traversal this CPU can run.
+    pub fn supported() -> Vec<Traversal> {
+        let isas = Isa::ALL.into_iter().filter(|i| i.supported());
+        std::iter::once(Traversal::Binary)
+            .chain(isas.flat_map(|i| [Traversal::Bvh4(i), Traversal::Bvh8(i)]))
+            .collect()
+    }
+
+    /// `binary`, `bvh4-ISA` or `bvh8-ISA` (ISA as [`Isa::name`] writes it).
+    pub fn name(&self) -> String {
+        match self {
+            Traversal::Binary => "binary".into(),
+            Traversal::Bvh4(i) => format!("bvh4-{}", i.name()),
+            Traversal::Bvh8(i) => format!("bvh8-{}", i.name()),
+        }
+    }
+
+    /// The traversal [`Traversal::name`] names.
+    pub fn from_name(name: &str) -> Option<Traversal> {
+        if name == "binary" {
+            return Some(Traversal::Binary);
+        }
+        let (width, isa) = name.split_once('-')?;
+        let isa = Isa::from_name(isa)?;
+        match width {
+            "bvh4" => Some(Traversal::Bvh4(isa)),
+            "bvh8" => Some(Traversal::Bvh8(isa)),
+            _ => None,
+        }
+    }
+}
+
+/// The wide tree a mesh traverses, if any.
+#[derive(Clone, Debug, Default, PartialEq)]
+enum Wide {
+    #[default]
+    None,
+    W4(WideBvh<4>),
+    W8(WideBvh<8>),
 }
 
 impl fmt::Debug for Mesh {
@@ -78,6 +144,7 @@ impl fmt::Debug for Mesh {
             .field("bvh_nodes", &self.bvh.nodes.len())
             .field("smooth", &!self.normal_idx.is_empty())
             .field("uv", &!self.uv_idx.is_empty())
+            .field("traversal", &self.traversal)
             .finish()
     }
 }
@@ -154,7 +221,7 @@ impl Mesh {
         };
         let slot_tris: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
         let area = slot_tris.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()).sum();
-        Mesh {
+        let mut mesh = Mesh {
             tris: slot_tris,
             file_index: bvh.order.clone(),
             normal_idx: reorder(normal_idx),
@@ -163,6 +230,54 @@ impl Mesh {
             normals: Vec::new(),
             uvs: Vec::new(),
             area,
+            traversal: Traversal::Binary,
+            wide: Wide::None,
+        };
+        mesh.set_traversal(Traversal::best());
+        mesh
+    }
+
+    /// Switches the traversal of [`Mesh::intersect`] and [`Mesh::occluded`], building its
+    /// wide tree. One the CPU cannot run, or whose tree does not fit the traversal's
+    /// limits, falls back to the binary one; returns the traversal in use.
+    pub fn set_traversal(&mut self, traversal: Traversal) -> Traversal {
+        let isa_ok = |i: Isa| i.supported();
+        let (traversal, wide) = match traversal {
+            Traversal::Bvh4(i) if isa_ok(i) => match WideBvh::collapse(&self.bvh, &self.tris) {
+                Some(w) => (traversal, Wide::W4(w)),
+                None => (Traversal::Binary, Wide::None),
+            },
+            Traversal::Bvh8(i) if isa_ok(i) => match WideBvh::collapse(&self.bvh, &self.tris) {
+                Some(w) => (traversal, Wide::W8(w)),
+                None => (Traversal::Binary, Wide::None),
+            },
+            _ => (Traversal::Binary, Wide::None),
+        };
+        self.traversal = traversal;
+        self.wide = wide;
+        traversal
+    }
+
+    /// The traversal in use.
+    pub fn traversal(&self) -> Traversal {
+        self.traversal
+    }
+
+    /// Bytes of the wide tree in use (nodes and triangle packets); 0 for the binary one.
+    pub fn wide_memory(&self) -> usize {
+        match &self.wide {
+            Wide::None => 0,
+            Wide::W4(w) => w.memory(),
+            Wide::W8(w) => w.memory(),
+        }
+    }
+
+    /// Wide nodes of the tree in use; 0 for the binary one.
+    pub fn wide_nodes(&self) -> usize {
+        match &self.wide {
+            Wide::None => 0,
+            Wide::W4(w) => w.nodes.len(),
+            Wide::W8(w) => w.nodes.len(),
         }
     }
 
@@ -196,6 +311,7 @@ impl Mesh {
         self.tris.len() * size_of::<[Vec3; 3]>()
             + self.file_index.len() * 4
             + self.bvh.memory()
+            + self.wide_memory()
             + (self.normal_idx.len() + self.uv_idx.len()) * 12
             + self.normals.len() * size_of::<Vec3>()
             + self.uvs.len() * size_of::<Vec2>()
@@ -210,17 +326,69 @@ impl Mesh {
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the triangle at slot `skip`
-    /// (the one a ray starts from; [`NO_PART`] for none). Not inlined: a whole traversal
-    /// would bloat every `Shape::intersect` call site, the scalar loop of the small scenes
-    /// included.
+    /// (the one a ray starts from; [`NO_PART`] for none), through the mesh's
+    /// [`Traversal`]. Not inlined: a whole traversal would bloat every `Shape::intersect`
+    /// call site, the scalar loop of the small scenes included.
     #[inline(never)]
     pub fn intersect(&self, ray: &Ray, t_max: f32, skip: u32) -> Option<Hit> {
+        self.intersect_observed(ray, t_max, skip, &mut ())
+    }
+
+    /// [`Mesh::intersect`], reporting node visits and triangle tests to `obs` (a
+    /// [`crate::accel::TraversalStats`] counts them; `()` compiles to `intersect`).
+    #[inline]
+    pub fn intersect_observed<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> Option<Hit> {
+        match (&self.wide, self.traversal) {
+            (Wide::W8(w), Traversal::Bvh8(isa)) => w.intersect(isa, ray, t_max, skip, obs),
+            (Wide::W4(w), Traversal::Bvh4(isa)) => w.intersect(isa, ray, t_max, skip, obs),
+            _ => self.intersect_binary(ray, t_max, skip, obs),
+        }
+    }
+
+    /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
+    #[inline(never)]
+    pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
+        self.occluded_observed(ray, t_max, skip, &mut ())
+    }
+
+    /// [`Mesh::occluded`], reporting to `obs`.
+    #[inline]
+    pub fn occluded_observed<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> bool {
+        match (&self.wide, self.traversal) {
+            (Wide::W8(w), Traversal::Bvh8(isa)) => w.occluded(isa, ray, t_max, skip, obs),
+            (Wide::W4(w), Traversal::Bvh4(isa)) => w.occluded(isa, ray, t_max, skip, obs),
+            _ => self.occluded_binary(ray, t_max, skip, obs),
+        }
+    }
+
+    /// The closest hit through the binary BVH, one triangle at a time: the reference the
+    /// wide traversals are checked against. A node visit is one box test.
+    pub fn intersect_binary<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> Option<Hit> {
         let rt = RayTri::new(ray);
         let mut best = None;
         self.bvh.intersect(ray, t_max, |slot, t_max| {
             if slot == skip {
                 return None;
             }
+            obs.prims(1);
             let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
             best = Some(hit);
             Some(hit.t)
@@ -228,11 +396,17 @@ impl Mesh {
         best
     }
 
-    /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
-    #[inline(never)]
-    pub fn occluded(&self, ray: &Ray, t_max: f32, skip: u32) -> bool {
+    /// Any hit through the binary BVH (the reference).
+    pub fn occluded_binary<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> bool {
         let rt = RayTri::new(ray);
         self.bvh.occluded(ray, t_max, |slot, t_max| {
+            obs.prims(1);
             slot != skip && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
         })
     }

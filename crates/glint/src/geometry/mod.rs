@@ -23,13 +23,13 @@ mod watertight;
 pub use aabox::AaBox;
 pub use cylinder::Cylinder;
 pub use fractal::{Fractal, MAX_ITERATIONS as MAX_FRACTAL_ITERATIONS};
-pub use mesh::{Mesh, MeshTransform, NO_PART};
+pub use mesh::{Mesh, MeshTransform, NO_PART, Traversal};
 pub use plane::Plane;
 pub use quad::Quad;
 pub use sphere::Sphere;
 pub use torus::Torus;
 pub use triangle::Triangle;
-pub use watertight::RayTri;
+pub use watertight::{RayTri, Shear};
 
 use crate::math::{Aabb, Ray, Vec3};
 use glam::Vec2;

@@ -27,22 +27,7 @@ impl RayTri {
     /// Prepares `ray` (whose direction need not be unit length, but must not be zero).
     #[inline]
     pub fn new(ray: &Ray) -> RayTri {
-        let d = ray.d;
-        let a = d.abs();
-        let kz = if a.x > a.y {
-            if a.x > a.z { 0 } else { 2 }
-        } else if a.y > a.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        // Keep the winding: a negative z would mirror the sheared space.
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        let Shear { k: [kx, ky, kz], s: [sx, sy, sz] } = Shear::new(ray.d);
         let mut m = [Vec3::ZERO; 3];
         // Column j holds what coordinate j of a point contributes to each sheared axis.
         m[kx].x = 1.0;
@@ -88,6 +73,39 @@ impl RayTri {
             return None;
         }
         Some(Hit::with_part(t, w_v * inv, w * inv, part))
+    }
+}
+
+/// The paper's choice of axes and shear for a ray direction `d`: `k = [kx, ky, kz]` with
+/// `kz` the largest component of `d` (the winding kept), and `s = [Sx, Sy, Sz] = [d[kx] /
+/// d[kz], d[ky] / d[kz], 1 / d[kz]]`. A point `p` relative to the ray origin, `q`, lands
+/// at `(q[kx] - Sx q[kz], q[ky] - Sy q[kz], Sz q[kz])`. [`RayTri`] and the packed
+/// triangle tests of the wide BVH both start from it, so that they compute the same
+/// numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shear {
+    pub k: [usize; 3],
+    pub s: [f32; 3],
+}
+
+impl Shear {
+    #[inline]
+    pub fn new(d: Vec3) -> Shear {
+        let a = d.abs();
+        let kz = if a.x > a.y {
+            if a.x > a.z { 0 } else { 2 }
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Keep the winding: a negative z would mirror the sheared space.
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        Shear { k: [kx, ky, kz], s: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]] }
     }
 }
 

@@ -1,0 +1,713 @@
+//! Wide BVHs over triangles: BVH4 and BVH8 collapsed from the binary [`Bvh`], with the
+//! triangles of each leaf packed four to a [`TriPacket`].
+//!
+//! A [`WideNode`] keeps the boxes of its `N` children as structure-of-arrays (`lo[axis]`,
+//! `hi[axis]`, `N` lanes each), so that one pass of `N`-lane arithmetic tests the ray
+//! against every child. The hit children are visited nearest first: their entry
+//! distances and indices, packed into one `u64` key each, are pushed onto a compact stack
+//! and sorted there, the nearest on top; a popped entry whose distance is beyond the
+//! closest hit found since is skipped.
+//!
+//! The collapse (as Embree and tinybvh do it) takes a binary node and opens, again and
+//! again, the child of largest surface area among those that are inner nodes, until `N`
+//! children are gathered or only leaves are left. Leaves keep the binary tree's leaves:
+//! their triangles (consecutive slots) are packed into packets of four, vertex
+//! coordinates as structure-of-arrays, padded with NaN vertices that no ray hits.
+//!
+//! The triangle test is the watertight test of [`RayTri`](crate::geometry::RayTri), four
+//! lanes at a time, computing the same numbers in the same order (no fused multiply-add,
+//! the same `f64` recomputation of edge functions that are exactly zero): the wide
+//! traversal finds the same hits as the binary one, bit for bit, and keeps its
+//! watertightness.
+//!
+//! The code is written once, generic over the width, in plain lane loops; [`Isa`]
+//! instantiates it inside functions compiled for SSE4.1, AVX2+FMA and AVX-512, chosen at
+//! run time with `is_x86_feature_detected!` (the compiler vectorises the lane loops for
+//! each), and for the build's baseline everywhere else (SSE2 on x86_64, NEON on aarch64).
+//! Fused multiply-adds are never formed by the compiler on its own, so every path gives
+//! the same results.
+
+use super::bvh::Bvh;
+use crate::geometry::{Hit, Shear};
+use crate::math::{Aabb, Ray, Vec3, gamma};
+use std::mem::MaybeUninit;
+
+/// Triangles per packet.
+pub const PACKET: usize = 4;
+
+/// Deepest wide node a traversal can meet; a deeper collapse is refused (the binary
+/// build stops at depth 61, so this never happens with it).
+const MAX_WIDE_DEPTH: usize = 64;
+
+/// Traversal stack entries: at most `N` per level on the way down, `N <= 8`.
+const STACK: usize = MAX_WIDE_DEPTH * 8;
+
+/// Child code of an unused lane.
+const EMPTY: u32 = LEAF;
+/// Set in the child code of a leaf: bits 28..31 hold its packet count (1..=7), bits
+/// 0..28 its first packet.
+const LEAF: u32 = 1 << 31;
+const LEAF_PACKETS_SHIFT: u32 = 28;
+const MAX_LEAF_PACKETS: usize = 7;
+const MAX_PACKETS: usize = 1 << LEAF_PACKETS_SHIFT;
+
+/// The conservative rounding of the slab test's exit distance, as in [`Bvh`].
+const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
+
+/// An inner node of `N` children: their boxes as structure-of-arrays and their codes
+/// (an inner node's index, a leaf's packets, or [`EMPTY`], whose box is inverted so that
+/// no ray enters it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct WideNode<const N: usize> {
+    pub lo: [[f32; N]; 3],
+    pub hi: [[f32; N]; 3],
+    pub child: [u32; N],
+}
+
+impl<const N: usize> WideNode<N> {
+    const EMPTY: WideNode<N> = WideNode {
+        lo: [[f32::INFINITY; N]; 3],
+        hi: [[f32::NEG_INFINITY; N]; 3],
+        child: [EMPTY; N],
+    };
+
+    fn set(&mut self, lane: usize, b: &Aabb, code: u32) {
+        for axis in 0..3 {
+            self.lo[axis][lane] = b.min[axis];
+            self.hi[axis][lane] = b.max[axis];
+        }
+        self.child[lane] = code;
+    }
+}
+
+/// Four triangles: `v[3 * vertex + axis][lane]`, and the mesh slot of each lane
+/// (`u32::MAX` for padding, whose vertices are NaN).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub struct TriPacket {
+    pub v: [[f32; PACKET]; 9],
+    pub slot: [u32; PACKET],
+}
+
+impl PartialEq for TriPacket {
+    /// Bit for bit, so that NaN padding compares equal.
+    fn eq(&self, other: &TriPacket) -> bool {
+        self.slot == other.slot
+            && self.v.iter().flatten().zip(other.v.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
+/// Counts of one traversal: wide nodes visited (each tests all its children's boxes at
+/// once) and triangles tested (padding lanes not counted).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    pub nodes: u64,
+    pub prims: u64,
+}
+
+impl std::ops::AddAssign for TraversalStats {
+    fn add_assign(&mut self, o: TraversalStats) {
+        self.nodes += o.nodes;
+        self.prims += o.prims;
+    }
+}
+
+/// What a traversal reports as it goes; `()` reports nothing and costs nothing.
+pub trait Observer {
+    fn node(&mut self);
+    fn prims(&mut self, n: u32);
+}
+
+impl Observer for () {
+    #[inline(always)]
+    fn node(&mut self) {}
+    #[inline(always)]
+    fn prims(&mut self, _: u32) {}
+}
+
+impl Observer for TraversalStats {
+    #[inline(always)]
+    fn node(&mut self) {
+        self.nodes += 1;
+    }
+    #[inline(always)]
+    fn prims(&mut self, n: u32) {
+        self.prims += u64::from(n);
+    }
+}
+
+/// The instruction sets the traversal is compiled for, best last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Isa {
+    /// The build's baseline (SSE2 on x86_64, NEON on aarch64, plain scalar elsewhere).
+    Baseline,
+    Sse41,
+    Avx2,
+    /// AVX-512 F/VL/BW/DQ: the same lane loops, with 32 vector registers and mask compares.
+    Avx512,
+}
+
+impl Isa {
+    pub const ALL: [Isa; 4] = [Isa::Baseline, Isa::Sse41, Isa::Avx2, Isa::Avx512];
+
+    /// Whether this CPU can run the path.
+    pub fn supported(self) -> bool {
+        match self {
+            Isa::Baseline => true,
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Sse41 => std::arch::is_x86_feature_detected!("sse4.1"),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && Isa::Avx2.supported()
+            }
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+            _ => false,
+        }
+    }
+
+    /// The best path this CPU runs, found once.
+    pub fn best() -> Isa {
+        static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *BEST.get_or_init(|| Isa::ALL.into_iter().rev().find(|i| i.supported()).unwrap_or(Isa::Baseline))
+    }
+
+    /// The widths of wide node that suit the path: 8 where registers are 8 lanes wide.
+    pub fn width(self) -> usize {
+        if self >= Isa::Avx2 { 8 } else { 4 }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Baseline => "baseline",
+            Isa::Sse41 => "sse4.1",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+
+    /// The path named `name` (as [`Isa::name`] writes it).
+    pub fn from_name(name: &str) -> Option<Isa> {
+        Isa::ALL.into_iter().find(|i| i.name() == name)
+    }
+}
+
+/// A wide BVH of `N`-child nodes over a mesh's triangles (root at node 0).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WideBvh<const N: usize> {
+    pub nodes: Vec<WideNode<N>>,
+    pub packets: Vec<TriPacket>,
+}
+
+/// Half the surface area, for choosing which child to open.
+fn half_area(b: &Aabb) -> f32 {
+    let e = (b.max - b.min).max(Vec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+impl<const N: usize> WideBvh<N> {
+    /// Collapses `bvh`, whose slots are the triangles `tris` (in slot order), into `N`-wide
+    /// nodes. `None` when the result would not fit the traversal's limits (deeper than 64
+    /// levels, or over 2^28 packets).
+    pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
+        assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
+        let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
+        if bvh.nodes.is_empty() {
+            return Some(out);
+        }
+        out.nodes.push(WideNode::EMPTY);
+        // (wide node to fill, binary node it stands for, depth)
+        let mut todo = vec![(0usize, 0u32, 1usize)];
+        while let Some((w, b, depth)) = todo.pop() {
+            if depth > MAX_WIDE_DEPTH {
+                return None;
+            }
+            let node = &bvh.nodes[b as usize];
+            let mut kids: Vec<u32> =
+                if node.count() > 0 { vec![b] } else { vec![node.first(), node.first() + 1] };
+            while kids.len() < N {
+                let open = kids
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, k)| bvh.nodes[**k as usize].count() == 0)
+                    .max_by(|a, b| {
+                        half_area(&bvh.nodes[*a.1 as usize].bounds())
+                            .total_cmp(&half_area(&bvh.nodes[*b.1 as usize].bounds()))
+                    })
+                    .map(|(i, _)| i);
+                let Some(i) = open else { break };
+                let first = bvh.nodes[kids[i] as usize].first();
+                kids[i] = first;
+                kids.push(first + 1);
+            }
+            for (lane, &k) in kids.iter().enumerate() {
+                let kn = &bvh.nodes[k as usize];
+                let code = if kn.count() > 0 {
+                    out.leaf(&kn.bounds(), kn.first() as usize, kn.count() as usize, tris, depth)?
+                } else {
+                    let index = out.nodes.len();
+                    if index >= LEAF as usize {
+                        return None;
+                    }
+                    out.nodes.push(WideNode::EMPTY);
+                    todo.push((index, k, depth + 1));
+                    index as u32
+                };
+                out.nodes[w].set(lane, &kn.bounds(), code);
+            }
+        }
+        Some(out)
+    }
+
+    /// The child code of a leaf of slots `first..first + count`: its packets, or, when
+    /// it has more than a leaf code holds, a node of leaves with the same bounds.
+    fn leaf(
+        &mut self,
+        bounds: &Aabb,
+        first: usize,
+        count: usize,
+        tris: &[[Vec3; 3]],
+        depth: usize,
+    ) -> Option<u32> {
+        let per_leaf = MAX_LEAF_PACKETS * PACKET;
+        if count <= per_leaf {
+            let start = self.packets.len();
+            let packets = count.div_ceil(PACKET);
+            if start + packets > MAX_PACKETS {
+                return None;
+            }
+            for p in 0..packets {
+                let mut packet = TriPacket { v: [[f32::NAN; PACKET]; 9], slot: [u32::MAX; PACKET] };
+                for lane in 0..PACKET {
+                    let slot = first + p * PACKET + lane;
+                    if slot >= first + count {
+                        break;
+                    }
+                    let t = tris.get(slot)?;
+                    for (vertex, v) in t.iter().enumerate() {
+                        for axis in 0..3 {
+                            packet.v[3 * vertex + axis][lane] = v[axis];
+                        }
+                    }
+                    packet.slot[lane] = slot as u32;
+                }
+                self.packets.push(packet);
+            }
+            return Some(LEAF | ((packets as u32) << LEAF_PACKETS_SHIFT) | start as u32);
+        }
+        if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= LEAF as usize {
+            return None;
+        }
+        let index = self.nodes.len();
+        self.nodes.push(WideNode::EMPTY);
+        let chunk = count.div_ceil(N).max(1);
+        for lane in 0..N {
+            let lo = lane * chunk;
+            if lo >= count {
+                break;
+            }
+            let n = chunk.min(count - lo);
+            let code = self.leaf(bounds, first + lo, n, tris, depth + 1)?;
+            self.nodes[index].set(lane, bounds, code);
+        }
+        Some(index as u32)
+    }
+
+    /// Bytes of the nodes and packets.
+    pub fn memory(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<WideNode<N>>()
+            + self.packets.len() * std::mem::size_of::<TriPacket>()
+    }
+
+    /// The closest hit with `0 < t < t_max` on any triangle but the one at slot `skip`,
+    /// on the path `isa` (which must be [`Isa::supported`]; an unsupported one falls back
+    /// to the baseline), reporting to `obs`.
+    #[inline]
+    pub fn intersect<O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> Option<Hit> {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: each path runs only where `Isa::supported` found its features.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe { x86::closest_avx512(self, ray, t_max, skip, obs) };
+                }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe { x86::closest_avx2(self, ray, t_max, skip, obs) };
+                }
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe { x86::closest_sse41(self, ray, t_max, skip, obs) };
+                }
+                _ => {}
+            }
+        }
+        let _ = isa;
+        closest(self, ray, t_max, skip, obs)
+    }
+
+    /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
+    #[inline]
+    pub fn occluded<O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> bool {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: as in `intersect`.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe { x86::any_avx512(self, ray, t_max, skip, obs) };
+                }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe { x86::any_avx2(self, ray, t_max, skip, obs) };
+                }
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe { x86::any_sse41(self, ray, t_max, skip, obs) };
+                }
+                _ => {}
+            }
+        }
+        let _ = isa;
+        any(self, ray, t_max, skip, obs)
+    }
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod x86 {
+    //! The generic traversal compiled for each instruction set. Callers must have checked
+    //! the features (`Isa::supported`).
+    use super::*;
+
+    macro_rules! paths {
+        ($closest:ident, $any:ident, $features:literal) => {
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $closest<const N: usize, O: Observer>(
+                bvh: &WideBvh<N>,
+                ray: &Ray,
+                t_max: f32,
+                skip: u32,
+                obs: &mut O,
+            ) -> Option<Hit> {
+                closest(bvh, ray, t_max, skip, obs)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $any<const N: usize, O: Observer>(
+                bvh: &WideBvh<N>,
+                ray: &Ray,
+                t_max: f32,
+                skip: u32,
+                obs: &mut O,
+            ) -> bool {
+                any(bvh, ray, t_max, skip, obs)
+            }
+        };
+    }
+
+    paths!(closest_sse41, any_sse41, "sse4.1");
+    paths!(closest_avx2, any_avx2, "avx2,fma");
+    paths!(closest_avx512, any_avx512, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
+}
+
+/// What a traversal needs of its ray, computed once.
+struct Prep {
+    o: [f32; 3],
+    inv_d: [f32; 3],
+    /// Per axis, whether the near plane of a box is its `hi` side (negative direction).
+    neg: [bool; 3],
+    shear: Shear,
+}
+
+impl Prep {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Prep {
+        let inv = ray.d.recip();
+        Prep {
+            o: ray.o.to_array(),
+            inv_d: inv.to_array(),
+            neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
+            shear: Shear::new(ray.d),
+        }
+    }
+}
+
+/// `a > b ? a : b` and `a < b ? a : b`, the forms that are one SIMD instruction.
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The slab test of all children: bit `i` set where child `i`'s box is entered before
+/// `t_max` and left after it is entered, with the entry distances (never below 0) in
+/// `near`. As [`Bvh`]'s: the exit distance rounded up by `1 + 2 gamma(3)`.
+#[inline(always)]
+fn boxes<const N: usize>(node: &WideNode<N>, p: &Prep, t_max: f32, near: &mut [f32; N]) -> u32 {
+    let pick = |axis: usize, far: bool| {
+        if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] }
+    };
+    let (nx, ny, nz) = (pick(0, false), pick(1, false), pick(2, false));
+    let (fx, fy, fz) = (pick(0, true), pick(1, true), pick(2, true));
+    let mut mask = 0;
+    for i in 0..N {
+        let tnx = (nx[i] - p.o[0]) * p.inv_d[0];
+        let tny = (ny[i] - p.o[1]) * p.inv_d[1];
+        let tnz = (nz[i] - p.o[2]) * p.inv_d[2];
+        let tfx = (fx[i] - p.o[0]) * p.inv_d[0];
+        let tfy = (fy[i] - p.o[1]) * p.inv_d[1];
+        let tfz = (fz[i] - p.o[2]) * p.inv_d[2];
+        let tn = max(max(tnx, tny), max(tnz, 0.0));
+        let tf = min(min(tfx, tfy), tfz) * ROUND_UP;
+        near[i] = tn;
+        mask |= u32::from(tn <= tf && tn < t_max) << i;
+    }
+    mask
+}
+
+/// The watertight test of one packet: bit `lane` set for each triangle hit within
+/// `(0, t_max)` (and not at slot `skip`), with its `t` and barycentrics.
+#[inline(always)]
+fn packet(
+    pk: &TriPacket,
+    p: &Prep,
+    t_max: f32,
+    skip: u32,
+) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+    let [kx, ky, kz] = p.shear.k;
+    let [sx, sy, sz] = p.shear.s;
+    let (nsx, nsy) = (-sx, -sy);
+    let (ox, oy, oz) = (p.o[kx], p.o[ky], p.o[kz]);
+    // Sheared vertices: x, y, z per vertex, per lane.
+    let mut s = [[[0.0f32; PACKET]; 3]; 3];
+    for (vertex, sv) in s.iter_mut().enumerate() {
+        let (vx, vy, vz) = (&pk.v[3 * vertex + kx], &pk.v[3 * vertex + ky], &pk.v[3 * vertex + kz]);
+        for l in 0..PACKET {
+            let (qx, qy, qz) = (vx[l] - ox, vy[l] - oy, vz[l] - oz);
+            // RayTri's sums of products, less the terms that are exact zeros.
+            sv[0][l] = qx + nsx * qz;
+            sv[1][l] = qy + nsy * qz;
+            sv[2][l] = sz * qz;
+        }
+    }
+    let [a, b, c] = s;
+    let mut u = [0.0f32; PACKET];
+    let mut v = [0.0f32; PACKET];
+    let mut w = [0.0f32; PACKET];
+    let mut zero = 0u32;
+    for l in 0..PACKET {
+        u[l] = c[0][l] * b[1][l] - c[1][l] * b[0][l];
+        v[l] = a[0][l] * c[1][l] - a[1][l] * c[0][l];
+        w[l] = b[0][l] * a[1][l] - b[1][l] * a[0][l];
+        zero |= u32::from(u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0) << l;
+    }
+    if zero != 0 {
+        // On an edge or a vertex to f32 precision: the exact products, as RayTri does.
+        for l in 0..PACKET {
+            if zero & (1 << l) != 0 {
+                let e = |px: f32, py: f32, qx: f32, qy: f32| {
+                    (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
+                };
+                u[l] = e(c[0][l], c[1][l], b[0][l], b[1][l]);
+                v[l] = e(a[0][l], a[1][l], c[0][l], c[1][l]);
+                w[l] = e(b[0][l], b[1][l], a[0][l], a[1][l]);
+            }
+        }
+    }
+    let mut t = [0.0f32; PACKET];
+    let mut ba = [0.0f32; PACKET];
+    let mut bb = [0.0f32; PACKET];
+    let mut mask = 0u32;
+    for l in 0..PACKET {
+        let neg = u[l] < 0.0 || v[l] < 0.0 || w[l] < 0.0;
+        let pos = u[l] > 0.0 || v[l] > 0.0 || w[l] > 0.0;
+        let det = u[l] + v[l] + w[l];
+        let ts = u[l] * a[2][l] + v[l] * b[2][l] + w[l] * c[2][l];
+        let inv = 1.0 / det;
+        t[l] = ts * inv;
+        ba[l] = v[l] * inv;
+        bb[l] = w[l] * inv;
+        let ok = !(neg && pos) && det != 0.0 && t[l] > 0.0 && t[l] < t_max && pk.slot[l] != skip;
+        mask |= u32::from(ok) << l;
+    }
+    (mask, t, ba, bb)
+}
+
+#[inline(always)]
+fn key(dist: f32, code: u32) -> u64 {
+    (u64::from(dist.to_bits()) << 32) | u64::from(code)
+}
+
+#[inline(always)]
+fn leaf_packets(code: u32) -> std::ops::Range<usize> {
+    let first = (code & (MAX_PACKETS as u32 - 1)) as usize;
+    let count = ((code & !LEAF) >> LEAF_PACKETS_SHIFT) as usize;
+    first..first + count
+}
+
+#[inline(always)]
+fn lanes(slot: &[u32; PACKET]) -> u32 {
+    slot.iter().filter(|&&s| s != u32::MAX).count() as u32
+}
+
+/// The closest-hit traversal, nearest child first.
+#[inline(always)]
+fn closest<const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    ray: &Ray,
+    mut t_max: f32,
+    skip: u32,
+    obs: &mut O,
+) -> Option<Hit> {
+    if bvh.nodes.is_empty() {
+        return None;
+    }
+    let p = Prep::new(ray);
+    let mut best: Option<Hit> = None;
+    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            obs.node();
+            let mut mask = boxes(node, &p, t_max, &mut near);
+            match mask.count_ones() {
+                0 => {}
+                1 => {
+                    code = node.child[mask.trailing_zeros() as usize];
+                    continue;
+                }
+                k => {
+                    // Push the hit children, then sort them so that the nearest is on
+                    // top (insertion sort of at most N keys, descending).
+                    let base = sp;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let kv = key(near[i], node.child[i]);
+                        let mut j = sp;
+                        // SAFETY: slots base..sp were written above.
+                        while j > base && unsafe { stack[j - 1].assume_init() } < kv {
+                            stack[j] = stack[j - 1];
+                            j -= 1;
+                        }
+                        stack[j] = MaybeUninit::new(kv);
+                        sp += 1;
+                    }
+                    debug_assert_eq!(sp - base, k as usize);
+                    sp -= 1;
+                    // SAFETY: slot sp was written in this loop.
+                    code = unsafe { stack[sp].assume_init() } as u32;
+                    continue;
+                }
+            }
+        } else {
+            for pk in &bvh.packets[leaf_packets(code)] {
+                obs.prims(lanes(&pk.slot));
+                let (mask, t, a, b) = packet(pk, &p, t_max, skip);
+                if mask != 0 {
+                    // The nearest lane; the first of equals, as a loop over the slots.
+                    let mut lane = mask.trailing_zeros() as usize;
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let l = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        if t[l] < t[lane] {
+                            lane = l;
+                        }
+                    }
+                    t_max = t[lane];
+                    best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
+                }
+            }
+        }
+        // Pop the next entry that may still hold something closer than t_max.
+        loop {
+            if sp == 0 {
+                return best;
+            }
+            sp -= 1;
+            // SAFETY: every slot below sp has been written.
+            let kv = unsafe { stack[sp].assume_init() };
+            if f32::from_bits((kv >> 32) as u32) < t_max {
+                code = kv as u32;
+                break;
+            }
+        }
+    }
+}
+
+/// The any-hit traversal: stops at the first triangle hit.
+#[inline(always)]
+fn any<const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    ray: &Ray,
+    t_max: f32,
+    skip: u32,
+    obs: &mut O,
+) -> bool {
+    if bvh.nodes.is_empty() {
+        return false;
+    }
+    let p = Prep::new(ray);
+    let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            obs.node();
+            let mut mask = boxes(node, &p, t_max, &mut near);
+            if mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                code = node.child[i];
+                while mask != 0 {
+                    let j = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack[sp] = MaybeUninit::new(node.child[j]);
+                    sp += 1;
+                }
+                continue;
+            }
+        } else {
+            for pk in &bvh.packets[leaf_packets(code)] {
+                obs.prims(lanes(&pk.slot));
+                if packet(pk, &p, t_max, skip).0 != 0 {
+                    return true;
+                }
+            }
+        }
+        if sp == 0 {
+            return false;
+        }
+        sp -= 1;
+        // SAFETY: every slot below sp has been written.
+        code = unsafe { stack[sp].assume_init() };
+    }
+}
