@@ -25,6 +25,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         fov: args.fov,
         camera: args.camera.map(|c| (Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))),
         light: args.light.map(Vec3::from),
+        traversal: args.traversal,
+        ftz: args.ftz,
+        stats: args.stats,
     };
     if let Some((p, t)) = options.camera
         && p == t
@@ -100,6 +103,13 @@ fn text_report(name: &str, r: &BenchReport) -> String {
         mib(r.bvh_bytes),
         mib(r.mesh_bytes)
     );
+    let _ = writeln!(
+        out,
+        "traversal {}: {} wide nodes, {:.2} MiB with triangle packets",
+        r.traversal.name(),
+        r.wide_nodes,
+        mib(r.wide_bytes)
+    );
     let _ = writeln!(out, "{} threads, median of {} frames after 1 warm-up:", r.threads, r.frames);
     kind(&mut out, "primary", &r.primary);
     kind(&mut out, "shadow", &r.shadow);
@@ -110,6 +120,18 @@ fn text_report(name: &str, r: &BenchReport) -> String {
          diffuse id sum {}",
         c.primary_hits, c.primary_id_sum, c.occluded, c.diffuse_hits, c.diffuse_id_sum
     );
+    if let Some(stats) = &r.stats {
+        let rays = [r.primary.rays, r.shadow.rays, r.diffuse.rays];
+        for ((label, st), n) in ["primary", "shadow", "diffuse"].iter().zip(stats).zip(rays) {
+            let per = |v: u64| if n > 0 { v as f64 / n as f64 } else { 0.0 };
+            let _ = writeln!(
+                out,
+                "stats {label:<8} {:>7.2} nodes {:>7.2} triangles per ray",
+                per(st.nodes),
+                per(st.prims)
+            );
+        }
+    }
     out
 }
 
@@ -134,6 +156,21 @@ fn json(name: &str, r: &BenchReport) -> String {
     let s = &r.setup;
     let c = &r.checksums;
     let v = |v: Vec3| format!("[{}, {}, {}]", g9(v.x), g9(v.y), g9(v.z));
+    // Totals over frame 0's rays of each kind, or null.
+    let stats = r.stats.map_or_else(
+        || "null".to_string(),
+        |s| {
+            let k = |t: &glint::accel::TraversalStats| {
+                format!("{{\"nodes\": {}, \"prims\": {}}}", t.nodes, t.prims)
+            };
+            format!(
+                "{{\"primary\": {}, \"shadow\": {}, \"diffuse\": {}}}",
+                k(&s[0]),
+                k(&s[1]),
+                k(&s[2])
+            )
+        },
+    );
     let kind = |k: &KindTiming| {
         format!(
             "{{\"rays\": {}, \"median_ms\": {:.4}, \"mrays_per_s\": {:.3}}}",
@@ -146,6 +183,7 @@ fn json(name: &str, r: &BenchReport) -> String {
         "{{\"mesh\": {}, \"triangles\": {}, \"width\": {}, \"height\": {}, \"fov\": {}, \
          \"camera\": {{\"position\": {}, \"target\": {}}}, \"light\": {}, \
          \"bvh\": {{\"build_ms\": {:.3}, \"nodes\": {}, \"bytes\": {}, \"mesh_bytes\": {}}}, \
+         \"traversal\": {}, \"wide\": {{\"nodes\": {}, \"bytes\": {}}}, \"stats\": {}, \
          \"threads\": {}, \"frames\": {}, \"primary\": {}, \"shadow\": {}, \"diffuse\": {}, \
          \"checksums\": {{\"primary_hits\": {}, \"primary_id_sum\": {}, \"occluded\": {}, \
          \"diffuse_hits\": {}, \"diffuse_id_sum\": {}}}}}\n",
@@ -161,6 +199,10 @@ fn json(name: &str, r: &BenchReport) -> String {
         r.bvh_nodes,
         r.bvh_bytes,
         r.mesh_bytes,
+        json_str(&r.traversal.name()),
+        r.wide_nodes,
+        r.wide_bytes,
+        stats,
         r.threads,
         r.frames,
         kind(&r.primary),

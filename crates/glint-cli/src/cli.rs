@@ -168,6 +168,29 @@ pub struct BenchArgs {
     /// Print the results as one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+
+    /// How the mesh is traversed: binary, or bvh4-ISA / bvh8-ISA with ISA one of baseline,
+    /// sse4.1, avx2, avx512. By default the fastest this CPU runs.
+    #[arg(long, value_name = "NAME", value_parser = parse_traversal)]
+    pub traversal: Option<glint::geometry::Traversal>,
+
+    /// Run the worker threads with flush-to-zero and denormals-are-zero.
+    #[arg(long)]
+    pub ftz: bool,
+
+    /// Also print node visits and triangle tests per ray of each kind.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// A traversal name, one this CPU can run.
+fn parse_traversal(text: &str) -> Result<glint::geometry::Traversal, String> {
+    let t = glint::geometry::Traversal::from_name(text)
+        .ok_or_else(|| format!("unknown traversal {text:?} (binary, bvh4-ISA, bvh8-ISA)"))?;
+    if !glint::geometry::Traversal::supported().contains(&t) {
+        return Err(format!("{text}: this CPU cannot run it"));
+    }
+    Ok(t)
 }
 
 /// `N` finite numbers separated by commas.

@@ -9,7 +9,8 @@
 //! writes it, without fused multiply-adds; the helpers below spell the order out rather
 //! than trust a vector library's `dot` or `length`.
 
-use crate::geometry::{Hit, Mesh, NO_PART};
+use crate::accel::{Observer, TraversalStats};
+use crate::geometry::{Hit, Mesh, NO_PART, Traversal};
 use crate::math::{Aabb, Ray, Vec3};
 use crate::obj::ObjMesh;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -29,11 +30,28 @@ pub struct BenchOptions {
     pub camera: Option<(Vec3, Vec3)>,
     /// The point light; `None` puts it above the mesh as the page says.
     pub light: Option<Vec3>,
+    /// The mesh's traversal; `None`: the fastest this CPU runs ([`Traversal::best`]).
+    pub traversal: Option<Traversal>,
+    /// Run the worker threads with flush-to-zero and denormals-are-zero
+    /// ([`crate::fp::enable_ftz_daz`]).
+    pub ftz: bool,
+    /// Also count node visits and triangle tests per ray of each kind (frame 0, one
+    /// thread, not timed).
+    pub stats: bool,
 }
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        BenchOptions { width: 512, height: 512, fov: 45.0, camera: None, light: None }
+        BenchOptions {
+            width: 512,
+            height: 512,
+            fov: 45.0,
+            camera: None,
+            light: None,
+            traversal: None,
+            ftz: false,
+            stats: false,
+        }
     }
 }
 
@@ -224,6 +242,16 @@ fn closest(mesh: &Mesh, ray: &Ray) -> Option<Hit> {
     mesh.intersect(ray, f32::INFINITY, NO_PART)
 }
 
+/// [`closest`] reporting to `obs`; `()` is plain [`Mesh::intersect`].
+#[inline(always)]
+fn closest_observed<O: Observer>(mesh: &Mesh, ray: &Ray, obs: &mut O) -> Option<Hit> {
+    if std::mem::size_of::<O>() == 0 {
+        // The observer counts nothing: the out-of-line call, as every other caller.
+        return closest(mesh, ray);
+    }
+    mesh.intersect_observed(ray, f32::INFINITY, NO_PART, obs)
+}
+
 /// The primary hits of every pixel, row-major.
 fn primary_hits(
     mesh: &Mesh,
@@ -268,7 +296,20 @@ pub fn cast(
     setup: &BenchSetup,
     hits: &[Option<PrimaryHit>],
     frame: u32,
+    rect: (u32, u32, u32, u32),
+) -> (u64, u64) {
+    cast_observed(kind, mesh, setup, hits, frame, rect, &mut ())
+}
+
+/// [`cast`], reporting every traversal's node visits and triangle tests to `obs`.
+pub fn cast_observed<O: Observer>(
+    kind: Kind,
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+    frame: u32,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
+    obs: &mut O,
 ) -> (u64, u64) {
     let (mut count, mut ids) = (0u64, 0u64);
     for y in y0..y1 {
@@ -276,7 +317,7 @@ pub fn cast(
             let primary = || hits.get((y * setup.width + x) as usize).copied().flatten();
             match kind {
                 Kind::Primary => {
-                    if let Some(h) = closest(mesh, &setup.primary(x, y)) {
+                    if let Some(h) = closest_observed(mesh, &setup.primary(x, y), obs) {
                         count += 1;
                         ids += u64::from(mesh.file_index(h.part));
                     }
@@ -284,12 +325,17 @@ pub fn cast(
                 Kind::Shadow => {
                     if let Some(p) = primary() {
                         let (ray, t_max) = setup.shadow(&p);
-                        count += u64::from(mesh.occluded(&ray, t_max, NO_PART));
+                        let blocked = if std::mem::size_of::<O>() == 0 {
+                            mesh.occluded(&ray, t_max, NO_PART)
+                        } else {
+                            mesh.occluded_observed(&ray, t_max, NO_PART, obs)
+                        };
+                        count += u64::from(blocked);
                     }
                 }
                 Kind::Diffuse => {
                     if let Some(p) = primary()
-                        && let Some(h) = closest(mesh, &setup.diffuse(&p, frame, x, y))
+                        && let Some(h) = closest_observed(mesh, &setup.diffuse(&p, frame, x, y), obs)
                     {
                         count += 1;
                         ids += u64::from(mesh.file_index(h.part));
@@ -335,6 +381,14 @@ pub struct BenchReport {
     pub shadow: KindTiming,
     pub diffuse: KindTiming,
     pub checksums: Checksums,
+    /// The traversal timed.
+    pub traversal: Traversal,
+    /// Bytes and nodes of its wide tree (0 for the binary one).
+    pub wide_bytes: usize,
+    pub wide_nodes: usize,
+    /// Per kind (primary, shadow, diffuse), node visits and triangle tests of frame 0
+    /// summed over its rays, when asked for.
+    pub stats: Option<[TraversalStats; 3]>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -359,9 +413,20 @@ pub fn run(
         })
         .collect();
     let build_s = median(builds.iter().map(|b| b.0).collect());
-    let mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
+    let mut mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
+    if let Some(t) = options.traversal {
+        mesh.set_traversal(t);
+    }
     let setup = BenchSetup::new(vertex_bounds(obj), options);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let ftz = options.ftz;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .start_handler(move |_| {
+            if ftz {
+                crate::fp::enable_ftz_daz();
+            }
+        })
+        .build()?;
     let threads = pool.current_num_threads();
 
     let (w, h) = (setup.width, setup.height);
@@ -428,6 +493,24 @@ pub fn run(
             diffuse_hits: sums[2].0,
             diffuse_id_sum: sums[2].1,
         },
+        traversal: mesh.traversal(),
+        wide_bytes: mesh.wide_memory(),
+        wide_nodes: mesh.wide_nodes(),
+        stats: options.stats.then(|| traversal_stats(&mesh, &setup, &hits)),
+    })
+}
+
+/// Node visits and triangle tests of every ray of frame 0, per kind.
+pub fn traversal_stats(
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+) -> [TraversalStats; 3] {
+    let all = (0, 0, setup.width, setup.height);
+    [Kind::Primary, Kind::Shadow, Kind::Diffuse].map(|kind| {
+        let mut stats = TraversalStats::default();
+        cast_observed(kind, mesh, setup, hits, 0, all, &mut stats);
+        stats
     })
 }
 

@@ -58,6 +58,13 @@ impl Node {
         Node { lo: b.min.extend(f32::from_bits(first)), hi: b.max.extend(f32::from_bits(count)) }
     }
 
+    /// A leaf of `count` slots from `first`, for tests that need a tree the build would
+    /// not make.
+    #[cfg(test)]
+    pub(crate) fn leaf_for_tests(b: Aabb, first: u32, count: u32) -> Node {
+        Node::new(b, first, count)
+    }
+
     /// Left child (inner node) or first item slot (leaf).
     #[inline(always)]
     pub fn first(&self) -> u32 {

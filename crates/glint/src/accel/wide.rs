@@ -357,7 +357,7 @@ impl<const N: usize> WideBvh<N> {
             }
         }
         let _ = isa;
-        closest(self, ray, t_max, skip, obs)
+        closest::<Portable, N, O>(self, ray, t_max, skip, obs)
     }
 
     /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
@@ -387,7 +387,7 @@ impl<const N: usize> WideBvh<N> {
             }
         }
         let _ = isa;
-        any(self, ray, t_max, skip, obs)
+        any::<Portable, N, O>(self, ray, t_max, skip, obs)
     }
 }
 
@@ -398,7 +398,7 @@ mod x86 {
     use super::*;
 
     macro_rules! paths {
-        ($closest:ident, $any:ident, $features:literal) => {
+        ($closest:ident, $any:ident, $kernels:ty, $features:literal) => {
             #[target_feature(enable = $features)]
             pub(super) unsafe fn $closest<const N: usize, O: Observer>(
                 bvh: &WideBvh<N>,
@@ -407,7 +407,7 @@ mod x86 {
                 skip: u32,
                 obs: &mut O,
             ) -> Option<Hit> {
-                closest(bvh, ray, t_max, skip, obs)
+                closest::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
             }
 
             #[target_feature(enable = $features)]
@@ -418,14 +418,269 @@ mod x86 {
                 skip: u32,
                 obs: &mut O,
             ) -> bool {
-                any(bvh, ray, t_max, skip, obs)
+                any::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
             }
         };
     }
 
-    paths!(closest_sse41, any_sse41, "sse4.1");
-    paths!(closest_avx2, any_avx2, "avx2,fma");
-    paths!(closest_avx512, any_avx512, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
+    paths!(closest_sse41, any_sse41, Sse, "sse4.1");
+    paths!(closest_avx2, any_avx2, Avx, "avx2,fma");
+    paths!(closest_avx512, any_avx512, Avx, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
+
+    #[cfg(target_arch = "x86")]
+    use std::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    /// SSE4.1 kernels: 4 lanes at a time (an 8-wide node in two halves).
+    pub(super) struct Sse;
+    /// AVX2 kernels: 8-wide nodes in one pass; packets as with SSE, VEX-encoded.
+    pub(super) struct Avx;
+
+    /// The slab test of 4 children from lane `at`, as `super::boxes` computes it.
+    #[inline(always)]
+    unsafe fn boxes4<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+        at: usize,
+    ) -> u32 {
+        unsafe {
+            let pick = |axis: usize, far: bool| {
+                let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
+                _mm_loadu_ps(a.as_ptr().add(at))
+            };
+            let t = |axis: usize, far: bool| {
+                _mm_mul_ps(
+                    _mm_sub_ps(pick(axis, far), _mm_set1_ps(p.o[axis])),
+                    _mm_set1_ps(p.inv_d[axis]),
+                )
+            };
+            let tn = _mm_max_ps(_mm_max_ps(t(0, false), t(1, false)), _mm_max_ps(t(2, false), _mm_setzero_ps()));
+            let tf = _mm_mul_ps(
+                _mm_min_ps(_mm_min_ps(t(0, true), t(1, true)), t(2, true)),
+                _mm_set1_ps(ROUND_UP),
+            );
+            _mm_storeu_ps(near.as_mut_ptr().add(at), tn);
+            let hit = _mm_and_ps(_mm_cmple_ps(tn, tf), _mm_cmplt_ps(tn, _mm_set1_ps(t_max)));
+            _mm_movemask_ps(hit) as u32
+        }
+    }
+
+    /// The packet test, as `super::packet` computes it, with an early exit when no lane
+    /// passes the edge test.
+    #[inline(always)]
+    unsafe fn packet4(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        unsafe {
+            let [kx, ky, kz] = p.shear.k;
+            let [sx, sy, sz] = p.shear.s;
+            let (nsx, nsy, sz) = (_mm_set1_ps(-sx), _mm_set1_ps(-sy), _mm_set1_ps(sz));
+            let (ox, oy, oz) =
+                (_mm_set1_ps(p.o[kx]), _mm_set1_ps(p.o[ky]), _mm_set1_ps(p.o[kz]));
+            let ld = |i: usize| _mm_load_ps(pk.v[i].as_ptr());
+            let shear = |vertex: usize| {
+                let qx = _mm_sub_ps(ld(3 * vertex + kx), ox);
+                let qy = _mm_sub_ps(ld(3 * vertex + ky), oy);
+                let qz = _mm_sub_ps(ld(3 * vertex + kz), oz);
+                (
+                    _mm_add_ps(qx, _mm_mul_ps(nsx, qz)),
+                    _mm_add_ps(qy, _mm_mul_ps(nsy, qz)),
+                    _mm_mul_ps(sz, qz),
+                )
+            };
+            let (ax, ay, az) = shear(0);
+            let (bx, by, bz) = shear(1);
+            let (cx, cy, cz) = shear(2);
+            let mut u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
+            let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
+            let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
+            let zero = _mm_setzero_ps();
+            let zeros = _mm_or_ps(
+                _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
+                _mm_cmpeq_ps(w, zero),
+            );
+            let zeros = _mm_movemask_ps(zeros) as u32;
+            if zeros != 0 {
+                // Rare: exact products for the lanes on an edge or a vertex.
+                let st = |x: __m128| {
+                    let mut a = [0.0f32; PACKET];
+                    _mm_storeu_ps(a.as_mut_ptr(), x);
+                    a
+                };
+                let (ax, ay, bx, by, cx, cy) = (st(ax), st(ay), st(bx), st(by), st(cx), st(cy));
+                let (mut uu, mut vv, mut ww) = (st(u), st(v), st(w));
+                for l in 0..PACKET {
+                    if zeros & (1 << l) != 0 {
+                        let e = |px: f32, py: f32, qx: f32, qy: f32| {
+                            (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
+                        };
+                        uu[l] = e(cx[l], cy[l], bx[l], by[l]);
+                        vv[l] = e(ax[l], ay[l], cx[l], cy[l]);
+                        ww[l] = e(bx[l], by[l], ax[l], ay[l]);
+                    }
+                }
+                u = _mm_loadu_ps(uu.as_ptr());
+                v = _mm_loadu_ps(vv.as_ptr());
+                w = _mm_loadu_ps(ww.as_ptr());
+            }
+            let neg = _mm_or_ps(
+                _mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)),
+                _mm_cmplt_ps(w, zero),
+            );
+            let pos = _mm_or_ps(
+                _mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)),
+                _mm_cmpgt_ps(w, zero),
+            );
+            let inside = _mm_andnot_ps(_mm_and_ps(neg, pos), _mm_castsi128_ps(_mm_set1_epi32(-1)));
+            if _mm_movemask_ps(inside) == 0 {
+                return (0, [0.0; PACKET], [0.0; PACKET], [0.0; PACKET]);
+            }
+            let det = _mm_add_ps(_mm_add_ps(u, v), w);
+            let ts = _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+            let inv = _mm_div_ps(_mm_set1_ps(1.0), det);
+            let t = _mm_mul_ps(ts, inv);
+            let slots = _mm_loadu_si128(pk.slot.as_ptr().cast());
+            let skipped = _mm_castsi128_ps(_mm_cmpeq_epi32(slots, _mm_set1_epi32(skip as i32)));
+            let ok = _mm_and_ps(
+                _mm_and_ps(inside, _mm_cmpneq_ps(det, zero)),
+                _mm_and_ps(_mm_cmpgt_ps(t, zero), _mm_cmplt_ps(t, _mm_set1_ps(t_max))),
+            );
+            let mask = _mm_movemask_ps(_mm_andnot_ps(skipped, ok)) as u32;
+            let mut out = ([0.0f32; PACKET], [0.0f32; PACKET], [0.0f32; PACKET]);
+            if mask != 0 {
+                _mm_storeu_ps(out.0.as_mut_ptr(), t);
+                _mm_storeu_ps(out.1.as_mut_ptr(), _mm_mul_ps(v, inv));
+                _mm_storeu_ps(out.2.as_mut_ptr(), _mm_mul_ps(w, inv));
+            }
+            (mask, out.0, out.1, out.2)
+        }
+    }
+
+    impl Kernels for Sse {
+        #[inline(always)]
+        unsafe fn boxes<const N: usize>(
+            node: &WideNode<N>,
+            p: &Prep,
+            t_max: f32,
+            near: &mut [f32; N],
+        ) -> u32 {
+            unsafe {
+                match N {
+                    4 => boxes4(node, p, t_max, near, 0),
+                    8 => boxes4(node, p, t_max, near, 0) | boxes4(node, p, t_max, near, 4) << 4,
+                    _ => super::boxes(node, p, t_max, near),
+                }
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn packet(
+            pk: &TriPacket,
+            p: &Prep,
+            t_max: f32,
+            skip: u32,
+        ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+            unsafe { packet4(pk, p, t_max, skip) }
+        }
+    }
+
+    impl Kernels for Avx {
+        #[inline(always)]
+        unsafe fn boxes<const N: usize>(
+            node: &WideNode<N>,
+            p: &Prep,
+            t_max: f32,
+            near: &mut [f32; N],
+        ) -> u32 {
+            if N != 8 {
+                return unsafe { Sse::boxes(node, p, t_max, near) };
+            }
+            unsafe {
+                let pick = |axis: usize, far: bool| {
+                    let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
+                    _mm256_loadu_ps(a.as_ptr())
+                };
+                let t = |axis: usize, far: bool| {
+                    _mm256_mul_ps(
+                        _mm256_sub_ps(pick(axis, far), _mm256_set1_ps(p.o[axis])),
+                        _mm256_set1_ps(p.inv_d[axis]),
+                    )
+                };
+                let tn = _mm256_max_ps(
+                    _mm256_max_ps(t(0, false), t(1, false)),
+                    _mm256_max_ps(t(2, false), _mm256_setzero_ps()),
+                );
+                let tf = _mm256_mul_ps(
+                    _mm256_min_ps(_mm256_min_ps(t(0, true), t(1, true)), t(2, true)),
+                    _mm256_set1_ps(ROUND_UP),
+                );
+                _mm256_storeu_ps(near.as_mut_ptr(), tn);
+                let hit = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(tn, _mm256_set1_ps(t_max)),
+                );
+                _mm256_movemask_ps(hit) as u32
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn packet(
+            pk: &TriPacket,
+            p: &Prep,
+            t_max: f32,
+            skip: u32,
+        ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+            unsafe { packet4(pk, p, t_max, skip) }
+        }
+    }
+}
+
+/// The two kernels of a traversal, one implementation per instruction set. `unsafe`:
+/// callable only where that instruction set is enabled.
+trait Kernels {
+    unsafe fn boxes<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32;
+    unsafe fn packet(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]);
+}
+
+/// The lane loops, for the build's baseline.
+struct Portable;
+
+impl Kernels for Portable {
+    #[inline(always)]
+    unsafe fn boxes<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32 {
+        boxes(node, p, t_max, near)
+    }
+
+    #[inline(always)]
+    unsafe fn packet(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        packet(pk, p, t_max, skip)
+    }
 }
 
 /// What a traversal needs of its ray, computed once.
@@ -574,7 +829,7 @@ fn lanes(slot: &[u32; PACKET]) -> u32 {
 
 /// The closest-hit traversal, nearest child first.
 #[inline(always)]
-fn closest<const N: usize, O: Observer>(
+fn closest<K: Kernels, const N: usize, O: Observer>(
     bvh: &WideBvh<N>,
     ray: &Ray,
     mut t_max: f32,
@@ -594,7 +849,8 @@ fn closest<const N: usize, O: Observer>(
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             obs.node();
-            let mut mask = boxes(node, &p, t_max, &mut near);
+            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
             match mask.count_ones() {
                 0 => {}
                 1 => {
@@ -628,7 +884,8 @@ fn closest<const N: usize, O: Observer>(
         } else {
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
-                let (mask, t, a, b) = packet(pk, &p, t_max, skip);
+                // SAFETY: as for `K::boxes`.
+                let (mask, t, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
                 if mask != 0 {
                     // The nearest lane; the first of equals, as a loop over the slots.
                     let mut lane = mask.trailing_zeros() as usize;
@@ -663,7 +920,7 @@ fn closest<const N: usize, O: Observer>(
 
 /// The any-hit traversal: stops at the first triangle hit.
 #[inline(always)]
-fn any<const N: usize, O: Observer>(
+fn any<K: Kernels, const N: usize, O: Observer>(
     bvh: &WideBvh<N>,
     ray: &Ray,
     t_max: f32,
@@ -682,7 +939,8 @@ fn any<const N: usize, O: Observer>(
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             obs.node();
-            let mut mask = boxes(node, &p, t_max, &mut near);
+            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
             if mask != 0 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -698,7 +956,8 @@ fn any<const N: usize, O: Observer>(
         } else {
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
-                if packet(pk, &p, t_max, skip).0 != 0 {
+                // SAFETY: as for `K::boxes`.
+                if unsafe { K::packet(pk, &p, t_max, skip) }.0 != 0 {
                     return true;
                 }
             }
@@ -709,5 +968,162 @@ fn any<const N: usize, O: Observer>(
         sp -= 1;
         // SAFETY: every slot below sp has been written.
         code = unsafe { stack[sp].assume_init() };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Mesh, NO_PART, Traversal};
+    use crate::test_rng::Rng;
+
+    fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
+        (0..n)
+            .map(|_| {
+                let c = rng.vec(spread);
+                [c + rng.vec(size), c + rng.vec(size), c + rng.vec(size)]
+            })
+            .collect()
+    }
+
+    /// The hit as bits, so that the comparison is exact.
+    fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+        h.map(|h| (h.t.to_bits(), h.a.to_bits(), h.b.to_bits(), h.part))
+    }
+
+    /// Every traversal this CPU runs finds, on random rays, exactly the binary BVH's
+    /// closest hit (distance, barycentrics, triangle) and any-hit answer, also when a
+    /// triangle is skipped; and the counts it reports are those of a real traversal.
+    #[test]
+    fn every_wide_path_agrees_with_the_binary_bvh() {
+        let mut rng = Rng(0x51ed_2701);
+        let traversals = Traversal::supported();
+        assert!(traversals.len() >= 3, "{traversals:?}");
+        for (n, size) in [(1, 2.0), (5, 1.0), (37, 1.0), (500, 0.6), (6000, 0.25)] {
+            let tris = soup(&mut rng, n, 10.0, size);
+            let mut mesh = Mesh::from_triangles(&tris);
+            let rays: Vec<(Ray, f32)> = (0..4000)
+                .map(|k| {
+                    let t_max = if k % 3 == 0 { f32::INFINITY } else { rng.next() * 20.0 };
+                    (Ray::new(rng.vec(15.0), rng.dir()), t_max)
+                })
+                .collect();
+            let reference: Vec<_> = rays
+                .iter()
+                .map(|(r, t)| {
+                    let h = mesh.intersect_binary(r, *t, NO_PART, &mut ());
+                    let skip = h.map_or(NO_PART, |h| h.part);
+                    (
+                        bits(h),
+                        mesh.occluded_binary(r, *t, NO_PART, &mut ()),
+                        bits(mesh.intersect_binary(r, *t, skip, &mut ())),
+                        skip,
+                    )
+                })
+                .collect();
+            let hits = reference.iter().filter(|r| r.0.is_some()).count();
+            assert!(n < 500 || hits > 80, "{n}: {hits} hits");
+            for &tr in &traversals {
+                assert_eq!(mesh.set_traversal(tr), tr);
+                let mut stats = TraversalStats::default();
+                for ((r, t), want) in rays.iter().zip(&reference) {
+                    let got = mesh.intersect_observed(r, *t, NO_PART, &mut stats);
+                    assert_eq!(bits(got), want.0, "{tr:?} {n} {r:?} {t}");
+                    assert_eq!(mesh.occluded(r, *t, NO_PART), want.1, "{tr:?} {n} {r:?}");
+                    assert_eq!(bits(mesh.intersect(r, *t, want.3)), want.2, "{tr:?} {n} skip");
+                }
+                // A hit needs at least one triangle test; a wide tree visits its root.
+                assert!(stats.prims >= hits as u64, "{tr:?} {stats:?}");
+                if tr != Traversal::Binary {
+                    assert!(stats.nodes >= rays.len() as u64, "{tr:?} {stats:?}");
+                }
+            }
+        }
+    }
+
+    /// The collapse keeps every triangle exactly once, inside the box of its lane, and
+    /// fills the nodes: no wide node of a tree this size has fewer than 2 children.
+    #[test]
+    fn collapse_keeps_every_triangle_in_its_boxes() {
+        let mut rng = Rng(99);
+        let tris = soup(&mut rng, 3000, 10.0, 0.5);
+        let mesh = Mesh::from_triangles(&tris);
+        let slot_tris: Vec<[Vec3; 3]> =
+            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        fn check<const N: usize>(w: &WideBvh<N>, tris: &[[Vec3; 3]]) {
+            let mut seen = vec![0u32; tris.len()];
+            let mut todo = vec![0usize];
+            let mut inner = 0;
+            while let Some(i) = todo.pop() {
+                let node = &w.nodes[i];
+                let used = node.child.iter().filter(|&&c| c != EMPTY).count();
+                assert!(used >= 2 || w.nodes.len() == 1, "node {i}: {used} children");
+                inner += 1;
+                for lane in 0..N {
+                    let c = node.child[lane];
+                    if c == EMPTY {
+                        continue;
+                    }
+                    let lo = Vec3::new(node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]);
+                    let hi = Vec3::new(node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]);
+                    if c & LEAF == 0 {
+                        todo.push(c as usize);
+                        continue;
+                    }
+                    for pk in &w.packets[leaf_packets(c)] {
+                        for l in 0..PACKET {
+                            if pk.slot[l] == u32::MAX {
+                                assert!(pk.v.iter().all(|a| a[l].is_nan()));
+                                continue;
+                            }
+                            let t = &tris[pk.slot[l] as usize];
+                            seen[pk.slot[l] as usize] += 1;
+                            for (k, v) in t.iter().enumerate() {
+                                assert!(v.cmpge(lo).all() && v.cmple(hi).all());
+                                for axis in 0..3 {
+                                    assert_eq!(pk.v[3 * k + axis][l], v[axis]);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            assert_eq!(inner, w.nodes.len(), "every node reachable once");
+            assert!(seen.iter().all(|&k| k == 1));
+        }
+        let w4 = WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        check(&w4, &slot_tris);
+        check(&w8, &slot_tris);
+        // Collapsing shrinks the node count by about the width.
+        let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
+        assert!(w4.nodes.len() * 2 < binary_inner, "{} {binary_inner}", w4.nodes.len());
+        assert!(w8.nodes.len() * 4 < binary_inner, "{} {binary_inner}", w8.nodes.len());
+    }
+
+    /// A leaf larger than a leaf code holds (the binary build makes one out of many
+    /// triangles with a single centroid, beyond its depth limit) is split into leaves
+    /// under extra nodes, and still found.
+    #[test]
+    fn oversized_leaves_are_split() {
+        // A stack of 100 triangles as one binary leaf, made by hand.
+        let tri = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+        let tris: Vec<[Vec3; 3]> =
+            (0..100).map(|k| tri.map(|v| v + Vec3::Z * (k as f32 * 0.01))).collect();
+        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.99) };
+        let leaf = super::super::bvh::Node::leaf_for_tests(bounds, 0, 100);
+        let bvh = Bvh { nodes: vec![leaf, Default::default()], order: (0..100).collect() };
+        let w = WideBvh::<4>::collapse(&bvh, &tris).unwrap();
+        assert!(w.nodes.len() > 1);
+        let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), -Vec3::Z);
+        for isa in Isa::ALL.into_iter().filter(|i| i.supported()) {
+            let h = w.intersect(isa, &ray, f32::INFINITY, NO_PART, &mut ()).unwrap();
+            // The top triangle, at z = 0.99.
+            assert_eq!(h.part, 99, "{isa:?}");
+            assert!((h.t - (5.0 - 0.99)).abs() < 1e-5);
+            let mut stats = TraversalStats::default();
+            assert!(w.occluded(isa, &ray, f32::INFINITY, NO_PART, &mut stats));
+            assert!(stats.prims >= 1);
+        }
     }
 }
