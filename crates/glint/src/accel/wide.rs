@@ -1126,4 +1126,316 @@ mod tests {
             assert!(stats.prims >= 1);
         }
     }
+
+    /// Packets of coherent rays (from one point through a small patch, and from points
+    /// of a patch toward one light) find exactly the hits of single rays on every path,
+    /// also for t_max bounds that differ per ray; incoherent packets fall back.
+    #[test]
+    fn packets_agree_with_single_rays() {
+        let mut rng = Rng(0x0bad_cafe);
+        let tris = soup(&mut rng, 4000, 10.0, 0.4);
+        let mut mesh = Mesh::from_triangles(&tris);
+        for &tr in &Traversal::supported() {
+            mesh.set_traversal(tr);
+            let (mut hit_count, mut blocked_count) = (0, 0);
+            for _ in 0..300 {
+                let eye = rng.vec(14.0);
+                let centre = rng.dir();
+                let n = 1 + (rng.next() * 16.0) as usize;
+                let rays: Vec<Ray> = (0..n)
+                    .map(|_| Ray::new(eye, (centre + rng.vec(0.05)).normalize()))
+                    .collect();
+                let mut hits = vec![None; n];
+                mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+                for (r, h) in rays.iter().zip(&hits) {
+                    assert_eq!(bits(*h), bits(mesh.intersect(r, f32::INFINITY, NO_PART)), "{tr:?}");
+                    hit_count += h.is_some() as usize;
+                }
+                // Shadow rays from a patch around a point toward a light.
+                let light = rng.vec(20.0);
+                let at = rng.vec(8.0);
+                let (rays, t_max): (Vec<Ray>, Vec<f32>) = (0..n)
+                    .map(|_| {
+                        let o = at + rng.vec(0.3);
+                        let to = light - o;
+                        (Ray::new(o, to.normalize()), to.length() * (0.5 + rng.next() * 0.5))
+                    })
+                    .unzip();
+                let mut blocked = vec![false; n];
+                mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked);
+                for ((r, t), b) in rays.iter().zip(&t_max).zip(&blocked) {
+                    assert_eq!(*b, mesh.occluded(r, *t, NO_PART), "{tr:?}");
+                    blocked_count += *b as usize;
+                }
+            }
+            assert!(hit_count > 200 && blocked_count > 100, "{tr:?} {hit_count} {blocked_count}");
+            // Incoherent rays (any direction): traced one by one, same answers.
+            let rays: Vec<Ray> = (0..40).map(|_| Ray::new(rng.vec(12.0), rng.dir())).collect();
+            let mut hits = vec![None; 40];
+            mesh.intersect_packet(&rays, 30.0, NO_PART, &mut hits);
+            for (r, h) in rays.iter().zip(&hits) {
+                assert_eq!(bits(*h), bits(mesh.intersect(r, 30.0, NO_PART)));
+            }
+        }
+    }
+}
+
+/// Most rays in one packet of [`WideBvh::intersect_packet`] / [`WideBvh::occluded_packet`].
+pub const MAX_PACKET_RAYS: usize = 16;
+
+/// A packet's rays as intervals: per axis the least and greatest origin coordinate and
+/// inverse direction. Built only when every ray's inverse direction has one sign per axis
+/// and is finite, so that the corner products below bound every ray's slab distances.
+struct Interval {
+    o_lo: [f32; 3],
+    o_hi: [f32; 3],
+    inv_lo: [f32; 3],
+    inv_hi: [f32; 3],
+    neg: [bool; 3],
+}
+
+impl Interval {
+    fn new(preps: &[Prep]) -> Option<Interval> {
+        let first = preps.first()?;
+        let mut iv = Interval {
+            o_lo: first.o,
+            o_hi: first.o,
+            inv_lo: first.inv_d,
+            inv_hi: first.inv_d,
+            neg: first.neg,
+        };
+        for p in preps {
+            for a in 0..3 {
+                if p.neg[a] != iv.neg[a] || !p.inv_d[a].is_finite() || !p.o[a].is_finite() {
+                    return None;
+                }
+                iv.o_lo[a] = iv.o_lo[a].min(p.o[a]);
+                iv.o_hi[a] = iv.o_hi[a].max(p.o[a]);
+                iv.inv_lo[a] = iv.inv_lo[a].min(p.inv_d[a]);
+                iv.inv_hi[a] = iv.inv_hi[a].max(p.inv_d[a]);
+            }
+        }
+        Some(iv)
+    }
+}
+
+/// The slab test of all children for a whole packet: bit `i` set unless no ray of the
+/// packet can enter child `i` before `t_max` (the packet's greatest). Exact bounds, no
+/// slack: a ray's `plane - o` lies between `plane - o_hi` and `plane - o_lo` (rounding is
+/// monotonic), its product with its inverse direction between the least and greatest of
+/// the four corner products, so its entry distance is at least the interval's and its
+/// exit distance (rounded up alike) at most the interval's.
+#[inline(always)]
+fn boxes_interval<const N: usize>(
+    node: &WideNode<N>,
+    iv: &Interval,
+    t_max: f32,
+    near: &mut [f32; N],
+) -> u32 {
+    let mut tn = [0.0f32; N];
+    let mut tf = [f32::INFINITY; N];
+    for axis in 0..3 {
+        let (np, fp) = if iv.neg[axis] {
+            (&node.hi[axis], &node.lo[axis])
+        } else {
+            (&node.lo[axis], &node.hi[axis])
+        };
+        let (olo, ohi, ilo, ihi) = (iv.o_lo[axis], iv.o_hi[axis], iv.inv_lo[axis], iv.inv_hi[axis]);
+        for i in 0..N {
+            let (q0, q1) = (np[i] - ohi, np[i] - olo);
+            let lo = min(min(q0 * ilo, q0 * ihi), min(q1 * ilo, q1 * ihi));
+            let (r0, r1) = (fp[i] - ohi, fp[i] - olo);
+            let hi = max(max(r0 * ilo, r0 * ihi), max(r1 * ilo, r1 * ihi));
+            tn[i] = max(tn[i], lo);
+            tf[i] = min(tf[i], hi);
+        }
+    }
+    let mut mask = 0;
+    for i in 0..N {
+        let far = tf[i] * ROUND_UP;
+        near[i] = tn[i];
+        mask |= u32::from(tn[i] <= far && tn[i] < t_max) << i;
+    }
+    mask
+}
+
+/// The leaves a packet reaches, nearest first by the packet's entry distance, with
+/// `leaf(code, t_max)` testing the packet's rays against a leaf and returning the
+/// packet's new greatest `t_max` (negative once every ray is done).
+#[inline(always)]
+fn packet_traverse<const N: usize>(
+    bvh: &WideBvh<N>,
+    iv: &Interval,
+    mut t_max: f32,
+    ordered: bool,
+    mut leaf: impl FnMut(u32, f32) -> f32,
+) {
+    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            let mut mask = boxes_interval(node, iv, t_max, &mut near);
+            if mask != 0 {
+                let base = sp;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let kv = key(near[i], node.child[i]);
+                    let mut j = sp;
+                    // SAFETY: slots base..sp were written above.
+                    while ordered && j > base && unsafe { stack[j - 1].assume_init() } < kv {
+                        stack[j] = stack[j - 1];
+                        j -= 1;
+                    }
+                    stack[j] = MaybeUninit::new(kv);
+                    sp += 1;
+                }
+                sp -= 1;
+                // SAFETY: written just above.
+                code = unsafe { stack[sp].assume_init() } as u32;
+                continue;
+            }
+        } else {
+            t_max = leaf(code, t_max);
+            if t_max < 0.0 {
+                return;
+            }
+        }
+        loop {
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            // SAFETY: every slot below sp has been written.
+            let kv = unsafe { stack[sp].assume_init() };
+            if f32::from_bits((kv >> 32) as u32) < t_max {
+                code = kv as u32;
+                break;
+            }
+        }
+    }
+}
+
+impl<const N: usize> WideBvh<N> {
+    /// The closest hits of up to [`MAX_PACKET_RAYS`] rays at once (`hits[k]` for
+    /// `rays[k]`, each within `(0, t_max)`, `skip` left out): the packet descends the tree
+    /// together, one interval box test per node for all its rays (exact bounds, so no
+    /// node a ray needs is culled), and each ray tests the triangles of the leaves reached
+    /// with its own distance bound. The hits are those [`WideBvh::intersect`] finds, but
+    /// for exact ties in distance. Packets whose rays point to both sides of an axis (or
+    /// along one) are traced ray by ray. Best for coherent rays: camera rays of a small
+    /// tile, shadow rays toward one light.
+    pub fn intersect_packet(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        hits: &mut [Option<Hit>],
+    ) {
+        let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
+        for h in hits[..n].iter_mut() {
+            *h = None;
+        }
+        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
+        let iv = match Interval::new(&preps) {
+            Some(iv) if !self.nodes.is_empty() => iv,
+            _ => {
+                for (h, r) in hits[..n].iter_mut().zip(rays) {
+                    *h = self.intersect(isa, r, t_max, skip, &mut ());
+                }
+                return;
+            }
+        };
+        let mut t = [t_max; MAX_PACKET_RAYS];
+        packet_traverse(self, &iv, t_max, true, |code, _| {
+            let mut greatest = 0.0f32;
+            for (k, p) in preps.iter().enumerate() {
+                for pk in &self.packets[leaf_packets(code)] {
+                    let (mask, tt, a, b) = leaf_test(isa, pk, p, t[k], skip);
+                    if mask != 0 {
+                        let mut lane = mask.trailing_zeros() as usize;
+                        let mut rest = mask & (mask - 1);
+                        while rest != 0 {
+                            let l = rest.trailing_zeros() as usize;
+                            rest &= rest - 1;
+                            if tt[l] < tt[lane] {
+                                lane = l;
+                            }
+                        }
+                        t[k] = tt[lane];
+                        hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
+                    }
+                }
+                greatest = greatest.max(t[k]);
+            }
+            greatest
+        });
+    }
+
+    /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
+    /// (`skip` left out), traced as a packet like [`WideBvh::intersect_packet`]; the
+    /// answers are exactly [`WideBvh::occluded`]'s.
+    pub fn occluded_packet(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        blocked: &mut [bool],
+    ) {
+        let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
+        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
+        let iv = match Interval::new(&preps) {
+            Some(iv) if !self.nodes.is_empty() => iv,
+            _ => {
+                for k in 0..n {
+                    blocked[k] = self.occluded(isa, &rays[k], t_max[k], skip, &mut ());
+                }
+                return;
+            }
+        };
+        for b in blocked[..n].iter_mut() {
+            *b = false;
+        }
+        let greatest = t_max[..n].iter().fold(0.0f32, |a, &b| a.max(b));
+        let mut left = n;
+        packet_traverse(self, &iv, greatest, false, |code, _| {
+            for (k, p) in preps.iter().enumerate() {
+                if blocked[k] {
+                    continue;
+                }
+                for pk in &self.packets[leaf_packets(code)] {
+                    if leaf_test(isa, pk, p, t_max[k], skip).0 != 0 {
+                        blocked[k] = true;
+                        left -= 1;
+                        break;
+                    }
+                }
+            }
+            if left == 0 { -1.0 } else { greatest }
+        });
+    }
+}
+
+/// One packet test on the best kernels `isa` allows.
+#[inline(always)]
+fn leaf_test(
+    isa: Isa,
+    pk: &TriPacket,
+    p: &Prep,
+    t_max: f32,
+    skip: u32,
+) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if isa >= Isa::Sse41 && isa.supported() {
+        // SAFETY: the SSE kernel needs SSE2 at most, present on every x86_64 CPU and
+        // implied by SSE4.1 on x86.
+        return unsafe { <x86::Sse as Kernels>::packet(pk, p, t_max, skip) };
+    }
+    let _ = isa;
+    packet(pk, p, t_max, skip)
 }

@@ -11,7 +11,7 @@
 //! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
 
 use super::{Hit, RayTri, SurfacePoint};
-use crate::accel::{Bvh, Isa, Observer, WideBvh};
+use crate::accel::{Bvh, Isa, MAX_PACKET_RAYS, Observer, WideBvh};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
 use glam::Vec2;
@@ -370,6 +370,47 @@ impl Mesh {
             (Wide::W8(w), Traversal::Bvh8(isa)) => w.occluded(isa, ray, t_max, skip, obs),
             (Wide::W4(w), Traversal::Bvh4(isa)) => w.occluded(isa, ray, t_max, skip, obs),
             _ => self.occluded_binary(ray, t_max, skip, obs),
+        }
+    }
+
+    /// The closest hits of a packet of coherent rays (`hits[k]` for `rays[k]`, up to
+    /// [`MAX_PACKET_RAYS`] of them; more are done in packets of that many), as
+    /// [`Mesh::intersect`] finds them but for exact ties in distance. Through the wide
+    /// tree with one interval box test per node for the whole packet; the binary
+    /// traversal does them ray by ray.
+    pub fn intersect_packet(&self, rays: &[Ray], t_max: f32, skip: u32, hits: &mut [Option<Hit>]) {
+        let n = rays.len().min(hits.len());
+        for (r, h) in rays[..n].chunks(MAX_PACKET_RAYS).zip(hits[..n].chunks_mut(MAX_PACKET_RAYS)) {
+            match (&self.wide, self.traversal) {
+                (Wide::W8(w), Traversal::Bvh8(isa)) => w.intersect_packet(isa, r, t_max, skip, h),
+                (Wide::W4(w), Traversal::Bvh4(isa)) => w.intersect_packet(isa, r, t_max, skip, h),
+                _ => {
+                    for (r, h) in r.iter().zip(h) {
+                        *h = self.intersect(r, t_max, skip);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether each ray of a packet is blocked within `(0, t_max[k])` (shadow rays toward
+    /// one light), exactly as [`Mesh::occluded`] answers, as [`Mesh::intersect_packet`].
+    pub fn occluded_packet(&self, rays: &[Ray], t_max: &[f32], skip: u32, blocked: &mut [bool]) {
+        let n = rays.len().min(t_max.len()).min(blocked.len());
+        let chunks = rays[..n]
+            .chunks(MAX_PACKET_RAYS)
+            .zip(t_max[..n].chunks(MAX_PACKET_RAYS))
+            .zip(blocked[..n].chunks_mut(MAX_PACKET_RAYS));
+        for ((r, t), b) in chunks {
+            match (&self.wide, self.traversal) {
+                (Wide::W8(w), Traversal::Bvh8(isa)) => w.occluded_packet(isa, r, t, skip, b),
+                (Wide::W4(w), Traversal::Bvh4(isa)) => w.occluded_packet(isa, r, t, skip, b),
+                _ => {
+                    for ((r, t), b) in r.iter().zip(t).zip(b) {
+                        *b = self.occluded(r, *t, skip);
+                    }
+                }
+            }
         }
     }
 
