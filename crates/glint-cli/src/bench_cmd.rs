@@ -78,7 +78,7 @@ fn text_report(name: &str, r: &BenchReport) -> String {
     let kind = |out: &mut String, label: &str, k: &KindTiming| {
         let _ = writeln!(
             out,
-            "{label:<8} {:>8.2} Mrays/s  ({} rays, median {:.2} ms)",
+            "{label:<15} {:>8.2} Mrays/s  ({} rays, median {:.2} ms)",
             k.mrays_per_s(),
             k.rays,
             k.median_s * 1e3
@@ -114,12 +114,16 @@ fn text_report(name: &str, r: &BenchReport) -> String {
     kind(&mut out, "primary", &r.primary);
     kind(&mut out, "shadow", &r.shadow);
     kind(&mut out, "diffuse", &r.diffuse);
+    kind(&mut out, "primary packets", &r.primary_packets);
+    kind(&mut out, "shadow packets", &r.shadow_packets);
     let _ = writeln!(
         out,
         "checksums: primary hits {}, primary id sum {}, occluded {}, diffuse hits {}, \
          diffuse id sum {}",
         c.primary_hits, c.primary_id_sum, c.occluded, c.diffuse_hits, c.diffuse_id_sum
     );
+    let (ph, pid, po) = r.packet_checksums;
+    let _ = writeln!(out, "packet checksums: primary hits {ph}, primary id sum {pid}, occluded {po}");
     if let Some(stats) = &r.stats {
         let rays = [r.primary.rays, r.shadow.rays, r.diffuse.rays];
         for ((label, st), n) in ["primary", "shadow", "diffuse"].iter().zip(stats).zip(rays) {
@@ -185,6 +189,8 @@ fn json(name: &str, r: &BenchReport) -> String {
          \"bvh\": {{\"build_ms\": {:.3}, \"nodes\": {}, \"bytes\": {}, \"mesh_bytes\": {}}}, \
          \"traversal\": {}, \"wide\": {{\"nodes\": {}, \"bytes\": {}}}, \"stats\": {}, \
          \"threads\": {}, \"frames\": {}, \"primary\": {}, \"shadow\": {}, \"diffuse\": {}, \
+         \"primary_packets\": {}, \"shadow_packets\": {}, \
+         \"packet_checksums\": {{\"primary_hits\": {}, \"primary_id_sum\": {}, \"occluded\": {}}}, \
          \"checksums\": {{\"primary_hits\": {}, \"primary_id_sum\": {}, \"occluded\": {}, \
          \"diffuse_hits\": {}, \"diffuse_id_sum\": {}}}}}\n",
         json_str(name),
@@ -208,6 +214,11 @@ fn json(name: &str, r: &BenchReport) -> String {
         kind(&r.primary),
         kind(&r.shadow),
         kind(&r.diffuse),
+        kind(&r.primary_packets),
+        kind(&r.shadow_packets),
+        r.packet_checksums.0,
+        r.packet_checksums.1,
+        r.packet_checksums.2,
         c.primary_hits,
         c.primary_id_sum,
         c.occluded,

@@ -347,6 +347,67 @@ pub fn cast_observed<O: Observer>(
     (count, ids)
 }
 
+/// Side of the pixel blocks traced as one packet (16 rays).
+pub const PACKET_SIDE: u32 = 4;
+
+/// [`cast`] for primary or shadow rays, traced as packets of the rays of each 4x4 block
+/// of pixels ([`Mesh::intersect_packet`], [`Mesh::occluded_packet`]); the same counts.
+/// Diffuse rays are not coherent: they go ray by ray.
+pub fn cast_packets(
+    kind: Kind,
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+    frame: u32,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+) -> (u64, u64) {
+    let (mut count, mut ids) = (0u64, 0u64);
+    let mut rays = Vec::with_capacity(16);
+    let mut t_max = Vec::with_capacity(16);
+    let mut found = [None; 16];
+    let mut blocked = [false; 16];
+    for by in (y0..y1).step_by(PACKET_SIDE as usize) {
+        for bx in (x0..x1).step_by(PACKET_SIDE as usize) {
+            rays.clear();
+            t_max.clear();
+            for y in by..(by + PACKET_SIDE).min(y1) {
+                for x in bx..(bx + PACKET_SIDE).min(x1) {
+                    match kind {
+                        Kind::Primary => rays.push(setup.primary(x, y)),
+                        Kind::Shadow => {
+                            if let Some(p) = hits.get((y * setup.width + x) as usize).copied().flatten() {
+                                let (r, t) = setup.shadow(&p);
+                                rays.push(r);
+                                t_max.push(t);
+                            }
+                        }
+                        Kind::Diffuse => {
+                            let (c, s) = cast(kind, mesh, setup, hits, frame, (x, y, x + 1, y + 1));
+                            count += c;
+                            ids += s;
+                        }
+                    }
+                }
+            }
+            match kind {
+                Kind::Primary => {
+                    mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut found[..rays.len()]);
+                    for h in found[..rays.len()].iter().flatten() {
+                        count += 1;
+                        ids += u64::from(mesh.file_index(h.part));
+                    }
+                }
+                Kind::Shadow => {
+                    mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked[..rays.len()]);
+                    count += blocked[..rays.len()].iter().filter(|&&b| b).count() as u64;
+                }
+                Kind::Diffuse => {}
+            }
+        }
+    }
+    (count, ids)
+}
+
 /// The timing of one kind of ray.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct KindTiming {
@@ -386,6 +447,11 @@ pub struct BenchReport {
     /// Bytes and nodes of its wide tree (0 for the binary one).
     pub wide_bytes: usize,
     pub wide_nodes: usize,
+    /// Primary and shadow rays traced as packets of 4x4 pixels ([`cast_packets`]).
+    pub primary_packets: KindTiming,
+    pub shadow_packets: KindTiming,
+    /// Their counts: primary hits, primary id sum, occluded (as in [`Checksums`]).
+    pub packet_checksums: (u64, u64, u64),
     /// Per kind (primary, shadow, diffuse), node visits and triangle tests of frame 0
     /// summed over its rays, when asked for.
     pub stats: Option<[TraversalStats; 3]>,
@@ -442,7 +508,7 @@ pub fn run(
     let tiles_x = w.div_ceil(TILE);
     let tiles = (tiles_x * h.div_ceil(TILE)) as usize;
     // One frame of one kind: tiles handed out one at a time from a shared counter.
-    let frame = |kind: Kind, index: u32| -> (f64, (u64, u64)) {
+    let frame = |kind: Kind, index: u32, packets: bool| -> (f64, (u64, u64)) {
         let next = AtomicUsize::new(0);
         let (count, ids) = (AtomicU64::new(0), AtomicU64::new(0));
         let start = Instant::now();
@@ -456,7 +522,11 @@ pub fn run(
                 let (tx, ty) = (t as u32 % tiles_x, t as u32 / tiles_x);
                 let (x0, y0) = (tx * TILE, ty * TILE);
                 let rect = (x0, y0, (x0 + TILE).min(w), (y0 + TILE).min(h));
-                let (dc, ds) = cast(kind, &mesh, &setup, &hits, index, rect);
+                let (dc, ds) = if packets {
+                    cast_packets(kind, &mesh, &setup, &hits, index, rect)
+                } else {
+                    cast(kind, &mesh, &setup, &hits, index, rect)
+                };
                 c += dc;
                 s += ds;
             }
@@ -469,10 +539,17 @@ pub fn run(
     let mut timings = [KindTiming::default(); 3];
     for (k, kind) in [Kind::Primary, Kind::Shadow, Kind::Diffuse].into_iter().enumerate() {
         // The warm-up frame is frame 0; its counts are the checksums.
-        sums[k] = frame(kind, 0).1;
-        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f).0).collect();
+        sums[k] = frame(kind, 0, false).1;
+        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f, false).0).collect();
         let rays = if kind == Kind::Primary { u64::from(w) * u64::from(h) } else { primary_count };
         timings[k] = KindTiming { rays, median_s: median(times) };
+    }
+    let mut packet_sums = [(0u64, 0u64); 2];
+    let mut packet_timings = [KindTiming::default(); 2];
+    for (k, kind) in [Kind::Primary, Kind::Shadow].into_iter().enumerate() {
+        packet_sums[k] = frame(kind, 0, true).1;
+        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f, true).0).collect();
+        packet_timings[k] = KindTiming { rays: timings[k].rays, median_s: median(times) };
     }
     Ok(BenchReport {
         triangles: obj.triangles.len(),
@@ -493,6 +570,9 @@ pub fn run(
             diffuse_hits: sums[2].0,
             diffuse_id_sum: sums[2].1,
         },
+        primary_packets: packet_timings[0],
+        shadow_packets: packet_timings[1],
+        packet_checksums: (packet_sums[0].0, packet_sums[0].1, packet_sums[1].0),
         traversal: mesh.traversal(),
         wide_bytes: mesh.wide_memory(),
         wide_nodes: mesh.wide_nodes(),
@@ -569,6 +649,7 @@ mod tests {
         // The timed run on two threads reproduces the checksums.
         let report = run(&obj, &options, 2, Some(2)).unwrap();
         assert_eq!(report.checksums, sums);
+        assert_eq!(report.packet_checksums, (sums.primary_hits, sums.primary_id_sum, sums.occluded));
         assert_eq!(report.primary.rays, 64 * 32);
         assert_eq!(report.shadow.rays, expected);
         assert_eq!(report.triangles, 2);
