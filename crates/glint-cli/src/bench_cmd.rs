@@ -123,7 +123,8 @@ fn text_report(name: &str, r: &BenchReport) -> String {
         c.primary_hits, c.primary_id_sum, c.occluded, c.diffuse_hits, c.diffuse_id_sum
     );
     let (ph, pid, po) = r.packet_checksums;
-    let _ = writeln!(out, "packet checksums: primary hits {ph}, primary id sum {pid}, occluded {po}");
+    let _ =
+        writeln!(out, "packet checksums: primary hits {ph}, primary id sum {pid}, occluded {po}");
     if let Some(stats) = &r.stats {
         let rays = [r.primary.rays, r.shadow.rays, r.diffuse.rays];
         for ((label, st), n) in ["primary", "shadow", "diffuse"].iter().zip(stats).zip(rays) {

@@ -335,7 +335,8 @@ pub fn cast_observed<O: Observer>(
                 }
                 Kind::Diffuse => {
                     if let Some(p) = primary()
-                        && let Some(h) = closest_observed(mesh, &setup.diffuse(&p, frame, x, y), obs)
+                        && let Some(h) =
+                            closest_observed(mesh, &setup.diffuse(&p, frame, x, y), obs)
                     {
                         count += 1;
                         ids += u64::from(mesh.file_index(h.part));
@@ -375,7 +376,9 @@ pub fn cast_packets(
                     match kind {
                         Kind::Primary => rays.push(setup.primary(x, y)),
                         Kind::Shadow => {
-                            if let Some(p) = hits.get((y * setup.width + x) as usize).copied().flatten() {
+                            if let Some(p) =
+                                hits.get((y * setup.width + x) as usize).copied().flatten()
+                            {
                                 let (r, t) = setup.shadow(&p);
                                 rays.push(r);
                                 t_max.push(t);
@@ -649,7 +652,10 @@ mod tests {
         // The timed run on two threads reproduces the checksums.
         let report = run(&obj, &options, 2, Some(2)).unwrap();
         assert_eq!(report.checksums, sums);
-        assert_eq!(report.packet_checksums, (sums.primary_hits, sums.primary_id_sum, sums.occluded));
+        assert_eq!(
+            report.packet_checksums,
+            (sums.primary_hits, sums.primary_id_sum, sums.occluded)
+        );
         assert_eq!(report.primary.rays, 64 * 32);
         assert_eq!(report.shadow.rays, expected);
         assert_eq!(report.triangles, 2);

@@ -6,4 +6,6 @@ mod wide;
 
 pub use bvh::{BINS, Bvh, Node};
 pub use sphere_packets::SpherePackets;
-pub use wide::{Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh, WideNode};
+pub use wide::{
+    Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh, WideNode,
+};

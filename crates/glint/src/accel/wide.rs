@@ -94,7 +94,12 @@ impl PartialEq for TriPacket {
     /// Bit for bit, so that NaN padding compares equal.
     fn eq(&self, other: &TriPacket) -> bool {
         self.slot == other.slot
-            && self.v.iter().flatten().zip(other.v.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits())
+            && self
+                .v
+                .iter()
+                .flatten()
+                .zip(other.v.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
     }
 }
 
@@ -178,7 +183,9 @@ impl Isa {
     /// The best path this CPU runs, found once.
     pub fn best() -> Isa {
         static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *BEST.get_or_init(|| Isa::ALL.into_iter().rev().find(|i| i.supported()).unwrap_or(Isa::Baseline))
+        *BEST.get_or_init(|| {
+            Isa::ALL.into_iter().rev().find(|i| i.supported()).unwrap_or(Isa::Baseline)
+        })
     }
 
     /// The widths of wide node that suit the path: 8 where registers are 8 lanes wide.
@@ -457,7 +464,10 @@ mod x86 {
                     _mm_set1_ps(p.inv_d[axis]),
                 )
             };
-            let tn = _mm_max_ps(_mm_max_ps(t(0, false), t(1, false)), _mm_max_ps(t(2, false), _mm_setzero_ps()));
+            let tn = _mm_max_ps(
+                _mm_max_ps(t(0, false), t(1, false)),
+                _mm_max_ps(t(2, false), _mm_setzero_ps()),
+            );
             let tf = _mm_mul_ps(
                 _mm_min_ps(_mm_min_ps(t(0, true), t(1, true)), t(2, true)),
                 _mm_set1_ps(ROUND_UP),
@@ -481,8 +491,7 @@ mod x86 {
             let [kx, ky, kz] = p.shear.k;
             let [sx, sy, sz] = p.shear.s;
             let (nsx, nsy, sz) = (_mm_set1_ps(-sx), _mm_set1_ps(-sy), _mm_set1_ps(sz));
-            let (ox, oy, oz) =
-                (_mm_set1_ps(p.o[kx]), _mm_set1_ps(p.o[ky]), _mm_set1_ps(p.o[kz]));
+            let (ox, oy, oz) = (_mm_set1_ps(p.o[kx]), _mm_set1_ps(p.o[ky]), _mm_set1_ps(p.o[kz]));
             let ld = |i: usize| _mm_load_ps(pk.v[i].as_ptr());
             let shear = |vertex: usize| {
                 let qx = _mm_sub_ps(ld(3 * vertex + kx), ox);
@@ -542,7 +551,8 @@ mod x86 {
                 return (0, [0.0; PACKET], [0.0; PACKET], [0.0; PACKET]);
             }
             let det = _mm_add_ps(_mm_add_ps(u, v), w);
-            let ts = _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+            let ts =
+                _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
             let inv = _mm_div_ps(_mm_set1_ps(1.0), det);
             let t = _mm_mul_ps(ts, inv);
             let slots = _mm_loadu_si128(pk.slot.as_ptr().cast());
@@ -971,215 +981,6 @@ fn any<K: Kernels, const N: usize, O: Observer>(
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::{Mesh, NO_PART, Traversal};
-    use crate::test_rng::Rng;
-
-    fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
-        (0..n)
-            .map(|_| {
-                let c = rng.vec(spread);
-                [c + rng.vec(size), c + rng.vec(size), c + rng.vec(size)]
-            })
-            .collect()
-    }
-
-    /// The hit as bits, so that the comparison is exact.
-    fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
-        h.map(|h| (h.t.to_bits(), h.a.to_bits(), h.b.to_bits(), h.part))
-    }
-
-    /// Every traversal this CPU runs finds, on random rays, exactly the binary BVH's
-    /// closest hit (distance, barycentrics, triangle) and any-hit answer, also when a
-    /// triangle is skipped; and the counts it reports are those of a real traversal.
-    #[test]
-    fn every_wide_path_agrees_with_the_binary_bvh() {
-        let mut rng = Rng(0x51ed_2701);
-        let traversals = Traversal::supported();
-        assert!(traversals.len() >= 3, "{traversals:?}");
-        for (n, size) in [(1, 2.0), (5, 1.0), (37, 1.0), (500, 0.6), (6000, 0.25)] {
-            let tris = soup(&mut rng, n, 10.0, size);
-            let mut mesh = Mesh::from_triangles(&tris);
-            let rays: Vec<(Ray, f32)> = (0..4000)
-                .map(|k| {
-                    let t_max = if k % 3 == 0 { f32::INFINITY } else { rng.next() * 20.0 };
-                    (Ray::new(rng.vec(15.0), rng.dir()), t_max)
-                })
-                .collect();
-            let reference: Vec<_> = rays
-                .iter()
-                .map(|(r, t)| {
-                    let h = mesh.intersect_binary(r, *t, NO_PART, &mut ());
-                    let skip = h.map_or(NO_PART, |h| h.part);
-                    (
-                        bits(h),
-                        mesh.occluded_binary(r, *t, NO_PART, &mut ()),
-                        bits(mesh.intersect_binary(r, *t, skip, &mut ())),
-                        skip,
-                    )
-                })
-                .collect();
-            let hits = reference.iter().filter(|r| r.0.is_some()).count();
-            assert!(n < 500 || hits > 80, "{n}: {hits} hits");
-            for &tr in &traversals {
-                assert_eq!(mesh.set_traversal(tr), tr);
-                let mut stats = TraversalStats::default();
-                for ((r, t), want) in rays.iter().zip(&reference) {
-                    let got = mesh.intersect_observed(r, *t, NO_PART, &mut stats);
-                    assert_eq!(bits(got), want.0, "{tr:?} {n} {r:?} {t}");
-                    assert_eq!(mesh.occluded(r, *t, NO_PART), want.1, "{tr:?} {n} {r:?}");
-                    assert_eq!(bits(mesh.intersect(r, *t, want.3)), want.2, "{tr:?} {n} skip");
-                }
-                // A hit needs at least one triangle test; a wide tree visits its root.
-                assert!(stats.prims >= hits as u64, "{tr:?} {stats:?}");
-                if tr != Traversal::Binary {
-                    assert!(stats.nodes >= rays.len() as u64, "{tr:?} {stats:?}");
-                }
-            }
-        }
-    }
-
-    /// The collapse keeps every triangle exactly once, inside the box of its lane, and
-    /// fills the nodes: no wide node of a tree this size has fewer than 2 children.
-    #[test]
-    fn collapse_keeps_every_triangle_in_its_boxes() {
-        let mut rng = Rng(99);
-        let tris = soup(&mut rng, 3000, 10.0, 0.5);
-        let mesh = Mesh::from_triangles(&tris);
-        let slot_tris: Vec<[Vec3; 3]> =
-            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
-        fn check<const N: usize>(w: &WideBvh<N>, tris: &[[Vec3; 3]]) {
-            let mut seen = vec![0u32; tris.len()];
-            let mut todo = vec![0usize];
-            let mut inner = 0;
-            while let Some(i) = todo.pop() {
-                let node = &w.nodes[i];
-                let used = node.child.iter().filter(|&&c| c != EMPTY).count();
-                assert!(used >= 2 || w.nodes.len() == 1, "node {i}: {used} children");
-                inner += 1;
-                for lane in 0..N {
-                    let c = node.child[lane];
-                    if c == EMPTY {
-                        continue;
-                    }
-                    let lo = Vec3::new(node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]);
-                    let hi = Vec3::new(node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]);
-                    if c & LEAF == 0 {
-                        todo.push(c as usize);
-                        continue;
-                    }
-                    for pk in &w.packets[leaf_packets(c)] {
-                        for l in 0..PACKET {
-                            if pk.slot[l] == u32::MAX {
-                                assert!(pk.v.iter().all(|a| a[l].is_nan()));
-                                continue;
-                            }
-                            let t = &tris[pk.slot[l] as usize];
-                            seen[pk.slot[l] as usize] += 1;
-                            for (k, v) in t.iter().enumerate() {
-                                assert!(v.cmpge(lo).all() && v.cmple(hi).all());
-                                for axis in 0..3 {
-                                    assert_eq!(pk.v[3 * k + axis][l], v[axis]);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            assert_eq!(inner, w.nodes.len(), "every node reachable once");
-            assert!(seen.iter().all(|&k| k == 1));
-        }
-        let w4 = WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap();
-        let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
-        check(&w4, &slot_tris);
-        check(&w8, &slot_tris);
-        // Collapsing shrinks the node count by about the width.
-        let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
-        assert!(w4.nodes.len() * 2 < binary_inner, "{} {binary_inner}", w4.nodes.len());
-        assert!(w8.nodes.len() * 4 < binary_inner, "{} {binary_inner}", w8.nodes.len());
-    }
-
-    /// A leaf larger than a leaf code holds (the binary build makes one out of many
-    /// triangles with a single centroid, beyond its depth limit) is split into leaves
-    /// under extra nodes, and still found.
-    #[test]
-    fn oversized_leaves_are_split() {
-        // A stack of 100 triangles as one binary leaf, made by hand.
-        let tri = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
-        let tris: Vec<[Vec3; 3]> =
-            (0..100).map(|k| tri.map(|v| v + Vec3::Z * (k as f32 * 0.01))).collect();
-        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.99) };
-        let leaf = super::super::bvh::Node::leaf_for_tests(bounds, 0, 100);
-        let bvh = Bvh { nodes: vec![leaf, Default::default()], order: (0..100).collect() };
-        let w = WideBvh::<4>::collapse(&bvh, &tris).unwrap();
-        assert!(w.nodes.len() > 1);
-        let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), -Vec3::Z);
-        for isa in Isa::ALL.into_iter().filter(|i| i.supported()) {
-            let h = w.intersect(isa, &ray, f32::INFINITY, NO_PART, &mut ()).unwrap();
-            // The top triangle, at z = 0.99.
-            assert_eq!(h.part, 99, "{isa:?}");
-            assert!((h.t - (5.0 - 0.99)).abs() < 1e-5);
-            let mut stats = TraversalStats::default();
-            assert!(w.occluded(isa, &ray, f32::INFINITY, NO_PART, &mut stats));
-            assert!(stats.prims >= 1);
-        }
-    }
-
-    /// Packets of coherent rays (from one point through a small patch, and from points
-    /// of a patch toward one light) find exactly the hits of single rays on every path,
-    /// also for t_max bounds that differ per ray; incoherent packets fall back.
-    #[test]
-    fn packets_agree_with_single_rays() {
-        let mut rng = Rng(0x0bad_cafe);
-        let tris = soup(&mut rng, 4000, 10.0, 0.4);
-        let mut mesh = Mesh::from_triangles(&tris);
-        for &tr in &Traversal::supported() {
-            mesh.set_traversal(tr);
-            let (mut hit_count, mut blocked_count) = (0, 0);
-            for _ in 0..300 {
-                let eye = rng.vec(14.0);
-                let centre = rng.dir();
-                let n = 1 + (rng.next() * 16.0) as usize;
-                let rays: Vec<Ray> = (0..n)
-                    .map(|_| Ray::new(eye, (centre + rng.vec(0.05)).normalize()))
-                    .collect();
-                let mut hits = vec![None; n];
-                mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
-                for (r, h) in rays.iter().zip(&hits) {
-                    assert_eq!(bits(*h), bits(mesh.intersect(r, f32::INFINITY, NO_PART)), "{tr:?}");
-                    hit_count += h.is_some() as usize;
-                }
-                // Shadow rays from a patch around a point toward a light.
-                let light = rng.vec(20.0);
-                let at = rng.vec(8.0);
-                let (rays, t_max): (Vec<Ray>, Vec<f32>) = (0..n)
-                    .map(|_| {
-                        let o = at + rng.vec(0.3);
-                        let to = light - o;
-                        (Ray::new(o, to.normalize()), to.length() * (0.5 + rng.next() * 0.5))
-                    })
-                    .unzip();
-                let mut blocked = vec![false; n];
-                mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked);
-                for ((r, t), b) in rays.iter().zip(&t_max).zip(&blocked) {
-                    assert_eq!(*b, mesh.occluded(r, *t, NO_PART), "{tr:?}");
-                    blocked_count += *b as usize;
-                }
-            }
-            assert!(hit_count > 200 && blocked_count > 100, "{tr:?} {hit_count} {blocked_count}");
-            // Incoherent rays (any direction): traced one by one, same answers.
-            let rays: Vec<Ray> = (0..40).map(|_| Ray::new(rng.vec(12.0), rng.dir())).collect();
-            let mut hits = vec![None; 40];
-            mesh.intersect_packet(&rays, 30.0, NO_PART, &mut hits);
-            for (r, h) in rays.iter().zip(&hits) {
-                assert_eq!(bits(*h), bits(mesh.intersect(r, 30.0, NO_PART)));
-            }
-        }
-    }
-}
-
 /// Most rays in one packet of [`WideBvh::intersect_packet`] / [`WideBvh::occluded_packet`].
 pub const MAX_PACKET_RAYS: usize = 16;
 
@@ -1438,4 +1239,212 @@ fn leaf_test(
     }
     let _ = isa;
     packet(pk, p, t_max, skip)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Mesh, NO_PART, Traversal};
+    use crate::test_rng::Rng;
+
+    fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
+        (0..n)
+            .map(|_| {
+                let c = rng.vec(spread);
+                [c + rng.vec(size), c + rng.vec(size), c + rng.vec(size)]
+            })
+            .collect()
+    }
+
+    /// The hit as bits, so that the comparison is exact.
+    fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+        h.map(|h| (h.t.to_bits(), h.a.to_bits(), h.b.to_bits(), h.part))
+    }
+
+    /// Every traversal this CPU runs finds, on random rays, exactly the binary BVH's
+    /// closest hit (distance, barycentrics, triangle) and any-hit answer, also when a
+    /// triangle is skipped; and the counts it reports are those of a real traversal.
+    #[test]
+    fn every_wide_path_agrees_with_the_binary_bvh() {
+        let mut rng = Rng(0x51ed_2701);
+        let traversals = Traversal::supported();
+        assert!(traversals.len() >= 3, "{traversals:?}");
+        for (n, size) in [(1, 2.0), (5, 1.0), (37, 1.0), (500, 0.6), (6000, 0.25)] {
+            let tris = soup(&mut rng, n, 10.0, size);
+            let mut mesh = Mesh::from_triangles(&tris);
+            let rays: Vec<(Ray, f32)> = (0..4000)
+                .map(|k| {
+                    let t_max = if k % 3 == 0 { f32::INFINITY } else { rng.next() * 20.0 };
+                    (Ray::new(rng.vec(15.0), rng.dir()), t_max)
+                })
+                .collect();
+            let reference: Vec<_> = rays
+                .iter()
+                .map(|(r, t)| {
+                    let h = mesh.intersect_binary(r, *t, NO_PART, &mut ());
+                    let skip = h.map_or(NO_PART, |h| h.part);
+                    (
+                        bits(h),
+                        mesh.occluded_binary(r, *t, NO_PART, &mut ()),
+                        bits(mesh.intersect_binary(r, *t, skip, &mut ())),
+                        skip,
+                    )
+                })
+                .collect();
+            let hits = reference.iter().filter(|r| r.0.is_some()).count();
+            assert!(n < 500 || hits > 80, "{n}: {hits} hits");
+            for &tr in &traversals {
+                assert_eq!(mesh.set_traversal(tr), tr);
+                let mut stats = TraversalStats::default();
+                for ((r, t), want) in rays.iter().zip(&reference) {
+                    let got = mesh.intersect_observed(r, *t, NO_PART, &mut stats);
+                    assert_eq!(bits(got), want.0, "{tr:?} {n} {r:?} {t}");
+                    assert_eq!(mesh.occluded(r, *t, NO_PART), want.1, "{tr:?} {n} {r:?}");
+                    assert_eq!(bits(mesh.intersect(r, *t, want.3)), want.2, "{tr:?} {n} skip");
+                }
+                // A hit needs at least one triangle test; a wide tree visits its root.
+                assert!(stats.prims >= hits as u64, "{tr:?} {stats:?}");
+                if tr != Traversal::Binary {
+                    assert!(stats.nodes >= rays.len() as u64, "{tr:?} {stats:?}");
+                }
+            }
+        }
+    }
+
+    /// The collapse keeps every triangle exactly once, inside the box of its lane, and
+    /// fills the nodes: no wide node of a tree this size has fewer than 2 children.
+    #[test]
+    fn collapse_keeps_every_triangle_in_its_boxes() {
+        let mut rng = Rng(99);
+        let tris = soup(&mut rng, 3000, 10.0, 0.5);
+        let mesh = Mesh::from_triangles(&tris);
+        let slot_tris: Vec<[Vec3; 3]> =
+            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        fn check<const N: usize>(w: &WideBvh<N>, tris: &[[Vec3; 3]]) {
+            let mut seen = vec![0u32; tris.len()];
+            let mut todo = vec![0usize];
+            let mut inner = 0;
+            while let Some(i) = todo.pop() {
+                let node = &w.nodes[i];
+                let used = node.child.iter().filter(|&&c| c != EMPTY).count();
+                assert!(used >= 2 || w.nodes.len() == 1, "node {i}: {used} children");
+                inner += 1;
+                for lane in 0..N {
+                    let c = node.child[lane];
+                    if c == EMPTY {
+                        continue;
+                    }
+                    let lo = Vec3::new(node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]);
+                    let hi = Vec3::new(node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]);
+                    if c & LEAF == 0 {
+                        todo.push(c as usize);
+                        continue;
+                    }
+                    for pk in &w.packets[leaf_packets(c)] {
+                        for l in 0..PACKET {
+                            if pk.slot[l] == u32::MAX {
+                                assert!(pk.v.iter().all(|a| a[l].is_nan()));
+                                continue;
+                            }
+                            let t = &tris[pk.slot[l] as usize];
+                            seen[pk.slot[l] as usize] += 1;
+                            for (k, v) in t.iter().enumerate() {
+                                assert!(v.cmpge(lo).all() && v.cmple(hi).all());
+                                for axis in 0..3 {
+                                    assert_eq!(pk.v[3 * k + axis][l], v[axis]);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            assert_eq!(inner, w.nodes.len(), "every node reachable once");
+            assert!(seen.iter().all(|&k| k == 1));
+        }
+        let w4 = WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        check(&w4, &slot_tris);
+        check(&w8, &slot_tris);
+        // Collapsing shrinks the node count by about the width.
+        let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
+        assert!(w4.nodes.len() * 2 < binary_inner, "{} {binary_inner}", w4.nodes.len());
+        assert!(w8.nodes.len() * 4 < binary_inner, "{} {binary_inner}", w8.nodes.len());
+    }
+
+    /// A leaf larger than a leaf code holds (the binary build makes one out of many
+    /// triangles with a single centroid, beyond its depth limit) is split into leaves
+    /// under extra nodes, and still found.
+    #[test]
+    fn oversized_leaves_are_split() {
+        // A stack of 100 triangles as one binary leaf, made by hand.
+        let tri = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+        let tris: Vec<[Vec3; 3]> =
+            (0..100).map(|k| tri.map(|v| v + Vec3::Z * (k as f32 * 0.01))).collect();
+        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.99) };
+        let leaf = super::super::bvh::Node::leaf_for_tests(bounds, 0, 100);
+        let bvh = Bvh { nodes: vec![leaf, Default::default()], order: (0..100).collect() };
+        let w = WideBvh::<4>::collapse(&bvh, &tris).unwrap();
+        assert!(w.nodes.len() > 1);
+        let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), -Vec3::Z);
+        for isa in Isa::ALL.into_iter().filter(|i| i.supported()) {
+            let h = w.intersect(isa, &ray, f32::INFINITY, NO_PART, &mut ()).unwrap();
+            // The top triangle, at z = 0.99.
+            assert_eq!(h.part, 99, "{isa:?}");
+            assert!((h.t - (5.0 - 0.99)).abs() < 1e-5);
+            let mut stats = TraversalStats::default();
+            assert!(w.occluded(isa, &ray, f32::INFINITY, NO_PART, &mut stats));
+            assert!(stats.prims >= 1);
+        }
+    }
+
+    /// Packets of coherent rays (from one point through a small patch, and from points
+    /// of a patch toward one light) find exactly the hits of single rays on every path,
+    /// also for t_max bounds that differ per ray; incoherent packets fall back.
+    #[test]
+    fn packets_agree_with_single_rays() {
+        let mut rng = Rng(0x0bad_cafe);
+        let tris = soup(&mut rng, 4000, 10.0, 0.4);
+        let mut mesh = Mesh::from_triangles(&tris);
+        for &tr in &Traversal::supported() {
+            mesh.set_traversal(tr);
+            let (mut hit_count, mut blocked_count) = (0, 0);
+            for _ in 0..300 {
+                let eye = rng.vec(14.0);
+                let centre = rng.dir();
+                let n = 1 + (rng.next() * 16.0) as usize;
+                let rays: Vec<Ray> =
+                    (0..n).map(|_| Ray::new(eye, (centre + rng.vec(0.05)).normalize())).collect();
+                let mut hits = vec![None; n];
+                mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+                for (r, h) in rays.iter().zip(&hits) {
+                    assert_eq!(bits(*h), bits(mesh.intersect(r, f32::INFINITY, NO_PART)), "{tr:?}");
+                    hit_count += h.is_some() as usize;
+                }
+                // Shadow rays from a patch around a point toward a light.
+                let light = rng.vec(20.0);
+                let at = rng.vec(8.0);
+                let (rays, t_max): (Vec<Ray>, Vec<f32>) = (0..n)
+                    .map(|_| {
+                        let o = at + rng.vec(0.3);
+                        let to = light - o;
+                        (Ray::new(o, to.normalize()), to.length() * (0.5 + rng.next() * 0.5))
+                    })
+                    .unzip();
+                let mut blocked = vec![false; n];
+                mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked);
+                for ((r, t), b) in rays.iter().zip(&t_max).zip(&blocked) {
+                    assert_eq!(*b, mesh.occluded(r, *t, NO_PART), "{tr:?}");
+                    blocked_count += *b as usize;
+                }
+            }
+            assert!(hit_count > 200 && blocked_count > 100, "{tr:?} {hit_count} {blocked_count}");
+            // Incoherent rays (any direction): traced one by one, same answers.
+            let rays: Vec<Ray> = (0..40).map(|_| Ray::new(rng.vec(12.0), rng.dir())).collect();
+            let mut hits = vec![None; 40];
+            mesh.intersect_packet(&rays, 30.0, NO_PART, &mut hits);
+            for (r, h) in rays.iter().zip(&hits) {
+                assert_eq!(bits(*h), bits(mesh.intersect(r, 30.0, NO_PART)));
+            }
+        }
+    }
 }
