@@ -50,6 +50,9 @@ const LEAF: u32 = 1 << 31;
 const LEAF_PACKETS_SHIFT: u32 = 28;
 const MAX_LEAF_PACKETS: usize = 7;
 const MAX_PACKETS: usize = 1 << LEAF_PACKETS_SHIFT;
+/// Most wide nodes: a packet traversal names a leaf by its parent and lane, `parent << 3 |
+/// lane`, below [`LEAF`].
+const MAX_NODES: usize = 1 << 28;
 
 /// The conservative rounding of the slab test's exit distance, as in [`Bvh`].
 const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
@@ -262,7 +265,7 @@ impl<const N: usize> WideBvh<N> {
                     out.leaf(&kn.bounds(), kn.first() as usize, kn.count() as usize, tris, depth)?
                 } else {
                     let index = out.nodes.len();
-                    if index >= LEAF as usize {
+                    if index >= MAX_NODES {
                         return None;
                     }
                     out.nodes.push(WideNode::EMPTY);
@@ -311,7 +314,7 @@ impl<const N: usize> WideBvh<N> {
             }
             return Some(LEAF | ((packets as u32) << LEAF_PACKETS_SHIFT) | start as u32);
         }
-        if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= LEAF as usize {
+        if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= MAX_NODES {
             return None;
         }
         let index = self.nodes.len();
@@ -1061,15 +1064,15 @@ fn boxes_interval<const N: usize>(
 }
 
 /// The leaves a packet reaches, nearest first by the packet's entry distance, with
-/// `leaf(code, t_max)` testing the packet's rays against a leaf and returning the
-/// packet's new greatest `t_max` (negative once every ray is done).
+/// `leaf(parent, lane)` testing the packet's rays against the leaf in that lane of that
+/// node and returning the packet's new greatest `t_max` (negative once every ray is done).
 #[inline(always)]
 fn packet_traverse<const N: usize>(
     bvh: &WideBvh<N>,
     iv: &Interval,
     mut t_max: f32,
     ordered: bool,
-    mut leaf: impl FnMut(u32, f32) -> f32,
+    mut leaf: impl FnMut(&WideNode<N>, usize) -> f32,
 ) {
     let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
     let mut sp = 0usize;
@@ -1084,7 +1087,11 @@ fn packet_traverse<const N: usize>(
                 while mask != 0 {
                     let i = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    let kv = key(near[i], node.child[i]);
+                    // A leaf goes by its parent and lane, so that each ray can test
+                    // the leaf's box before its triangles.
+                    let c = node.child[i];
+                    let c = if c & LEAF != 0 { LEAF | (code << 3) | i as u32 } else { c };
+                    let kv = key(near[i], c);
                     let mut j = sp;
                     // SAFETY: slots base..sp were written above.
                     while ordered && j > base && unsafe { stack[j - 1].assume_init() } < kv {
@@ -1100,7 +1107,8 @@ fn packet_traverse<const N: usize>(
                 continue;
             }
         } else {
-            t_max = leaf(code, t_max);
+            let (parent, lane) = (((code & !LEAF) >> 3) as usize, (code & 7) as usize);
+            t_max = leaf(&bvh.nodes[parent], lane);
             if t_max < 0.0 {
                 return;
             }
@@ -1152,9 +1160,14 @@ impl<const N: usize> WideBvh<N> {
             }
         };
         let mut t = [t_max; MAX_PACKET_RAYS];
-        packet_traverse(self, &iv, t_max, true, |code, _| {
+        packet_traverse(self, &iv, t_max, true, |node, lane| {
+            let code = node.child[lane];
             let mut greatest = 0.0f32;
             for (k, p) in preps.iter().enumerate() {
+                if !enters(node, lane, p, t[k]) {
+                    greatest = greatest.max(t[k]);
+                    continue;
+                }
                 for pk in &self.packets[leaf_packets(code)] {
                     let (mask, tt, a, b) = leaf_test(isa, pk, p, t[k], skip);
                     if mask != 0 {
@@ -1204,9 +1217,10 @@ impl<const N: usize> WideBvh<N> {
         }
         let greatest = t_max[..n].iter().fold(0.0f32, |a, &b| a.max(b));
         let mut left = n;
-        packet_traverse(self, &iv, greatest, false, |code, _| {
+        packet_traverse(self, &iv, greatest, false, |node, lane| {
+            let code = node.child[lane];
             for (k, p) in preps.iter().enumerate() {
-                if blocked[k] {
+                if blocked[k] || !enters(node, lane, p, t_max[k]) {
                     continue;
                 }
                 for pk in &self.packets[leaf_packets(code)] {
@@ -1220,6 +1234,18 @@ impl<const N: usize> WideBvh<N> {
             if left == 0 { -1.0 } else { greatest }
         });
     }
+}
+
+/// Whether the ray enters the box of child `lane` before `t_max`: [`boxes`] for one lane.
+#[inline(always)]
+fn enters<const N: usize>(node: &WideNode<N>, lane: usize, p: &Prep, t_max: f32) -> bool {
+    let side = |axis: usize, far: bool| {
+        let v = if p.neg[axis] != far { node.hi[axis][lane] } else { node.lo[axis][lane] };
+        (v - p.o[axis]) * p.inv_d[axis]
+    };
+    let tn = max(max(side(0, false), side(1, false)), max(side(2, false), 0.0));
+    let tf = min(min(side(0, true), side(1, true)), side(2, true)) * ROUND_UP;
+    tn <= tf && tn < t_max
 }
 
 /// One packet test on the best kernels `isa` allows.
