@@ -9,7 +9,8 @@
 //! writes it, without fused multiply-adds; the helpers below spell the order out rather
 //! than trust a vector library's `dot` or `length`.
 
-use crate::geometry::{Hit, Mesh, NO_PART};
+use crate::accel::{Observer, TraversalStats};
+use crate::geometry::{Hit, Mesh, NO_PART, Traversal};
 use crate::math::{Aabb, Ray, Vec3};
 use crate::obj::ObjMesh;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -29,11 +30,28 @@ pub struct BenchOptions {
     pub camera: Option<(Vec3, Vec3)>,
     /// The point light; `None` puts it above the mesh as the page says.
     pub light: Option<Vec3>,
+    /// The mesh's traversal; `None`: the fastest this CPU runs ([`Traversal::best`]).
+    pub traversal: Option<Traversal>,
+    /// Run the worker threads with flush-to-zero and denormals-are-zero
+    /// ([`crate::fp::enable_ftz_daz`]).
+    pub ftz: bool,
+    /// Also count node visits and triangle tests per ray of each kind (frame 0, one
+    /// thread, not timed).
+    pub stats: bool,
 }
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        BenchOptions { width: 512, height: 512, fov: 45.0, camera: None, light: None }
+        BenchOptions {
+            width: 512,
+            height: 512,
+            fov: 45.0,
+            camera: None,
+            light: None,
+            traversal: None,
+            ftz: false,
+            stats: false,
+        }
     }
 }
 
@@ -224,6 +242,16 @@ fn closest(mesh: &Mesh, ray: &Ray) -> Option<Hit> {
     mesh.intersect(ray, f32::INFINITY, NO_PART)
 }
 
+/// [`closest`] reporting to `obs`; `()` is plain [`Mesh::intersect`].
+#[inline(always)]
+fn closest_observed<O: Observer>(mesh: &Mesh, ray: &Ray, obs: &mut O) -> Option<Hit> {
+    if std::mem::size_of::<O>() == 0 {
+        // The observer counts nothing: the out-of-line call, as every other caller.
+        return closest(mesh, ray);
+    }
+    mesh.intersect_observed(ray, f32::INFINITY, NO_PART, obs)
+}
+
 /// The primary hits of every pixel, row-major.
 fn primary_hits(
     mesh: &Mesh,
@@ -268,7 +296,20 @@ pub fn cast(
     setup: &BenchSetup,
     hits: &[Option<PrimaryHit>],
     frame: u32,
+    rect: (u32, u32, u32, u32),
+) -> (u64, u64) {
+    cast_observed(kind, mesh, setup, hits, frame, rect, &mut ())
+}
+
+/// [`cast`], reporting every traversal's node visits and triangle tests to `obs`.
+pub fn cast_observed<O: Observer>(
+    kind: Kind,
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+    frame: u32,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
+    obs: &mut O,
 ) -> (u64, u64) {
     let (mut count, mut ids) = (0u64, 0u64);
     for y in y0..y1 {
@@ -276,7 +317,7 @@ pub fn cast(
             let primary = || hits.get((y * setup.width + x) as usize).copied().flatten();
             match kind {
                 Kind::Primary => {
-                    if let Some(h) = closest(mesh, &setup.primary(x, y)) {
+                    if let Some(h) = closest_observed(mesh, &setup.primary(x, y), obs) {
                         count += 1;
                         ids += u64::from(mesh.file_index(h.part));
                     }
@@ -284,17 +325,86 @@ pub fn cast(
                 Kind::Shadow => {
                     if let Some(p) = primary() {
                         let (ray, t_max) = setup.shadow(&p);
-                        count += u64::from(mesh.occluded(&ray, t_max, NO_PART));
+                        let blocked = if std::mem::size_of::<O>() == 0 {
+                            mesh.occluded(&ray, t_max, NO_PART)
+                        } else {
+                            mesh.occluded_observed(&ray, t_max, NO_PART, obs)
+                        };
+                        count += u64::from(blocked);
                     }
                 }
                 Kind::Diffuse => {
                     if let Some(p) = primary()
-                        && let Some(h) = closest(mesh, &setup.diffuse(&p, frame, x, y))
+                        && let Some(h) =
+                            closest_observed(mesh, &setup.diffuse(&p, frame, x, y), obs)
                     {
                         count += 1;
                         ids += u64::from(mesh.file_index(h.part));
                     }
                 }
+            }
+        }
+    }
+    (count, ids)
+}
+
+/// Side of the pixel blocks traced as one packet (16 rays).
+pub const PACKET_SIDE: u32 = 4;
+
+/// [`cast`] for primary or shadow rays, traced as packets of the rays of each 4x4 block
+/// of pixels ([`Mesh::intersect_packet`], [`Mesh::occluded_packet`]); the same counts.
+/// Diffuse rays are not coherent: they go ray by ray.
+pub fn cast_packets(
+    kind: Kind,
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+    frame: u32,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+) -> (u64, u64) {
+    let (mut count, mut ids) = (0u64, 0u64);
+    let mut rays = Vec::with_capacity(16);
+    let mut t_max = Vec::with_capacity(16);
+    let mut found = [None; 16];
+    let mut blocked = [false; 16];
+    for by in (y0..y1).step_by(PACKET_SIDE as usize) {
+        for bx in (x0..x1).step_by(PACKET_SIDE as usize) {
+            rays.clear();
+            t_max.clear();
+            for y in by..(by + PACKET_SIDE).min(y1) {
+                for x in bx..(bx + PACKET_SIDE).min(x1) {
+                    match kind {
+                        Kind::Primary => rays.push(setup.primary(x, y)),
+                        Kind::Shadow => {
+                            if let Some(p) =
+                                hits.get((y * setup.width + x) as usize).copied().flatten()
+                            {
+                                let (r, t) = setup.shadow(&p);
+                                rays.push(r);
+                                t_max.push(t);
+                            }
+                        }
+                        Kind::Diffuse => {
+                            let (c, s) = cast(kind, mesh, setup, hits, frame, (x, y, x + 1, y + 1));
+                            count += c;
+                            ids += s;
+                        }
+                    }
+                }
+            }
+            match kind {
+                Kind::Primary => {
+                    mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut found[..rays.len()]);
+                    for h in found[..rays.len()].iter().flatten() {
+                        count += 1;
+                        ids += u64::from(mesh.file_index(h.part));
+                    }
+                }
+                Kind::Shadow => {
+                    mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked[..rays.len()]);
+                    count += blocked[..rays.len()].iter().filter(|&&b| b).count() as u64;
+                }
+                Kind::Diffuse => {}
             }
         }
     }
@@ -335,6 +445,19 @@ pub struct BenchReport {
     pub shadow: KindTiming,
     pub diffuse: KindTiming,
     pub checksums: Checksums,
+    /// The traversal timed.
+    pub traversal: Traversal,
+    /// Bytes and nodes of its wide tree (0 for the binary one).
+    pub wide_bytes: usize,
+    pub wide_nodes: usize,
+    /// Primary and shadow rays traced as packets of 4x4 pixels ([`cast_packets`]).
+    pub primary_packets: KindTiming,
+    pub shadow_packets: KindTiming,
+    /// Their counts: primary hits, primary id sum, occluded (as in [`Checksums`]).
+    pub packet_checksums: (u64, u64, u64),
+    /// Per kind (primary, shadow, diffuse), node visits and triangle tests of frame 0
+    /// summed over its rays, when asked for.
+    pub stats: Option<[TraversalStats; 3]>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -359,9 +482,20 @@ pub fn run(
         })
         .collect();
     let build_s = median(builds.iter().map(|b| b.0).collect());
-    let mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
+    let mut mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
+    if let Some(t) = options.traversal {
+        mesh.set_traversal(t);
+    }
     let setup = BenchSetup::new(vertex_bounds(obj), options);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let ftz = options.ftz;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .start_handler(move |_| {
+            if ftz {
+                crate::fp::enable_ftz_daz();
+            }
+        })
+        .build()?;
     let threads = pool.current_num_threads();
 
     let (w, h) = (setup.width, setup.height);
@@ -377,7 +511,7 @@ pub fn run(
     let tiles_x = w.div_ceil(TILE);
     let tiles = (tiles_x * h.div_ceil(TILE)) as usize;
     // One frame of one kind: tiles handed out one at a time from a shared counter.
-    let frame = |kind: Kind, index: u32| -> (f64, (u64, u64)) {
+    let frame = |kind: Kind, index: u32, packets: bool| -> (f64, (u64, u64)) {
         let next = AtomicUsize::new(0);
         let (count, ids) = (AtomicU64::new(0), AtomicU64::new(0));
         let start = Instant::now();
@@ -391,7 +525,11 @@ pub fn run(
                 let (tx, ty) = (t as u32 % tiles_x, t as u32 / tiles_x);
                 let (x0, y0) = (tx * TILE, ty * TILE);
                 let rect = (x0, y0, (x0 + TILE).min(w), (y0 + TILE).min(h));
-                let (dc, ds) = cast(kind, &mesh, &setup, &hits, index, rect);
+                let (dc, ds) = if packets {
+                    cast_packets(kind, &mesh, &setup, &hits, index, rect)
+                } else {
+                    cast(kind, &mesh, &setup, &hits, index, rect)
+                };
                 c += dc;
                 s += ds;
             }
@@ -404,10 +542,17 @@ pub fn run(
     let mut timings = [KindTiming::default(); 3];
     for (k, kind) in [Kind::Primary, Kind::Shadow, Kind::Diffuse].into_iter().enumerate() {
         // The warm-up frame is frame 0; its counts are the checksums.
-        sums[k] = frame(kind, 0).1;
-        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f).0).collect();
+        sums[k] = frame(kind, 0, false).1;
+        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f, false).0).collect();
         let rays = if kind == Kind::Primary { u64::from(w) * u64::from(h) } else { primary_count };
         timings[k] = KindTiming { rays, median_s: median(times) };
+    }
+    let mut packet_sums = [(0u64, 0u64); 2];
+    let mut packet_timings = [KindTiming::default(); 2];
+    for (k, kind) in [Kind::Primary, Kind::Shadow].into_iter().enumerate() {
+        packet_sums[k] = frame(kind, 0, true).1;
+        let times: Vec<f64> = (0..frames).map(|f| frame(kind, f, true).0).collect();
+        packet_timings[k] = KindTiming { rays: timings[k].rays, median_s: median(times) };
     }
     Ok(BenchReport {
         triangles: obj.triangles.len(),
@@ -428,6 +573,27 @@ pub fn run(
             diffuse_hits: sums[2].0,
             diffuse_id_sum: sums[2].1,
         },
+        primary_packets: packet_timings[0],
+        shadow_packets: packet_timings[1],
+        packet_checksums: (packet_sums[0].0, packet_sums[0].1, packet_sums[1].0),
+        traversal: mesh.traversal(),
+        wide_bytes: mesh.wide_memory(),
+        wide_nodes: mesh.wide_nodes(),
+        stats: options.stats.then(|| traversal_stats(&mesh, &setup, &hits)),
+    })
+}
+
+/// Node visits and triangle tests of every ray of frame 0, per kind.
+pub fn traversal_stats(
+    mesh: &Mesh,
+    setup: &BenchSetup,
+    hits: &[Option<PrimaryHit>],
+) -> [TraversalStats; 3] {
+    let all = (0, 0, setup.width, setup.height);
+    [Kind::Primary, Kind::Shadow, Kind::Diffuse].map(|kind| {
+        let mut stats = TraversalStats::default();
+        cast_observed(kind, mesh, setup, hits, 0, all, &mut stats);
+        stats
     })
 }
 
@@ -486,6 +652,10 @@ mod tests {
         // The timed run on two threads reproduces the checksums.
         let report = run(&obj, &options, 2, Some(2)).unwrap();
         assert_eq!(report.checksums, sums);
+        assert_eq!(
+            report.packet_checksums,
+            (sums.primary_hits, sums.primary_id_sum, sums.occluded)
+        );
         assert_eq!(report.primary.rays, 64 * 32);
         assert_eq!(report.shadow.rays, expected);
         assert_eq!(report.triangles, 2);

@@ -34,6 +34,7 @@ pub mod desc;
 pub mod distribution;
 pub mod film;
 pub mod film_srgb;
+pub mod fp;
 pub mod geometry;
 pub mod integrator;
 pub mod light;

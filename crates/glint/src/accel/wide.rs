@@ -1,0 +1,1476 @@
+//! Wide BVHs over triangles: BVH4 and BVH8 collapsed from the binary [`Bvh`], with the
+//! triangles of each leaf packed four to a [`TriPacket`].
+//!
+//! A [`WideNode`] keeps the boxes of its `N` children as structure-of-arrays (`lo[axis]`,
+//! `hi[axis]`, `N` lanes each), so that one pass of `N`-lane arithmetic tests the ray
+//! against every child. The hit children are visited nearest first: their entry
+//! distances and indices, packed into one `u64` key each, are pushed onto a compact stack
+//! and sorted there, the nearest on top; a popped entry whose distance is beyond the
+//! closest hit found since is skipped.
+//!
+//! The collapse (as Embree and tinybvh do it) takes a binary node and opens, again and
+//! again, the child of largest surface area among those that are inner nodes, until `N`
+//! children are gathered or only leaves are left. Leaves keep the binary tree's leaves:
+//! their triangles (consecutive slots) are packed into packets of four, vertex
+//! coordinates as structure-of-arrays, padded with NaN vertices that no ray hits.
+//!
+//! The triangle test is the watertight test of [`RayTri`](crate::geometry::RayTri), four
+//! lanes at a time, computing the same numbers in the same order (no fused multiply-add,
+//! the same `f64` recomputation of edge functions that are exactly zero): the wide
+//! traversal finds the same hits as the binary one, bit for bit, and keeps its
+//! watertightness.
+//!
+//! The code is written once, generic over the width, in plain lane loops; [`Isa`]
+//! instantiates it inside functions compiled for SSE4.1, AVX2+FMA and AVX-512, chosen at
+//! run time with `is_x86_feature_detected!` (the compiler vectorises the lane loops for
+//! each), and for the build's baseline everywhere else (SSE2 on x86_64, NEON on aarch64).
+//! Fused multiply-adds are never formed by the compiler on its own, so every path gives
+//! the same results.
+
+use super::bvh::Bvh;
+use crate::geometry::{Hit, Shear};
+use crate::math::{Aabb, Ray, Vec3, gamma};
+use std::mem::MaybeUninit;
+
+/// Triangles per packet.
+pub const PACKET: usize = 4;
+
+/// Deepest wide node a traversal can meet; a deeper collapse is refused (the binary
+/// build stops at depth 61, so this never happens with it).
+const MAX_WIDE_DEPTH: usize = 64;
+
+/// Traversal stack entries: at most `N` per level on the way down, `N <= 8`.
+const STACK: usize = MAX_WIDE_DEPTH * 8;
+
+/// Child code of an unused lane.
+const EMPTY: u32 = LEAF;
+/// Set in the child code of a leaf: bits 28..31 hold its packet count (1..=7), bits
+/// 0..28 its first packet.
+const LEAF: u32 = 1 << 31;
+const LEAF_PACKETS_SHIFT: u32 = 28;
+const MAX_LEAF_PACKETS: usize = 7;
+const MAX_PACKETS: usize = 1 << LEAF_PACKETS_SHIFT;
+/// Most wide nodes: a packet traversal names a leaf by its parent and lane, `parent << 3 |
+/// lane`, below [`LEAF`].
+const MAX_NODES: usize = 1 << 28;
+
+/// The conservative rounding of the slab test's exit distance, as in [`Bvh`].
+const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
+
+/// An inner node of `N` children: their boxes as structure-of-arrays and their codes
+/// (an inner node's index, a leaf's packets, or [`EMPTY`], whose box is inverted so that
+/// no ray enters it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct WideNode<const N: usize> {
+    pub lo: [[f32; N]; 3],
+    pub hi: [[f32; N]; 3],
+    pub child: [u32; N],
+}
+
+impl<const N: usize> WideNode<N> {
+    const EMPTY: WideNode<N> = WideNode {
+        lo: [[f32::INFINITY; N]; 3],
+        hi: [[f32::NEG_INFINITY; N]; 3],
+        child: [EMPTY; N],
+    };
+
+    fn set(&mut self, lane: usize, b: &Aabb, code: u32) {
+        for axis in 0..3 {
+            self.lo[axis][lane] = b.min[axis];
+            self.hi[axis][lane] = b.max[axis];
+        }
+        self.child[lane] = code;
+    }
+}
+
+/// Four triangles: `v[3 * vertex + axis][lane]`, and the mesh slot of each lane
+/// (`u32::MAX` for padding, whose vertices are NaN).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub struct TriPacket {
+    pub v: [[f32; PACKET]; 9],
+    pub slot: [u32; PACKET],
+}
+
+impl PartialEq for TriPacket {
+    /// Bit for bit, so that NaN padding compares equal.
+    fn eq(&self, other: &TriPacket) -> bool {
+        self.slot == other.slot
+            && self
+                .v
+                .iter()
+                .flatten()
+                .zip(other.v.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
+/// Counts of one traversal: wide nodes visited (each tests all its children's boxes at
+/// once) and triangles tested (padding lanes not counted).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    pub nodes: u64,
+    pub prims: u64,
+}
+
+impl std::ops::AddAssign for TraversalStats {
+    fn add_assign(&mut self, o: TraversalStats) {
+        self.nodes += o.nodes;
+        self.prims += o.prims;
+    }
+}
+
+/// What a traversal reports as it goes; `()` reports nothing and costs nothing.
+pub trait Observer {
+    fn node(&mut self);
+    fn prims(&mut self, n: u32);
+}
+
+impl Observer for () {
+    #[inline(always)]
+    fn node(&mut self) {}
+    #[inline(always)]
+    fn prims(&mut self, _: u32) {}
+}
+
+impl Observer for TraversalStats {
+    #[inline(always)]
+    fn node(&mut self) {
+        self.nodes += 1;
+    }
+    #[inline(always)]
+    fn prims(&mut self, n: u32) {
+        self.prims += u64::from(n);
+    }
+}
+
+/// The instruction sets the traversal is compiled for, best last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Isa {
+    /// The build's baseline (SSE2 on x86_64, NEON on aarch64, plain scalar elsewhere).
+    Baseline,
+    Sse41,
+    Avx2,
+    /// AVX-512 F/VL/BW/DQ: the same lane loops, with 32 vector registers and mask compares.
+    Avx512,
+}
+
+impl Isa {
+    pub const ALL: [Isa; 4] = [Isa::Baseline, Isa::Sse41, Isa::Avx2, Isa::Avx512];
+
+    /// Whether this CPU can run the path.
+    pub fn supported(self) -> bool {
+        match self {
+            Isa::Baseline => true,
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Sse41 => std::arch::is_x86_feature_detected!("sse4.1"),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && Isa::Avx2.supported()
+            }
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+            _ => false,
+        }
+    }
+
+    /// The best path this CPU runs, found once.
+    pub fn best() -> Isa {
+        static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *BEST.get_or_init(|| {
+            Isa::ALL.into_iter().rev().find(|i| i.supported()).unwrap_or(Isa::Baseline)
+        })
+    }
+
+    /// The widths of wide node that suit the path: 8 where registers are 8 lanes wide.
+    pub fn width(self) -> usize {
+        if self >= Isa::Avx2 { 8 } else { 4 }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Baseline => "baseline",
+            Isa::Sse41 => "sse4.1",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+
+    /// The path named `name` (as [`Isa::name`] writes it).
+    pub fn from_name(name: &str) -> Option<Isa> {
+        Isa::ALL.into_iter().find(|i| i.name() == name)
+    }
+}
+
+/// A wide BVH of `N`-child nodes over a mesh's triangles (root at node 0).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WideBvh<const N: usize> {
+    pub nodes: Vec<WideNode<N>>,
+    pub packets: Vec<TriPacket>,
+}
+
+/// Half the surface area, for choosing which child to open.
+fn half_area(b: &Aabb) -> f32 {
+    let e = (b.max - b.min).max(Vec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+impl<const N: usize> WideBvh<N> {
+    /// Collapses `bvh`, whose slots are the triangles `tris` (in slot order), into `N`-wide
+    /// nodes. `None` when the result would not fit the traversal's limits (deeper than 64
+    /// levels, or over 2^28 packets).
+    pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
+        assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
+        let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
+        if bvh.nodes.is_empty() {
+            return Some(out);
+        }
+        out.nodes.push(WideNode::EMPTY);
+        // (wide node to fill, binary node it stands for, depth)
+        let mut todo = vec![(0usize, 0u32, 1usize)];
+        while let Some((w, b, depth)) = todo.pop() {
+            if depth > MAX_WIDE_DEPTH {
+                return None;
+            }
+            let node = &bvh.nodes[b as usize];
+            let mut kids: Vec<u32> =
+                if node.count() > 0 { vec![b] } else { vec![node.first(), node.first() + 1] };
+            while kids.len() < N {
+                let open = kids
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, k)| bvh.nodes[**k as usize].count() == 0)
+                    .max_by(|a, b| {
+                        half_area(&bvh.nodes[*a.1 as usize].bounds())
+                            .total_cmp(&half_area(&bvh.nodes[*b.1 as usize].bounds()))
+                    })
+                    .map(|(i, _)| i);
+                let Some(i) = open else { break };
+                let first = bvh.nodes[kids[i] as usize].first();
+                kids[i] = first;
+                kids.push(first + 1);
+            }
+            for (lane, &k) in kids.iter().enumerate() {
+                let kn = &bvh.nodes[k as usize];
+                let code = if kn.count() > 0 {
+                    out.leaf(&kn.bounds(), kn.first() as usize, kn.count() as usize, tris, depth)?
+                } else {
+                    let index = out.nodes.len();
+                    if index >= MAX_NODES {
+                        return None;
+                    }
+                    out.nodes.push(WideNode::EMPTY);
+                    todo.push((index, k, depth + 1));
+                    index as u32
+                };
+                out.nodes[w].set(lane, &kn.bounds(), code);
+            }
+        }
+        Some(out)
+    }
+
+    /// The child code of a leaf of slots `first..first + count`: its packets, or, when
+    /// it has more than a leaf code holds, a node of leaves with the same bounds.
+    fn leaf(
+        &mut self,
+        bounds: &Aabb,
+        first: usize,
+        count: usize,
+        tris: &[[Vec3; 3]],
+        depth: usize,
+    ) -> Option<u32> {
+        let per_leaf = MAX_LEAF_PACKETS * PACKET;
+        if count <= per_leaf {
+            let start = self.packets.len();
+            let packets = count.div_ceil(PACKET);
+            if start + packets > MAX_PACKETS {
+                return None;
+            }
+            for p in 0..packets {
+                let mut packet = TriPacket { v: [[f32::NAN; PACKET]; 9], slot: [u32::MAX; PACKET] };
+                for lane in 0..PACKET {
+                    let slot = first + p * PACKET + lane;
+                    if slot >= first + count {
+                        break;
+                    }
+                    let t = tris.get(slot)?;
+                    for (vertex, v) in t.iter().enumerate() {
+                        for axis in 0..3 {
+                            packet.v[3 * vertex + axis][lane] = v[axis];
+                        }
+                    }
+                    packet.slot[lane] = slot as u32;
+                }
+                self.packets.push(packet);
+            }
+            return Some(LEAF | ((packets as u32) << LEAF_PACKETS_SHIFT) | start as u32);
+        }
+        if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= MAX_NODES {
+            return None;
+        }
+        let index = self.nodes.len();
+        self.nodes.push(WideNode::EMPTY);
+        let chunk = count.div_ceil(N).max(1);
+        for lane in 0..N {
+            let lo = lane * chunk;
+            if lo >= count {
+                break;
+            }
+            let n = chunk.min(count - lo);
+            let code = self.leaf(bounds, first + lo, n, tris, depth + 1)?;
+            self.nodes[index].set(lane, bounds, code);
+        }
+        Some(index as u32)
+    }
+
+    /// Bytes of the nodes and packets.
+    pub fn memory(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<WideNode<N>>()
+            + self.packets.len() * std::mem::size_of::<TriPacket>()
+    }
+
+    /// The closest hit with `0 < t < t_max` on any triangle but the one at slot `skip`,
+    /// on the path `isa` (which must be [`Isa::supported`]; an unsupported one falls back
+    /// to the baseline), reporting to `obs`.
+    #[inline]
+    pub fn intersect<O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> Option<Hit> {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: each path runs only where `Isa::supported` found its features.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe { x86::closest_avx512(self, ray, t_max, skip, obs) };
+                }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe { x86::closest_avx2(self, ray, t_max, skip, obs) };
+                }
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe { x86::closest_sse41(self, ray, t_max, skip, obs) };
+                }
+                _ => {}
+            }
+        }
+        let _ = isa;
+        closest::<Portable, N, O>(self, ray, t_max, skip, obs)
+    }
+
+    /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
+    #[inline]
+    pub fn occluded<O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        obs: &mut O,
+    ) -> bool {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: as in `intersect`.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe { x86::any_avx512(self, ray, t_max, skip, obs) };
+                }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe { x86::any_avx2(self, ray, t_max, skip, obs) };
+                }
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe { x86::any_sse41(self, ray, t_max, skip, obs) };
+                }
+                _ => {}
+            }
+        }
+        let _ = isa;
+        any::<Portable, N, O>(self, ray, t_max, skip, obs)
+    }
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod x86 {
+    //! The generic traversal compiled for each instruction set. Callers must have checked
+    //! the features (`Isa::supported`).
+    use super::*;
+
+    macro_rules! paths {
+        ($closest:ident, $any:ident, $kernels:ty, $features:literal) => {
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $closest<const N: usize, O: Observer>(
+                bvh: &WideBvh<N>,
+                ray: &Ray,
+                t_max: f32,
+                skip: u32,
+                obs: &mut O,
+            ) -> Option<Hit> {
+                closest::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $any<const N: usize, O: Observer>(
+                bvh: &WideBvh<N>,
+                ray: &Ray,
+                t_max: f32,
+                skip: u32,
+                obs: &mut O,
+            ) -> bool {
+                any::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
+            }
+        };
+    }
+
+    paths!(closest_sse41, any_sse41, Sse, "sse4.1");
+    paths!(closest_avx2, any_avx2, Avx, "avx2,fma");
+    paths!(closest_avx512, any_avx512, Avx, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
+
+    #[cfg(target_arch = "x86")]
+    use std::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    /// SSE4.1 kernels: 4 lanes at a time (an 8-wide node in two halves).
+    pub(super) struct Sse;
+    /// AVX2 kernels: 8-wide nodes in one pass; packets as with SSE, VEX-encoded.
+    pub(super) struct Avx;
+
+    /// The slab test of 4 children from lane `at`, as `super::boxes` computes it.
+    #[inline(always)]
+    unsafe fn boxes4<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+        at: usize,
+    ) -> u32 {
+        unsafe {
+            let pick = |axis: usize, far: bool| {
+                let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
+                _mm_loadu_ps(a.as_ptr().add(at))
+            };
+            let t = |axis: usize, far: bool| {
+                _mm_mul_ps(
+                    _mm_sub_ps(pick(axis, far), _mm_set1_ps(p.o[axis])),
+                    _mm_set1_ps(p.inv_d[axis]),
+                )
+            };
+            let tn = _mm_max_ps(
+                _mm_max_ps(t(0, false), t(1, false)),
+                _mm_max_ps(t(2, false), _mm_setzero_ps()),
+            );
+            let tf = _mm_mul_ps(
+                _mm_min_ps(_mm_min_ps(t(0, true), t(1, true)), t(2, true)),
+                _mm_set1_ps(ROUND_UP),
+            );
+            _mm_storeu_ps(near.as_mut_ptr().add(at), tn);
+            let hit = _mm_and_ps(_mm_cmple_ps(tn, tf), _mm_cmplt_ps(tn, _mm_set1_ps(t_max)));
+            _mm_movemask_ps(hit) as u32
+        }
+    }
+
+    /// The packet test, as `super::packet` computes it, with an early exit when no lane
+    /// passes the edge test.
+    #[inline(always)]
+    unsafe fn packet4(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        unsafe {
+            let [kx, ky, kz] = p.shear.k;
+            let [sx, sy, sz] = p.shear.s;
+            let (nsx, nsy, sz) = (_mm_set1_ps(-sx), _mm_set1_ps(-sy), _mm_set1_ps(sz));
+            let (ox, oy, oz) = (_mm_set1_ps(p.o[kx]), _mm_set1_ps(p.o[ky]), _mm_set1_ps(p.o[kz]));
+            let ld = |i: usize| _mm_load_ps(pk.v[i].as_ptr());
+            let shear = |vertex: usize| {
+                let qx = _mm_sub_ps(ld(3 * vertex + kx), ox);
+                let qy = _mm_sub_ps(ld(3 * vertex + ky), oy);
+                let qz = _mm_sub_ps(ld(3 * vertex + kz), oz);
+                (
+                    _mm_add_ps(qx, _mm_mul_ps(nsx, qz)),
+                    _mm_add_ps(qy, _mm_mul_ps(nsy, qz)),
+                    _mm_mul_ps(sz, qz),
+                )
+            };
+            let (ax, ay, az) = shear(0);
+            let (bx, by, bz) = shear(1);
+            let (cx, cy, cz) = shear(2);
+            let mut u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
+            let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
+            let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
+            let zero = _mm_setzero_ps();
+            let zeros = _mm_or_ps(
+                _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
+                _mm_cmpeq_ps(w, zero),
+            );
+            let zeros = _mm_movemask_ps(zeros) as u32;
+            if zeros != 0 {
+                // Rare: exact products for the lanes on an edge or a vertex.
+                let st = |x: __m128| {
+                    let mut a = [0.0f32; PACKET];
+                    _mm_storeu_ps(a.as_mut_ptr(), x);
+                    a
+                };
+                let (ax, ay, bx, by, cx, cy) = (st(ax), st(ay), st(bx), st(by), st(cx), st(cy));
+                let (mut uu, mut vv, mut ww) = (st(u), st(v), st(w));
+                for l in 0..PACKET {
+                    if zeros & (1 << l) != 0 {
+                        let e = |px: f32, py: f32, qx: f32, qy: f32| {
+                            (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
+                        };
+                        uu[l] = e(cx[l], cy[l], bx[l], by[l]);
+                        vv[l] = e(ax[l], ay[l], cx[l], cy[l]);
+                        ww[l] = e(bx[l], by[l], ax[l], ay[l]);
+                    }
+                }
+                u = _mm_loadu_ps(uu.as_ptr());
+                v = _mm_loadu_ps(vv.as_ptr());
+                w = _mm_loadu_ps(ww.as_ptr());
+            }
+            let neg = _mm_or_ps(
+                _mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)),
+                _mm_cmplt_ps(w, zero),
+            );
+            let pos = _mm_or_ps(
+                _mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)),
+                _mm_cmpgt_ps(w, zero),
+            );
+            let inside = _mm_andnot_ps(_mm_and_ps(neg, pos), _mm_castsi128_ps(_mm_set1_epi32(-1)));
+            if _mm_movemask_ps(inside) == 0 {
+                return (0, [0.0; PACKET], [0.0; PACKET], [0.0; PACKET]);
+            }
+            let det = _mm_add_ps(_mm_add_ps(u, v), w);
+            let ts =
+                _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+            let inv = _mm_div_ps(_mm_set1_ps(1.0), det);
+            let t = _mm_mul_ps(ts, inv);
+            let slots = _mm_loadu_si128(pk.slot.as_ptr().cast());
+            let skipped = _mm_castsi128_ps(_mm_cmpeq_epi32(slots, _mm_set1_epi32(skip as i32)));
+            let ok = _mm_and_ps(
+                _mm_and_ps(inside, _mm_cmpneq_ps(det, zero)),
+                _mm_and_ps(_mm_cmpgt_ps(t, zero), _mm_cmplt_ps(t, _mm_set1_ps(t_max))),
+            );
+            let mask = _mm_movemask_ps(_mm_andnot_ps(skipped, ok)) as u32;
+            let mut out = ([0.0f32; PACKET], [0.0f32; PACKET], [0.0f32; PACKET]);
+            if mask != 0 {
+                _mm_storeu_ps(out.0.as_mut_ptr(), t);
+                _mm_storeu_ps(out.1.as_mut_ptr(), _mm_mul_ps(v, inv));
+                _mm_storeu_ps(out.2.as_mut_ptr(), _mm_mul_ps(w, inv));
+            }
+            (mask, out.0, out.1, out.2)
+        }
+    }
+
+    impl Kernels for Sse {
+        #[inline(always)]
+        unsafe fn boxes<const N: usize>(
+            node: &WideNode<N>,
+            p: &Prep,
+            t_max: f32,
+            near: &mut [f32; N],
+        ) -> u32 {
+            unsafe {
+                match N {
+                    4 => boxes4(node, p, t_max, near, 0),
+                    8 => boxes4(node, p, t_max, near, 0) | boxes4(node, p, t_max, near, 4) << 4,
+                    _ => super::boxes(node, p, t_max, near),
+                }
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn packet(
+            pk: &TriPacket,
+            p: &Prep,
+            t_max: f32,
+            skip: u32,
+        ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+            unsafe { packet4(pk, p, t_max, skip) }
+        }
+    }
+
+    impl Kernels for Avx {
+        #[inline(always)]
+        unsafe fn boxes<const N: usize>(
+            node: &WideNode<N>,
+            p: &Prep,
+            t_max: f32,
+            near: &mut [f32; N],
+        ) -> u32 {
+            if N != 8 {
+                return unsafe { Sse::boxes(node, p, t_max, near) };
+            }
+            unsafe {
+                let pick = |axis: usize, far: bool| {
+                    let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
+                    _mm256_loadu_ps(a.as_ptr())
+                };
+                let t = |axis: usize, far: bool| {
+                    _mm256_mul_ps(
+                        _mm256_sub_ps(pick(axis, far), _mm256_set1_ps(p.o[axis])),
+                        _mm256_set1_ps(p.inv_d[axis]),
+                    )
+                };
+                let tn = _mm256_max_ps(
+                    _mm256_max_ps(t(0, false), t(1, false)),
+                    _mm256_max_ps(t(2, false), _mm256_setzero_ps()),
+                );
+                let tf = _mm256_mul_ps(
+                    _mm256_min_ps(_mm256_min_ps(t(0, true), t(1, true)), t(2, true)),
+                    _mm256_set1_ps(ROUND_UP),
+                );
+                _mm256_storeu_ps(near.as_mut_ptr(), tn);
+                let hit = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(tn, _mm256_set1_ps(t_max)),
+                );
+                _mm256_movemask_ps(hit) as u32
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn packet(
+            pk: &TriPacket,
+            p: &Prep,
+            t_max: f32,
+            skip: u32,
+        ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+            unsafe { packet4(pk, p, t_max, skip) }
+        }
+    }
+}
+
+/// The two kernels of a traversal, one implementation per instruction set. `unsafe`:
+/// callable only where that instruction set is enabled.
+trait Kernels {
+    unsafe fn boxes<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32;
+    unsafe fn packet(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]);
+}
+
+/// The lane loops, for the build's baseline.
+struct Portable;
+
+impl Kernels for Portable {
+    #[inline(always)]
+    unsafe fn boxes<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32 {
+        boxes(node, p, t_max, near)
+    }
+
+    #[inline(always)]
+    unsafe fn packet(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        packet(pk, p, t_max, skip)
+    }
+}
+
+/// What a traversal needs of its ray, computed once.
+struct Prep {
+    o: [f32; 3],
+    inv_d: [f32; 3],
+    /// Per axis, whether the near plane of a box is its `hi` side (negative direction).
+    neg: [bool; 3],
+    shear: Shear,
+}
+
+impl Prep {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Prep {
+        let inv = ray.d.recip();
+        Prep {
+            o: ray.o.to_array(),
+            inv_d: inv.to_array(),
+            neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
+            shear: Shear::new(ray.d),
+        }
+    }
+}
+
+/// `a > b ? a : b` and `a < b ? a : b`, the forms that are one SIMD instruction.
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The slab test of all children: bit `i` set where child `i`'s box is entered before
+/// `t_max` and left after it is entered, with the entry distances (never below 0) in
+/// `near`. As [`Bvh`]'s: the exit distance rounded up by `1 + 2 gamma(3)`.
+#[inline(always)]
+fn boxes<const N: usize>(node: &WideNode<N>, p: &Prep, t_max: f32, near: &mut [f32; N]) -> u32 {
+    let pick = |axis: usize, far: bool| {
+        if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] }
+    };
+    let (nx, ny, nz) = (pick(0, false), pick(1, false), pick(2, false));
+    let (fx, fy, fz) = (pick(0, true), pick(1, true), pick(2, true));
+    let mut mask = 0;
+    for i in 0..N {
+        let tnx = (nx[i] - p.o[0]) * p.inv_d[0];
+        let tny = (ny[i] - p.o[1]) * p.inv_d[1];
+        let tnz = (nz[i] - p.o[2]) * p.inv_d[2];
+        let tfx = (fx[i] - p.o[0]) * p.inv_d[0];
+        let tfy = (fy[i] - p.o[1]) * p.inv_d[1];
+        let tfz = (fz[i] - p.o[2]) * p.inv_d[2];
+        let tn = max(max(tnx, tny), max(tnz, 0.0));
+        let tf = min(min(tfx, tfy), tfz) * ROUND_UP;
+        near[i] = tn;
+        mask |= u32::from(tn <= tf && tn < t_max) << i;
+    }
+    mask
+}
+
+/// The watertight test of one packet: bit `lane` set for each triangle hit within
+/// `(0, t_max)` (and not at slot `skip`), with its `t` and barycentrics.
+#[inline(always)]
+fn packet(
+    pk: &TriPacket,
+    p: &Prep,
+    t_max: f32,
+    skip: u32,
+) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+    let [kx, ky, kz] = p.shear.k;
+    let [sx, sy, sz] = p.shear.s;
+    let (nsx, nsy) = (-sx, -sy);
+    let (ox, oy, oz) = (p.o[kx], p.o[ky], p.o[kz]);
+    // Sheared vertices: x, y, z per vertex, per lane.
+    let mut s = [[[0.0f32; PACKET]; 3]; 3];
+    for (vertex, sv) in s.iter_mut().enumerate() {
+        let (vx, vy, vz) = (&pk.v[3 * vertex + kx], &pk.v[3 * vertex + ky], &pk.v[3 * vertex + kz]);
+        for l in 0..PACKET {
+            let (qx, qy, qz) = (vx[l] - ox, vy[l] - oy, vz[l] - oz);
+            // RayTri's sums of products, less the terms that are exact zeros.
+            sv[0][l] = qx + nsx * qz;
+            sv[1][l] = qy + nsy * qz;
+            sv[2][l] = sz * qz;
+        }
+    }
+    let [a, b, c] = s;
+    let mut u = [0.0f32; PACKET];
+    let mut v = [0.0f32; PACKET];
+    let mut w = [0.0f32; PACKET];
+    let mut zero = 0u32;
+    for l in 0..PACKET {
+        u[l] = c[0][l] * b[1][l] - c[1][l] * b[0][l];
+        v[l] = a[0][l] * c[1][l] - a[1][l] * c[0][l];
+        w[l] = b[0][l] * a[1][l] - b[1][l] * a[0][l];
+        zero |= u32::from(u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0) << l;
+    }
+    if zero != 0 {
+        // On an edge or a vertex to f32 precision: the exact products, as RayTri does.
+        for l in 0..PACKET {
+            if zero & (1 << l) != 0 {
+                let e = |px: f32, py: f32, qx: f32, qy: f32| {
+                    (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
+                };
+                u[l] = e(c[0][l], c[1][l], b[0][l], b[1][l]);
+                v[l] = e(a[0][l], a[1][l], c[0][l], c[1][l]);
+                w[l] = e(b[0][l], b[1][l], a[0][l], a[1][l]);
+            }
+        }
+    }
+    let mut t = [0.0f32; PACKET];
+    let mut ba = [0.0f32; PACKET];
+    let mut bb = [0.0f32; PACKET];
+    let mut mask = 0u32;
+    for l in 0..PACKET {
+        let neg = u[l] < 0.0 || v[l] < 0.0 || w[l] < 0.0;
+        let pos = u[l] > 0.0 || v[l] > 0.0 || w[l] > 0.0;
+        let det = u[l] + v[l] + w[l];
+        let ts = u[l] * a[2][l] + v[l] * b[2][l] + w[l] * c[2][l];
+        let inv = 1.0 / det;
+        t[l] = ts * inv;
+        ba[l] = v[l] * inv;
+        bb[l] = w[l] * inv;
+        let ok = !(neg && pos) && det != 0.0 && t[l] > 0.0 && t[l] < t_max && pk.slot[l] != skip;
+        mask |= u32::from(ok) << l;
+    }
+    (mask, t, ba, bb)
+}
+
+#[inline(always)]
+fn key(dist: f32, code: u32) -> u64 {
+    (u64::from(dist.to_bits()) << 32) | u64::from(code)
+}
+
+#[inline(always)]
+fn leaf_packets(code: u32) -> std::ops::Range<usize> {
+    let first = (code & (MAX_PACKETS as u32 - 1)) as usize;
+    let count = ((code & !LEAF) >> LEAF_PACKETS_SHIFT) as usize;
+    first..first + count
+}
+
+#[inline(always)]
+fn lanes(slot: &[u32; PACKET]) -> u32 {
+    slot.iter().filter(|&&s| s != u32::MAX).count() as u32
+}
+
+/// The closest-hit traversal, nearest child first.
+#[inline(always)]
+fn closest<K: Kernels, const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    ray: &Ray,
+    mut t_max: f32,
+    skip: u32,
+    obs: &mut O,
+) -> Option<Hit> {
+    if bvh.nodes.is_empty() {
+        return None;
+    }
+    let p = Prep::new(ray);
+    let mut best: Option<Hit> = None;
+    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            obs.node();
+            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
+            match mask.count_ones() {
+                0 => {}
+                1 => {
+                    code = node.child[mask.trailing_zeros() as usize];
+                    continue;
+                }
+                k => {
+                    // Push the hit children, then sort them so that the nearest is on
+                    // top (insertion sort of at most N keys, descending).
+                    let base = sp;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let kv = key(near[i], node.child[i]);
+                        let mut j = sp;
+                        // SAFETY: slots base..sp were written above.
+                        while j > base && unsafe { stack[j - 1].assume_init() } < kv {
+                            stack[j] = stack[j - 1];
+                            j -= 1;
+                        }
+                        stack[j] = MaybeUninit::new(kv);
+                        sp += 1;
+                    }
+                    debug_assert_eq!(sp - base, k as usize);
+                    sp -= 1;
+                    // SAFETY: slot sp was written in this loop.
+                    code = unsafe { stack[sp].assume_init() } as u32;
+                    continue;
+                }
+            }
+        } else {
+            for pk in &bvh.packets[leaf_packets(code)] {
+                obs.prims(lanes(&pk.slot));
+                // SAFETY: as for `K::boxes`.
+                let (mask, t, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
+                if mask != 0 {
+                    // The nearest lane; the first of equals, as a loop over the slots.
+                    let mut lane = mask.trailing_zeros() as usize;
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let l = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        if t[l] < t[lane] {
+                            lane = l;
+                        }
+                    }
+                    t_max = t[lane];
+                    best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
+                }
+            }
+        }
+        // Pop the next entry that may still hold something closer than t_max.
+        loop {
+            if sp == 0 {
+                return best;
+            }
+            sp -= 1;
+            // SAFETY: every slot below sp has been written.
+            let kv = unsafe { stack[sp].assume_init() };
+            if f32::from_bits((kv >> 32) as u32) < t_max {
+                code = kv as u32;
+                break;
+            }
+        }
+    }
+}
+
+/// The any-hit traversal: stops at the first triangle hit.
+#[inline(always)]
+fn any<K: Kernels, const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    ray: &Ray,
+    t_max: f32,
+    skip: u32,
+    obs: &mut O,
+) -> bool {
+    if bvh.nodes.is_empty() {
+        return false;
+    }
+    let p = Prep::new(ray);
+    let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            obs.node();
+            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
+            if mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                code = node.child[i];
+                while mask != 0 {
+                    let j = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack[sp] = MaybeUninit::new(node.child[j]);
+                    sp += 1;
+                }
+                continue;
+            }
+        } else {
+            for pk in &bvh.packets[leaf_packets(code)] {
+                obs.prims(lanes(&pk.slot));
+                // SAFETY: as for `K::boxes`.
+                if unsafe { K::packet(pk, &p, t_max, skip) }.0 != 0 {
+                    return true;
+                }
+            }
+        }
+        if sp == 0 {
+            return false;
+        }
+        sp -= 1;
+        // SAFETY: every slot below sp has been written.
+        code = unsafe { stack[sp].assume_init() };
+    }
+}
+
+/// Most rays in one packet of [`WideBvh::intersect_packet`] / [`WideBvh::occluded_packet`].
+pub const MAX_PACKET_RAYS: usize = 16;
+
+/// A packet's rays as intervals: per axis the least and greatest origin coordinate and
+/// inverse direction. Built only when every ray's inverse direction has one sign per axis
+/// and is finite, so that the corner products below bound every ray's slab distances.
+struct Interval {
+    o_lo: [f32; 3],
+    o_hi: [f32; 3],
+    inv_lo: [f32; 3],
+    inv_hi: [f32; 3],
+    neg: [bool; 3],
+}
+
+impl Interval {
+    fn new(preps: &[Prep]) -> Option<Interval> {
+        let first = preps.first()?;
+        let mut iv = Interval {
+            o_lo: first.o,
+            o_hi: first.o,
+            inv_lo: first.inv_d,
+            inv_hi: first.inv_d,
+            neg: first.neg,
+        };
+        for p in preps {
+            for a in 0..3 {
+                if p.neg[a] != iv.neg[a] || !p.inv_d[a].is_finite() || !p.o[a].is_finite() {
+                    return None;
+                }
+                iv.o_lo[a] = iv.o_lo[a].min(p.o[a]);
+                iv.o_hi[a] = iv.o_hi[a].max(p.o[a]);
+                iv.inv_lo[a] = iv.inv_lo[a].min(p.inv_d[a]);
+                iv.inv_hi[a] = iv.inv_hi[a].max(p.inv_d[a]);
+            }
+        }
+        Some(iv)
+    }
+}
+
+/// The slab test of all children for a whole packet: bit `i` set unless no ray of the
+/// packet can enter child `i` before `t_max` (the packet's greatest). Exact bounds, no
+/// slack: a ray's `plane - o` lies between `plane - o_hi` and `plane - o_lo` (rounding is
+/// monotonic), its product with its inverse direction between the least and greatest of
+/// the four corner products, so its entry distance is at least the interval's and its
+/// exit distance (rounded up alike) at most the interval's.
+#[inline(always)]
+fn boxes_interval<const N: usize>(
+    node: &WideNode<N>,
+    iv: &Interval,
+    t_max: f32,
+    near: &mut [f32; N],
+) -> u32 {
+    let mut tn = [0.0f32; N];
+    let mut tf = [f32::INFINITY; N];
+    for axis in 0..3 {
+        let (np, fp) = if iv.neg[axis] {
+            (&node.hi[axis], &node.lo[axis])
+        } else {
+            (&node.lo[axis], &node.hi[axis])
+        };
+        let (olo, ohi, ilo, ihi) = (iv.o_lo[axis], iv.o_hi[axis], iv.inv_lo[axis], iv.inv_hi[axis]);
+        for i in 0..N {
+            let (q0, q1) = (np[i] - ohi, np[i] - olo);
+            let lo = min(min(q0 * ilo, q0 * ihi), min(q1 * ilo, q1 * ihi));
+            let (r0, r1) = (fp[i] - ohi, fp[i] - olo);
+            let hi = max(max(r0 * ilo, r0 * ihi), max(r1 * ilo, r1 * ihi));
+            tn[i] = max(tn[i], lo);
+            tf[i] = min(tf[i], hi);
+        }
+    }
+    let mut mask = 0;
+    for i in 0..N {
+        let far = tf[i] * ROUND_UP;
+        near[i] = tn[i];
+        mask |= u32::from(tn[i] <= far && tn[i] < t_max) << i;
+    }
+    mask
+}
+
+/// The leaves a packet reaches, nearest first by the packet's entry distance, with
+/// `leaf(parent, lane)` testing the packet's rays against the leaf in that lane of that
+/// node and returning the packet's new greatest `t_max` (negative once every ray is done).
+#[inline(always)]
+fn packet_traverse<const N: usize>(
+    bvh: &WideBvh<N>,
+    iv: &Interval,
+    mut t_max: f32,
+    ordered: bool,
+    mut leaf: impl FnMut(&WideNode<N>, usize) -> f32,
+) {
+    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut sp = 0usize;
+    let mut code = 0u32;
+    let mut near = [0.0f32; N];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            let mut mask = boxes_interval(node, iv, t_max, &mut near);
+            if mask != 0 {
+                let base = sp;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    // A leaf goes by its parent and lane, so that each ray can test
+                    // the leaf's box before its triangles.
+                    let c = node.child[i];
+                    let c = if c & LEAF != 0 { LEAF | (code << 3) | i as u32 } else { c };
+                    let kv = key(near[i], c);
+                    let mut j = sp;
+                    // SAFETY: slots base..sp were written above.
+                    while ordered && j > base && unsafe { stack[j - 1].assume_init() } < kv {
+                        stack[j] = stack[j - 1];
+                        j -= 1;
+                    }
+                    stack[j] = MaybeUninit::new(kv);
+                    sp += 1;
+                }
+                sp -= 1;
+                // SAFETY: written just above.
+                code = unsafe { stack[sp].assume_init() } as u32;
+                continue;
+            }
+        } else {
+            let (parent, lane) = (((code & !LEAF) >> 3) as usize, (code & 7) as usize);
+            t_max = leaf(&bvh.nodes[parent], lane);
+            if t_max < 0.0 {
+                return;
+            }
+        }
+        loop {
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            // SAFETY: every slot below sp has been written.
+            let kv = unsafe { stack[sp].assume_init() };
+            if f32::from_bits((kv >> 32) as u32) < t_max {
+                code = kv as u32;
+                break;
+            }
+        }
+    }
+}
+
+impl<const N: usize> WideBvh<N> {
+    /// The closest hits of up to [`MAX_PACKET_RAYS`] rays at once (`hits[k]` for
+    /// `rays[k]`, each within `(0, t_max)`, `skip` left out): the packet descends the tree
+    /// together, one interval box test per node for all its rays (exact bounds, so no
+    /// node a ray needs is culled), and each ray tests the triangles of the leaves reached
+    /// with its own distance bound. The hits are those [`WideBvh::intersect`] finds, but
+    /// for exact ties in distance. Packets whose rays point to both sides of an axis (or
+    /// along one) are traced ray by ray. Best for coherent rays: camera rays of a small
+    /// tile, shadow rays toward one light.
+    pub fn intersect_packet(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        hits: &mut [Option<Hit>],
+    ) {
+        let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
+        for h in hits[..n].iter_mut() {
+            *h = None;
+        }
+        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
+        let iv = match Interval::new(&preps) {
+            Some(iv) if !self.nodes.is_empty() => iv,
+            _ => {
+                for (h, r) in hits[..n].iter_mut().zip(rays) {
+                    *h = self.intersect(isa, r, t_max, skip, &mut ());
+                }
+                return;
+            }
+        };
+        let mut t = [t_max; MAX_PACKET_RAYS];
+        packet_traverse(self, &iv, t_max, true, |node, lane| {
+            let code = node.child[lane];
+            let mut greatest = 0.0f32;
+            for (k, p) in preps.iter().enumerate() {
+                if !enters(node, lane, p, t[k]) {
+                    greatest = greatest.max(t[k]);
+                    continue;
+                }
+                for pk in &self.packets[leaf_packets(code)] {
+                    let (mask, tt, a, b) = leaf_test(isa, pk, p, t[k], skip);
+                    if mask != 0 {
+                        let mut lane = mask.trailing_zeros() as usize;
+                        let mut rest = mask & (mask - 1);
+                        while rest != 0 {
+                            let l = rest.trailing_zeros() as usize;
+                            rest &= rest - 1;
+                            if tt[l] < tt[lane] {
+                                lane = l;
+                            }
+                        }
+                        t[k] = tt[lane];
+                        hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
+                    }
+                }
+                greatest = greatest.max(t[k]);
+            }
+            greatest
+        });
+    }
+
+    /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
+    /// (`skip` left out), traced as a packet like [`WideBvh::intersect_packet`]; the
+    /// answers are exactly [`WideBvh::occluded`]'s.
+    pub fn occluded_packet(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        blocked: &mut [bool],
+    ) {
+        let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
+        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
+        let iv = match Interval::new(&preps) {
+            Some(iv) if !self.nodes.is_empty() => iv,
+            _ => {
+                for k in 0..n {
+                    blocked[k] = self.occluded(isa, &rays[k], t_max[k], skip, &mut ());
+                }
+                return;
+            }
+        };
+        for b in blocked[..n].iter_mut() {
+            *b = false;
+        }
+        let greatest = t_max[..n].iter().fold(0.0f32, |a, &b| a.max(b));
+        let mut left = n;
+        packet_traverse(self, &iv, greatest, false, |node, lane| {
+            let code = node.child[lane];
+            for (k, p) in preps.iter().enumerate() {
+                if blocked[k] || !enters(node, lane, p, t_max[k]) {
+                    continue;
+                }
+                for pk in &self.packets[leaf_packets(code)] {
+                    if leaf_test(isa, pk, p, t_max[k], skip).0 != 0 {
+                        blocked[k] = true;
+                        left -= 1;
+                        break;
+                    }
+                }
+            }
+            if left == 0 { -1.0 } else { greatest }
+        });
+    }
+}
+
+/// Whether the ray enters the box of child `lane` before `t_max`: [`boxes`] for one lane.
+#[inline(always)]
+fn enters<const N: usize>(node: &WideNode<N>, lane: usize, p: &Prep, t_max: f32) -> bool {
+    let side = |axis: usize, far: bool| {
+        let v = if p.neg[axis] != far { node.hi[axis][lane] } else { node.lo[axis][lane] };
+        (v - p.o[axis]) * p.inv_d[axis]
+    };
+    let tn = max(max(side(0, false), side(1, false)), max(side(2, false), 0.0));
+    let tf = min(min(side(0, true), side(1, true)), side(2, true)) * ROUND_UP;
+    tn <= tf && tn < t_max
+}
+
+/// One packet test on the best kernels `isa` allows.
+#[inline(always)]
+fn leaf_test(
+    isa: Isa,
+    pk: &TriPacket,
+    p: &Prep,
+    t_max: f32,
+    skip: u32,
+) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if isa >= Isa::Sse41 && isa.supported() {
+        // SAFETY: the SSE kernel needs SSE2 at most, present on every x86_64 CPU and
+        // implied by SSE4.1 on x86.
+        return unsafe { <x86::Sse as Kernels>::packet(pk, p, t_max, skip) };
+    }
+    let _ = isa;
+    packet(pk, p, t_max, skip)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Mesh, NO_PART, Traversal};
+    use crate::test_rng::Rng;
+
+    fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
+        (0..n)
+            .map(|_| {
+                let c = rng.vec(spread);
+                [c + rng.vec(size), c + rng.vec(size), c + rng.vec(size)]
+            })
+            .collect()
+    }
+
+    /// The hit as bits, so that the comparison is exact.
+    fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+        h.map(|h| (h.t.to_bits(), h.a.to_bits(), h.b.to_bits(), h.part))
+    }
+
+    /// Every traversal this CPU runs finds, on random rays, exactly the binary BVH's
+    /// closest hit (distance, barycentrics, triangle) and any-hit answer, also when a
+    /// triangle is skipped; and the counts it reports are those of a real traversal.
+    #[test]
+    fn every_wide_path_agrees_with_the_binary_bvh() {
+        let mut rng = Rng(0x51ed_2701);
+        let traversals = Traversal::supported();
+        assert!(traversals.len() >= 3, "{traversals:?}");
+        for (n, size) in [(1, 2.0), (5, 1.0), (37, 1.0), (500, 0.6), (6000, 0.25)] {
+            let tris = soup(&mut rng, n, 10.0, size);
+            let mut mesh = Mesh::from_triangles(&tris);
+            let rays: Vec<(Ray, f32)> = (0..4000)
+                .map(|k| {
+                    let t_max = if k % 3 == 0 { f32::INFINITY } else { rng.next() * 20.0 };
+                    (Ray::new(rng.vec(15.0), rng.dir()), t_max)
+                })
+                .collect();
+            let reference: Vec<_> = rays
+                .iter()
+                .map(|(r, t)| {
+                    let h = mesh.intersect_binary(r, *t, NO_PART, &mut ());
+                    let skip = h.map_or(NO_PART, |h| h.part);
+                    (
+                        bits(h),
+                        mesh.occluded_binary(r, *t, NO_PART, &mut ()),
+                        bits(mesh.intersect_binary(r, *t, skip, &mut ())),
+                        skip,
+                    )
+                })
+                .collect();
+            let hits = reference.iter().filter(|r| r.0.is_some()).count();
+            assert!(n < 500 || hits > 80, "{n}: {hits} hits");
+            for &tr in &traversals {
+                assert_eq!(mesh.set_traversal(tr), tr);
+                let mut stats = TraversalStats::default();
+                for ((r, t), want) in rays.iter().zip(&reference) {
+                    let got = mesh.intersect_observed(r, *t, NO_PART, &mut stats);
+                    assert_eq!(bits(got), want.0, "{tr:?} {n} {r:?} {t}");
+                    assert_eq!(mesh.occluded(r, *t, NO_PART), want.1, "{tr:?} {n} {r:?}");
+                    assert_eq!(bits(mesh.intersect(r, *t, want.3)), want.2, "{tr:?} {n} skip");
+                }
+                // A hit needs at least one triangle test; a wide tree visits its root.
+                assert!(stats.prims >= hits as u64, "{tr:?} {stats:?}");
+                if tr != Traversal::Binary {
+                    assert!(stats.nodes >= rays.len() as u64, "{tr:?} {stats:?}");
+                }
+            }
+        }
+    }
+
+    /// The collapse keeps every triangle exactly once, inside the box of its lane, and
+    /// fills the nodes: no wide node of a tree this size has fewer than 2 children.
+    #[test]
+    fn collapse_keeps_every_triangle_in_its_boxes() {
+        let mut rng = Rng(99);
+        let tris = soup(&mut rng, 3000, 10.0, 0.5);
+        let mesh = Mesh::from_triangles(&tris);
+        let slot_tris: Vec<[Vec3; 3]> =
+            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        fn check<const N: usize>(w: &WideBvh<N>, tris: &[[Vec3; 3]]) {
+            let mut seen = vec![0u32; tris.len()];
+            let mut todo = vec![0usize];
+            let mut inner = 0;
+            while let Some(i) = todo.pop() {
+                let node = &w.nodes[i];
+                let used = node.child.iter().filter(|&&c| c != EMPTY).count();
+                assert!(used >= 2 || w.nodes.len() == 1, "node {i}: {used} children");
+                inner += 1;
+                for lane in 0..N {
+                    let c = node.child[lane];
+                    if c == EMPTY {
+                        continue;
+                    }
+                    let lo = Vec3::new(node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]);
+                    let hi = Vec3::new(node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]);
+                    if c & LEAF == 0 {
+                        todo.push(c as usize);
+                        continue;
+                    }
+                    for pk in &w.packets[leaf_packets(c)] {
+                        for l in 0..PACKET {
+                            if pk.slot[l] == u32::MAX {
+                                assert!(pk.v.iter().all(|a| a[l].is_nan()));
+                                continue;
+                            }
+                            let t = &tris[pk.slot[l] as usize];
+                            seen[pk.slot[l] as usize] += 1;
+                            for (k, v) in t.iter().enumerate() {
+                                assert!(v.cmpge(lo).all() && v.cmple(hi).all());
+                                for axis in 0..3 {
+                                    assert_eq!(pk.v[3 * k + axis][l], v[axis]);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            assert_eq!(inner, w.nodes.len(), "every node reachable once");
+            assert!(seen.iter().all(|&k| k == 1));
+        }
+        let w4 = WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
+        check(&w4, &slot_tris);
+        check(&w8, &slot_tris);
+        // Collapsing shrinks the node count by about the width.
+        let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
+        assert!(w4.nodes.len() * 2 < binary_inner, "{} {binary_inner}", w4.nodes.len());
+        assert!(w8.nodes.len() * 4 < binary_inner, "{} {binary_inner}", w8.nodes.len());
+    }
+
+    /// A leaf larger than a leaf code holds (the binary build makes one out of many
+    /// triangles with a single centroid, beyond its depth limit) is split into leaves
+    /// under extra nodes, and still found.
+    #[test]
+    fn oversized_leaves_are_split() {
+        // A stack of 100 triangles as one binary leaf, made by hand.
+        let tri = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+        let tris: Vec<[Vec3; 3]> =
+            (0..100).map(|k| tri.map(|v| v + Vec3::Z * (k as f32 * 0.01))).collect();
+        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.99) };
+        let leaf = super::super::bvh::Node::leaf_for_tests(bounds, 0, 100);
+        let bvh = Bvh { nodes: vec![leaf, Default::default()], order: (0..100).collect() };
+        let w = WideBvh::<4>::collapse(&bvh, &tris).unwrap();
+        assert!(w.nodes.len() > 1);
+        let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), -Vec3::Z);
+        for isa in Isa::ALL.into_iter().filter(|i| i.supported()) {
+            let h = w.intersect(isa, &ray, f32::INFINITY, NO_PART, &mut ()).unwrap();
+            // The top triangle, at z = 0.99.
+            assert_eq!(h.part, 99, "{isa:?}");
+            assert!((h.t - (5.0 - 0.99)).abs() < 1e-5);
+            let mut stats = TraversalStats::default();
+            assert!(w.occluded(isa, &ray, f32::INFINITY, NO_PART, &mut stats));
+            assert!(stats.prims >= 1);
+        }
+    }
+
+    /// Packets of coherent rays (from one point through a small patch, and from points
+    /// of a patch toward one light) find exactly the hits of single rays on every path,
+    /// also for t_max bounds that differ per ray; incoherent packets fall back.
+    #[test]
+    fn packets_agree_with_single_rays() {
+        let mut rng = Rng(0x0bad_cafe);
+        let tris = soup(&mut rng, 4000, 10.0, 0.4);
+        let mut mesh = Mesh::from_triangles(&tris);
+        for &tr in &Traversal::supported() {
+            mesh.set_traversal(tr);
+            let (mut hit_count, mut blocked_count) = (0, 0);
+            for _ in 0..300 {
+                let eye = rng.vec(14.0);
+                let centre = rng.dir();
+                let n = 1 + (rng.next() * 16.0) as usize;
+                let rays: Vec<Ray> =
+                    (0..n).map(|_| Ray::new(eye, (centre + rng.vec(0.05)).normalize())).collect();
+                let mut hits = vec![None; n];
+                mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+                for (r, h) in rays.iter().zip(&hits) {
+                    assert_eq!(bits(*h), bits(mesh.intersect(r, f32::INFINITY, NO_PART)), "{tr:?}");
+                    hit_count += h.is_some() as usize;
+                }
+                // Shadow rays from a patch around a point toward a light.
+                let light = rng.vec(20.0);
+                let at = rng.vec(8.0);
+                let (rays, t_max): (Vec<Ray>, Vec<f32>) = (0..n)
+                    .map(|_| {
+                        let o = at + rng.vec(0.3);
+                        let to = light - o;
+                        (Ray::new(o, to.normalize()), to.length() * (0.5 + rng.next() * 0.5))
+                    })
+                    .unzip();
+                let mut blocked = vec![false; n];
+                mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked);
+                for ((r, t), b) in rays.iter().zip(&t_max).zip(&blocked) {
+                    assert_eq!(*b, mesh.occluded(r, *t, NO_PART), "{tr:?}");
+                    blocked_count += *b as usize;
+                }
+            }
+            assert!(hit_count > 200 && blocked_count > 100, "{tr:?} {hit_count} {blocked_count}");
+            // Incoherent rays (any direction): traced one by one, same answers.
+            let rays: Vec<Ray> = (0..40).map(|_| Ray::new(rng.vec(12.0), rng.dir())).collect();
+            let mut hits = vec![None; 40];
+            mesh.intersect_packet(&rays, 30.0, NO_PART, &mut hits);
+            for (r, h) in rays.iter().zip(&hits) {
+                assert_eq!(bits(*h), bits(mesh.intersect(r, 30.0, NO_PART)));
+            }
+        }
+    }
+}
