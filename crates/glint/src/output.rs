@@ -246,13 +246,18 @@ pub fn srgb_encode(linear: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-/// `.{name}.tmp-{pid}-{n}` in `path`'s directory: the same file system, so the final
+/// `.{name}.tmp-{host}-{pid}-{n}` in `path`'s directory: the same file system, so the final
 /// rename is atomic; the counter keeps two writers in one process apart.
 fn temp_path(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let temp_name = format!(".{name}.tmp-{}-{n}", std::process::id());
+    // The host is in the name: tasks on several nodes of a shared file system (a render
+    // farm writing its parts) never share a temporary file.
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().replace(['/', '\\'], "_"))
+        .unwrap_or_else(|_| "host".to_string());
+    let temp_name = format!(".{name}.tmp-{host}-{}-{n}", std::process::id());
     match path.parent() {
         Some(dir) => dir.join(temp_name),
         None => PathBuf::from(temp_name),

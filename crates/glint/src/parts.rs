@@ -33,10 +33,8 @@ use exr::prelude::{
     WritableImage,
 };
 use std::collections::{BTreeMap, HashMap};
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// glint's version, part of every settings hash: a newer glint may trace differently.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -192,7 +190,7 @@ pub fn write_exr_rgb(
         .map_err(|e| format!("cannot encode OpenEXR: {e}"))
 }
 
-/// Writes a part atomically: to `.NAME.tmp-HOST-PID-N` beside `path`, synced, then
+/// Writes a part atomically ([`crate::output::write_atomic`]): to `.NAME.tmp-HOST-PID-N` beside `path`, synced, then
 /// renamed over `path`. Tasks on different nodes of a shared file system never share a
 /// temporary name (the host is in it), and a reader never sees half a part.
 ///
@@ -249,36 +247,21 @@ pub fn write_part(path: &Path, info: &PartInfo, pixels: &[Rgb]) -> Result<(), Pa
     let mut image = Image::from_layer(layer);
     image.attributes.other = attributes;
 
-    let temp = temp_path(path);
-    let io = |source| PartError::Io { path: path.to_path_buf(), source };
-    let result = (|| {
-        let mut out = BufWriter::new(File::create(&temp).map_err(io)?);
-        image.write().to_buffered(&mut out).map_err(|e| invalid(e.to_string()))?;
-        out.flush().map_err(io)?;
-        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
-        // Synced before the rename: a node that crashes just after must not leave an
-        // empty file under the final name for the merge to trip on.
-        file.sync_all().map_err(io)?;
-        std::fs::rename(&temp, path).map_err(io)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    result
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|h| h.trim().replace(['/', '\\'], "_"))
-        .unwrap_or_else(|_| "host".to_string());
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let temp = format!(".{name}.tmp-{host}-{}-{n}", std::process::id());
-    match path.parent() {
-        Some(dir) => dir.join(temp),
-        None => PathBuf::from(temp),
-    }
+    // Through the one atomic writer of `output`: a temporary name with the host in it,
+    // fsync, rename, and the temporary file listed for the SIGINT/SIGTERM handler, so a
+    // task the scheduler kills mid-write leaves nothing behind.
+    crate::output::write_atomic(path, |out| {
+        image.write().to_buffered(&mut *out).map_err(|e| crate::output::OutputError::Invalid {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        out.flush()
+            .map_err(|source| crate::output::OutputError::Io { path: path.to_path_buf(), source })
+    })
+    .map_err(|e| match e {
+        crate::output::OutputError::Io { path, source } => PartError::Io { path, source },
+        other => PartError::Encode { path: path.to_path_buf(), reason: other.to_string() },
+    })
 }
 
 /// Reads a part and checks it: the header must be glint's and consistent, and the pixels
