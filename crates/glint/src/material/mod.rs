@@ -5,6 +5,7 @@
 //! the side of `wo`.
 
 mod fresnel;
+pub mod microfacet;
 mod sample;
 
 pub use fresnel::{fresnel_dielectric, reflect, refract};
