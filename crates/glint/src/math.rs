@@ -69,6 +69,11 @@ impl Frame {
     pub fn to_world(&self, v: Vec3) -> Vec3 {
         self.x * v.x + self.y * v.y + self.z * v.z
     }
+
+    /// `v` in this frame's coordinates (the inverse of [`Frame::to_world`]).
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
 }
 
 /// Bound on the relative rounding error of `n` chained f32 operations (pbrt's `gamma`).

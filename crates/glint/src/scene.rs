@@ -16,7 +16,7 @@ use crate::geometry::{
 };
 use crate::geometry::{Mesh, MeshTransform, NO_PART};
 use crate::light::Light;
-use crate::material::Material;
+use crate::material::{Material, MetalLobe, RoughDielectricLobe};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::obj::{self, ObjMesh};
 use crate::texture::image::LoadError;
@@ -162,6 +162,25 @@ impl Scene {
                 }
                 MaterialKind::Emissive { radiance, two_sided } => {
                     Material::Emissive { radiance: *radiance, two_sided: *two_sided }
+                }
+                // ISSUE-10 SEAM: roughness 0 is exactly the smooth material (the format says
+                // so), and is built as it so that both integrators treat it as a delta lobe.
+                MaterialKind::Metal { reflectance, roughness } => {
+                    let reflectance = texture(reflectance, o, "reflectance".into())?;
+                    if *roughness == 0.0 {
+                        Material::Mirror { reflectance }
+                    } else {
+                        Material::Metal { reflectance, lobe: MetalLobe::new(*roughness) }
+                    }
+                }
+                MaterialKind::RoughDielectric { ior, roughness } => {
+                    if *roughness == 0.0 {
+                        Material::Dielectric { ior: *ior, absorption: Rgb::ZERO }
+                    } else {
+                        Material::RoughDielectric {
+                            lobe: RoughDielectricLobe::new(*ior, *roughness),
+                        }
+                    }
                 }
             });
         }

@@ -286,9 +286,40 @@ const CASES: &[(&str, &str)] = &[
         "scene.toml:2: materials[0].name must be a string",
     ),
     (
-        "[[materials]]\nname = \"gold\"\ntype = \"metal\"\n",
-        "scene.toml:3: materials[0].type: unknown type \"metal\" (expected one of: diffuse, \
-         mirror, dielectric, emissive, phong)",
+        "[[materials]]\nname = \"gold\"\ntype = \"brass\"\n",
+        "scene.toml:3: materials[0].type: unknown type \"brass\" (expected one of: diffuse, \
+         mirror, dielectric, emissive, phong, metal, rough_dielectric)",
+    ),
+    // Scene format 1.1: metal and rough_dielectric.
+    (
+        "[[materials]]\nname = \"gold\"\ntype = \"metal\"\nroughness = 1.5\n",
+        "scene.toml:4: materials[0].roughness must be in [0, 1]",
+    ),
+    (
+        "[[materials]]\nname = \"gold\"\ntype = \"metal\"\nroughness = -0.1\n",
+        "scene.toml:4: materials[0].roughness must be in [0, 1]",
+    ),
+    (
+        "[[materials]]\nname = \"gold\"\ntype = \"metal\"\nior = 1.5\n",
+        "scene.toml:4: materials[0].ior: unknown field (expected one of: name, type, reflectance, \
+         roughness, normal_map)",
+    ),
+    (
+        "[[materials]]\nname = \"gold\"\ntype = \"metal\"\nreflectance = \"brushed\"\n",
+        "scene.toml:4: materials[0].reflectance: unknown texture \"brushed\"",
+    ),
+    (
+        "[[materials]]\nname = \"ice\"\ntype = \"rough_dielectric\"\nior = 0\n",
+        "scene.toml:4: materials[0].ior must be > 0",
+    ),
+    (
+        "[[materials]]\nname = \"ice\"\ntype = \"rough_dielectric\"\nroughness = \"x\"\n",
+        "scene.toml:4: materials[0].roughness must be a number",
+    ),
+    (
+        "[[materials]]\nname = \"ice\"\ntype = \"rough_dielectric\"\nabsorption = [1, 1, 1]\n",
+        "scene.toml:4: materials[0].absorption: unknown field (expected one of: name, type, ior, \
+         roughness)",
     ),
     (
         "[[materials]]\nname = \"g\"\ntype = \"dielectric\"\nior = 0\n",

@@ -259,6 +259,16 @@ pub enum MaterialKind {
         specular: Rgb,
         exponent: f32,
     },
+    /// 1.1: GGX conductor, Fresnel 1 times `reflectance`; `roughness` in [0, 1].
+    Metal {
+        reflectance: ColorDesc,
+        roughness: f32,
+    },
+    /// 1.1: GGX rough dielectric interface (Walter et al. 2007); `roughness` in [0, 1].
+    RoughDielectric {
+        ior: f32,
+        roughness: f32,
+    },
 }
 
 /// `[[objects]]`.

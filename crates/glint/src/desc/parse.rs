@@ -427,10 +427,13 @@ fn parse_material(
     earlier: &[MaterialDesc],
     textures: &[TextureDesc],
 ) -> Res<MaterialDesc> {
-    let kind = s
-        .required("type")?
-        .one_of("type", &["diffuse", "mirror", "dielectric", "emissive", "phong"])?;
+    let kind = s.required("type")?.one_of(
+        "type",
+        &["diffuse", "mirror", "dielectric", "emissive", "phong", "metal", "rough_dielectric"],
+    )?;
     let fields: &[&str] = match kind {
+        "metal" => &["name", "type", "reflectance", "roughness", "normal_map"],
+        "rough_dielectric" => &["name", "type", "ior", "roughness"],
         "diffuse" => &["name", "type", "albedo", "normal_map"],
         "mirror" => &["name", "type", "reflectance", "normal_map"],
         "dielectric" => &["name", "type", "ior", "absorption"],
@@ -452,6 +455,17 @@ fn parse_material(
                 Some(f) => checked(&f, |x| x > 0.0, "must be > 0")?,
             },
             absorption: s.rgb_or("absorption", Rgb::ZERO)?,
+        },
+        "metal" => MaterialKind::Metal {
+            reflectance: s.color_or("reflectance", Rgb::ONE, textures)?,
+            roughness: roughness(s)?,
+        },
+        "rough_dielectric" => MaterialKind::RoughDielectric {
+            ior: match s.get("ior") {
+                None => 1.5,
+                Some(f) => checked(&f, |x| x > 0.0, "must be > 0")?,
+            },
+            roughness: roughness(s)?,
         },
         "emissive" => MaterialKind::Emissive {
             radiance: s.required("radiance")?.rgb()?,
@@ -480,6 +494,14 @@ fn parse_material(
         }
     };
     Ok(MaterialDesc { name, kind, normal_map, origin: s.origin(index) })
+}
+
+/// `roughness` of the 1.1 materials: in [0, 1], 0.5 when not written.
+fn roughness(s: &Section<'_, '_>) -> Res<f32> {
+    match s.get("roughness") {
+        None => Ok(0.5),
+        Some(f) => checked(&f, |x| (0.0..=1.0).contains(&x), "must be in [0, 1]"),
+    }
 }
 
 fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -> Res<ObjectDesc> {

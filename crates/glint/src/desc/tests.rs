@@ -426,3 +426,26 @@ material = "m"
     );
     assert_eq!(scene.objects[1].origin.line_of("minor_radius"), 18);
 }
+
+#[test]
+fn metal_and_rough_dielectric_of_format_1_1() {
+    let text = "[[materials]]\nname = \"gold\"\ntype = \"metal\"\nreflectance = [1, 0.8, 0.3]\n\
+                roughness = 0.25\n\n[[materials]]\nname = \"brushed\"\ntype = \"metal\"\n\n\
+                [[materials]]\nname = \"frost\"\ntype = \"rough_dielectric\"\nior = 1.33\n\n\
+                [[materials]]\nname = \"ice\"\ntype = \"rough_dielectric\"\n";
+    let d = parse_str(text, Path::new("s.toml")).unwrap();
+    let kinds: Vec<_> = d.materials.iter().map(|m| m.kind.clone()).collect();
+    assert_eq!(
+        kinds,
+        vec![
+            MaterialKind::Metal {
+                reflectance: ColorDesc::Rgb(Rgb::new(1.0, 0.8, 0.3)),
+                roughness: 0.25
+            },
+            // The defaults of the format: reflectance 1, roughness 0.5, ior 1.5.
+            MaterialKind::Metal { reflectance: ColorDesc::Rgb(Rgb::ONE), roughness: 0.5 },
+            MaterialKind::RoughDielectric { ior: 1.33, roughness: 0.5 },
+            MaterialKind::RoughDielectric { ior: 1.5, roughness: 0.5 },
+        ]
+    );
+}

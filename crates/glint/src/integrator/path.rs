@@ -90,7 +90,11 @@ impl Integrator for PathTracer {
             cone = cone.continued(it.hit.t);
             match material {
                 Material::Emissive { .. } => unreachable!("handled above"),
-                Material::Diffuse { albedo: tex } | Material::Phong { albedo: tex, .. } => {
+                // ISSUE-10 SEAM (1.1): a rough metal takes the same route as diffuse and phong
+                // (light sampling, then one BRDF sample by visible normals).
+                Material::Diffuse { albedo: tex }
+                | Material::Phong { albedo: tex, .. }
+                | Material::Metal { reflectance: tex, .. } => {
                     let albedo = tex.eval_at(&tc);
                     let n = scene.shading_normal(&it, &tc, n, wo);
                     let at = Receiver { it: &it, material, albedo, n, wo };
@@ -138,6 +142,19 @@ impl Integrator for PathTracer {
                     arrival = Arrival::Specular;
                     (ray, from) = scene.spawn(&it, dir);
                 }
+                Material::RoughDielectric { lobe } => {
+                    let (ray_next, pdf) = match rough_dielectric_vertex(
+                        scene, &it, lobe, wo, rng, counters, throughput, &mut l,
+                    ) {
+                        Some(next) => next,
+                        None => break,
+                    };
+                    throughput *= ray_next.2;
+                    arrival = Arrival::Brdf { p: it.surface.p, pdf };
+                    (ray, from) = (ray_next.0, ray_next.1);
+                    // No absorption in a rough dielectric, and nesting is not supported.
+                    medium = None;
+                }
             }
             if events + 1 >= ROULETTE_AFTER {
                 let survive = throughput.max_element().min(0.95);
@@ -149,4 +166,81 @@ impl Integrator for PathTracer {
         }
         l
     }
+}
+
+/// ISSUE-10 SEAM (1.1): one vertex on a rough dielectric. Next-event estimation toward
+/// every delta light and one sample of every emitter on both sides of the interface
+/// (the BSDF transmits), weighted against BSDF sampling by the power heuristic, then one
+/// BSDF sample by visible normals. Adds the light to `l` (times `throughput`) and returns
+/// the continuing ray, its throughput factor and its density, or `None` when the sample is
+/// lost. The restructuring's `Bsdf` lets the diffuse route do this for every lobe.
+#[allow(clippy::too_many_arguments)]
+fn rough_dielectric_vertex(
+    scene: &Scene,
+    it: &crate::scene::Interaction,
+    lobe: &crate::material::RoughDielectricLobe,
+    wo: Vec3,
+    rng: &mut SampleStream,
+    counters: &mut Counters,
+    throughput: Rgb,
+    l: &mut Rgb,
+) -> Option<((Ray, Leaving, Rgb), f32)> {
+    use crate::math::Frame;
+    // The frame's z is the outward normal, so that the lobe knows inside from outside;
+    // the interpolated normal where it agrees with the geometric one about the side of wo.
+    let ng = it.surface.ng;
+    let ns = it.surface.ns;
+    let z = if ns.dot(wo) * ng.dot(wo) > 0.0 { ns } else { ng };
+    let frame = Frame::from_z(z);
+    let wo_l = frame.to_local(wo);
+    let p = it.surface.p;
+    for light in &scene.lights {
+        let ls = light.sample(p);
+        if ls.irradiance == Rgb::ZERO {
+            continue;
+        }
+        let wi_l = frame.to_local(ls.wi);
+        let f = lobe.eval(wo_l, wi_l);
+        if f <= 0.0 {
+            continue;
+        }
+        let (shadow, from) = scene.spawn(it, ls.wi);
+        counters.rays += 1;
+        if !scene.occluded(&shadow, ls.distance, from) {
+            *l += throughput * ls.irradiance * (f * wi_l.z.abs());
+        }
+    }
+    for &e in &scene.emitters {
+        let u = rng.next2();
+        let prim = &scene.primitives[e as usize];
+        let Material::Emissive { radiance, two_sided } = scene.materials[prim.material as usize]
+        else {
+            continue;
+        };
+        let Some(s) = emitter::sample(&prim.shape, p, u) else { continue };
+        if s.pdf <= 0.0 || !(two_sided || s.n.dot(s.wi) < 0.0) {
+            continue;
+        }
+        let wi_l = frame.to_local(s.wi);
+        let f = lobe.eval(wo_l, wi_l);
+        if f <= 0.0 {
+            continue;
+        }
+        let (shadow, from) = scene.spawn(it, s.wi);
+        counters.rays += 1;
+        if !scene.occluded(&shadow, s.distance * (1.0 - 1e-4), from) {
+            let w = power_heuristic(s.pdf, lobe.pdf(wo_l, wi_l));
+            *l += throughput * radiance * (f * wi_l.z.abs() / s.pdf * w);
+        }
+    }
+    let u = rng.next2();
+    let s = lobe.sample(wo_l, u, rng.uniform())?;
+    let wi = frame.to_world(s.wi);
+    // A direction the shading frame allows but the geometric surface does not (a
+    // reflection that would go under the triangle, say) is lost rather than leaked.
+    if (wi.dot(ng) > 0.0) != (s.wi.z > 0.0) {
+        return None;
+    }
+    let (ray, from) = scene.spawn(it, wi);
+    Some(((ray, from, Rgb::splat(s.weight)), s.pdf))
 }

@@ -143,6 +143,14 @@ impl<O: Observer> Ctx<'_, O> {
                 self.direct_light(it, material, albedo, ns, wo, id)
                     + albedo * scene.settings.ambient
             }
+            // ISSUE-10 SEAM (1.1): a rough metal is evaluated per light as phong is, and the
+            // path ends; it has no albedo for `ambient` to act on.
+            Material::Metal { reflectance, .. } => {
+                let tc = scene.tex_coord(it, ray.d, cone);
+                let r = reflectance.eval_at(&tc);
+                let ns = scene.shading_normal(it, &tc, n, wo);
+                self.direct_light(it, material, r, ns, wo, id)
+            }
             Material::Mirror { reflectance } => {
                 let tc = scene.tex_coord(it, ray.d, cone);
                 let r = reflectance.eval_at(&tc);
@@ -152,7 +160,14 @@ impl<O: Observer> Ctx<'_, O> {
                 let (ray, from) = scene.spawn(it, mirror_direction(scene, it, &tc, n, wo));
                 r * self.trace(&ray, from, budget - 1, medium, reflected, next_cone)
             }
-            Material::Dielectric { ior, absorption } => {
+            Material::Dielectric { .. } | Material::RoughDielectric { .. } => {
+                // ISSUE-10 SEAM (1.1): Whitted renders a rough dielectric as the smooth one
+                // of the same ior (without absorption).
+                let (ior, absorption) = match material {
+                    Material::Dielectric { ior, absorption } => (ior, absorption),
+                    Material::RoughDielectric { lobe } => (&lobe.ior, &Rgb::ZERO),
+                    _ => unreachable!("matched above"),
+                };
                 // Entering from the front (outside, vacuum) or leaving from the back.
                 let eta = if front { *ior } else { 1.0 / *ior };
                 let cos_i = wo.dot(n);

@@ -83,11 +83,7 @@ pub fn sample_visible_normal(v: Vec3, alpha: f32, u: Vec2) -> Vec3 {
     // The view direction in the hemisphere configuration (alpha stretched to 1).
     let vh = Vec3::new(alpha * v.x, alpha * v.y, v.z).normalize();
     let lensq = vh.x * vh.x + vh.y * vh.y;
-    let t1 = if lensq > 0.0 {
-        Vec3::new(-vh.y, vh.x, 0.0) / lensq.sqrt()
-    } else {
-        Vec3::X
-    };
+    let t1 = if lensq > 0.0 { Vec3::new(-vh.y, vh.x, 0.0) / lensq.sqrt() } else { Vec3::X };
     let t2 = vh.cross(t1);
     // A point on the disk, then warped onto the visible half of the projected hemisphere.
     let r = u.x.sqrt();
@@ -301,11 +297,7 @@ impl RoughDielectricLobe {
         let s = wo.z.signum();
         let wo_up = wo * s;
         let eta = self.eta_from(wo);
-        let m = if self.is_delta() {
-            Vec3::Z
-        } else {
-            sample_visible_normal(wo_up, self.alpha, u)
-        };
+        let m = if self.is_delta() { Vec3::Z } else { sample_visible_normal(wo_up, self.alpha, u) };
         let f = fresnel_dielectric(wo_up.dot(m), eta);
         let wi_up = match refract(wo_up, m, eta) {
             Some(t) if choice >= f => {

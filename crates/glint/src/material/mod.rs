@@ -9,9 +9,10 @@ pub mod microfacet;
 mod sample;
 
 pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use microfacet::{MetalLobe, RoughDielectricLobe};
 pub use sample::{BrdfSample, brdf_pdf, sample_brdf};
 
-use crate::math::{Rgb, Vec3};
+use crate::math::{Frame, Rgb, Vec3};
 use crate::texture::Texture;
 use std::f32::consts::PI;
 
@@ -38,6 +39,19 @@ pub enum Material {
         radiance: Rgb,
         two_sided: bool,
     },
+    // ISSUE-10 SEAM (scene format 1.1): the two GGX materials, added to today's enum. With
+    // the restructuring's `Bsdf`, these become two lobes that call `microfacet` the same
+    // way; `eval_brdf` / `sample_brdf` / `brdf_pdf` below are where they are dispatched.
+    /// `"metal"` with `roughness > 0` (roughness 0 is built as [`Material::Mirror`]).
+    Metal {
+        reflectance: Texture,
+        lobe: MetalLobe,
+    },
+    /// `"rough_dielectric"` with `roughness > 0` (roughness 0 is built as
+    /// [`Material::Dielectric`] without absorption).
+    RoughDielectric {
+        lobe: RoughDielectricLobe,
+    },
 }
 
 impl Material {
@@ -55,8 +69,12 @@ impl Material {
             Material::Diffuse { albedo } | Material::Phong { albedo, .. } => {
                 albedo.needs_footprint()
             }
-            Material::Mirror { reflectance } => reflectance.needs_footprint(),
-            Material::Dielectric { .. } | Material::Emissive { .. } => false,
+            Material::Mirror { reflectance } | Material::Metal { reflectance, .. } => {
+                reflectance.needs_footprint()
+            }
+            Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::RoughDielectric { .. } => false,
         }
     }
 
@@ -64,14 +82,18 @@ impl Material {
     pub fn needs_uv(&self) -> bool {
         match self {
             Material::Diffuse { albedo } | Material::Phong { albedo, .. } => albedo.needs_uv(),
-            Material::Mirror { reflectance } => reflectance.needs_uv(),
-            Material::Dielectric { .. } | Material::Emissive { .. } => false,
+            Material::Mirror { reflectance } | Material::Metal { reflectance, .. } => {
+                reflectance.needs_uv()
+            }
+            Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::RoughDielectric { .. } => false,
         }
     }
 }
 
-/// The BRDF of a diffuse or phong surface with the given albedo, for `wo`, `wi` on the
-/// side of `n` (not including the cosine).
+/// The BRDF of a diffuse, phong or metal surface with the given albedo (a metal's
+/// reflectance), for `wo`, `wi` on the side of `n` (not including the cosine).
 #[inline]
 pub fn eval_brdf(material: &Material, albedo: Rgb, n: Vec3, wo: Vec3, wi: Vec3) -> Rgb {
     let diffuse = albedo * (1.0 / PI);
@@ -80,6 +102,11 @@ pub fn eval_brdf(material: &Material, albedo: Rgb, n: Vec3, wo: Vec3, wi: Vec3) 
             // alpha is the angle between the mirrored light direction and the view.
             let cos_alpha = reflect(wi, n).dot(wo).max(0.0);
             diffuse + specular * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent))
+        }
+        // ISSUE-10 SEAM: the metal lobe in the frame of the shading normal.
+        Material::Metal { lobe, .. } => {
+            let frame = Frame::from_z(n);
+            albedo * lobe.eval(frame.to_local(wo), frame.to_local(wi))
         }
         _ => diffuse,
     }

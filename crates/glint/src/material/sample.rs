@@ -2,6 +2,8 @@
 
 use super::{Material, eval_brdf, reflect};
 use crate::math::{Frame, Rgb, Vec3, luminance};
+// ISSUE-10 SEAM: metal is sampled here by its lobe (visible normals); the restructuring's
+// `Bsdf::sample` takes this over.
 use crate::sampling::cosine_hemisphere;
 use glam::Vec2;
 use std::f32::consts::PI;
@@ -32,6 +34,10 @@ pub fn brdf_pdf(material: &Material, albedo: Rgb, n: Vec3, wo: Vec3, wi: Vec3) -
     if cos <= 0.0 {
         return 0.0;
     }
+    if let Material::Metal { lobe, .. } = material {
+        let frame = Frame::from_z(n);
+        return lobe.pdf(frame.to_local(wo), frame.to_local(wi));
+    }
     let pd = diffuse_probability(material, albedo);
     let mut pdf = pd * cos / PI;
     if let Material::Phong { exponent, .. } = *material {
@@ -50,6 +56,17 @@ pub fn sample_brdf(
     wo: Vec3,
     u: Vec2,
 ) -> Option<BrdfSample> {
+    if let Material::Metal { lobe, .. } = material {
+        let frame = Frame::from_z(n);
+        let s = lobe.sample(frame.to_local(wo), u)?;
+        let wi = frame.to_world(s.wi);
+        // A metal here is never the delta lobe (roughness 0 is built as a mirror).
+        return (s.pdf > 0.0).then(|| BrdfSample {
+            wi,
+            f: eval_brdf(material, albedo, n, wo, wi),
+            pdf: s.pdf,
+        });
+    }
     let pd = diffuse_probability(material, albedo);
     let wi = if u.x < pd {
         let u = Vec2::new(u.x / pd, u.y);

@@ -289,16 +289,8 @@ fn rough_dielectric_white_furnace() {
         for theta in [0.0f32, 40.0, 70.0, 120.0, 170.0] {
             let lobe = RoughDielectricLobe::new(1.5, roughness);
             let wo = dir(theta, 0.0);
-            let r = albedo(
-                |wi| lobe.eval(wo, if wo.z > 0.0 { wi } else { -wi }),
-                0.0,
-                PI64 / 2.0,
-            );
-            let t = albedo(
-                |wi| lobe.eval(wo, if wo.z > 0.0 { -wi } else { wi }),
-                0.0,
-                PI64 / 2.0,
-            );
+            let r = albedo(|wi| lobe.eval(wo, if wo.z > 0.0 { wi } else { -wi }), 0.0, PI64 / 2.0);
+            let t = albedo(|wi| lobe.eval(wo, if wo.z > 0.0 { -wi } else { wi }), 0.0, PI64 / 2.0);
             assert!(r + t <= 1.0 + 3e-3, "roughness {roughness}, theta {theta}: {r} + {t}");
             if roughness <= 0.3 && (theta == 0.0 || theta == 40.0) {
                 assert!(r + t > 0.97, "roughness {roughness}, theta {theta}: {r} + {t}");
