@@ -19,6 +19,7 @@
 //! ```
 
 pub mod accel;
+pub mod asset;
 pub mod bench;
 pub mod camera;
 pub mod desc;

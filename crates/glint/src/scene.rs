@@ -212,6 +212,44 @@ impl Scene {
             let at = |field: &str, what: &str| {
                 err(o.line_of(field), format!("objects[{}].{field} {what}", o.index))
             };
+            // ISSUE-10 SEAM: a glTF mesh becomes one primitive per (node, primitive,
+            // material), its materials appended to the scene's unless the object names one.
+            if let ShapeDesc::Mesh { ref path, translate, scale, rotate_y } = obj.shape
+                && crate::asset::is_gltf(path)
+            {
+                let full = dir.join(path);
+                let line = o.line_of("path");
+                let asset = crate::asset::gltf::load(&full)
+                    .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?;
+                let own = if obj.material.is_empty() {
+                    None
+                } else {
+                    Some(desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(
+                        || at("material", &format!("names no material: \"{}\"", obj.material)),
+                    )? as u32)
+                };
+                let transform = MeshTransform { scale, rotate_y, translate };
+                let parts = crate::asset::to_glint::to_glint(&asset, &transform, own.is_some());
+                let base = materials.len() as u32;
+                materials.extend(parts.materials);
+                normal_maps.resize(base as usize, None);
+                normal_maps.extend(parts.normal_maps);
+                for (mesh, m, label) in parts.meshes {
+                    primitives.push(Primitive {
+                        shape: Shape::Mesh(Arc::new(mesh)),
+                        material: own.unwrap_or_else(|| base + m),
+                    });
+                    labels.push(format!("objects[{}] (mesh {label})", o.index));
+                }
+                continue;
+            }
+            if obj.material.is_empty() {
+                return Err(at(
+                    "type",
+                    "needs a material: its file has none (only glTF files and OBJ files with \
+                     MTL materials carry their own)",
+                ));
+            }
             let (shape, kind) = match obj.shape {
                 ShapeDesc::Sphere { center, radius } => {
                     (Shape::Sphere(Sphere::new(center, radius)), "sphere")

@@ -275,7 +275,8 @@ pub enum MaterialKind {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectDesc {
     pub shape: ShapeDesc,
-    /// Name of a material that exists in [`SceneDesc::materials`].
+    /// Name of a material that exists in [`SceneDesc::materials`]; empty (1.1, meshes
+    /// only) when the mesh takes its materials from its file.
     pub material: String,
     pub origin: Origin,
 }

@@ -525,11 +525,19 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
     let fields: Vec<&str> = ["type", "material"].iter().chain(shape_fields).copied().collect();
     s.check_fields(&fields)?;
 
-    let material_field = s.required("material")?;
-    let material = material_field.str()?;
-    if !materials.iter().any(|m| m.name == material) {
-        return Err(material_field.err_colon(format_args!("unknown material {material:?}")));
-    }
+    // 1.1: a mesh without `material` takes its materials from its file (glTF, or OBJ
+    // with MTL); the empty name says so to the build stage.
+    let material = match s.get("material") {
+        None if kind == "mesh" => "",
+        _ => {
+            let material_field = s.required("material")?;
+            let material = material_field.str()?;
+            if !materials.iter().any(|m| m.name == material) {
+                return Err(material_field.err_colon(format_args!("unknown material {material:?}")));
+            }
+            material
+        }
+    };
 
     let shape = match kind {
         "sphere" => ShapeDesc::Sphere {
