@@ -219,7 +219,7 @@ impl Scene {
             {
                 let full = dir.join(path);
                 let line = o.line_of("path");
-                let asset = crate::asset::gltf::load(&full)
+                let asset = crate::asset::gltf::load_cached(&full)
                     .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?;
                 let own = if obj.material.is_empty() {
                     None

@@ -21,9 +21,35 @@ use crate::math::{Rgb, Vec3};
 use ::gltf::mesh::Mode;
 use glam::{Mat3, Mat4, Vec2, Vec4};
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 /// Node hierarchies deeper than this are refused (a guard; real files nest a few levels).
 const MAX_DEPTH: usize = 1024;
+
+/// The last file [`load_cached`] read, with its length and modification time.
+type Cached = (std::path::PathBuf, u64, Option<std::time::SystemTime>, Arc<Asset>);
+static LAST: Mutex<Option<Cached>> = Mutex::new(None);
+
+/// [`load`], reusing the last asset read when the file has not changed since (its length
+/// and modification time): `glint render model.glb` reads the model once for the camera
+/// and once for the meshes, and a large one should not be parsed twice.
+pub fn load_cached(path: &Path) -> Result<Arc<Asset>, AssetError> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| AssetError::at_path(path, "", format!("cannot read: {e}")))?;
+    let (len, modified) = (meta.len(), meta.modified().ok());
+    let mut last = LAST.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((p, l, m, a)) = last.as_ref()
+        && p == path
+        && *l == len
+        && *m == modified
+        && modified.is_some()
+    {
+        return Ok(a.clone());
+    }
+    let asset = Arc::new(load(path)?);
+    *last = Some((path.to_path_buf(), len, modified, asset.clone()));
+    Ok(asset)
+}
 
 /// Reads the glTF file at `path` and its buffers and images.
 pub fn load(path: &Path) -> Result<Asset, AssetError> {

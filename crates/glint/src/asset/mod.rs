@@ -8,6 +8,7 @@
 //! asset meets today's renderer, and `docs/assets.md` says what that mapping approximates.
 
 pub mod gltf;
+pub mod model_scene;
 pub mod to_glint;
 
 use crate::math::{Rgb, Vec3};

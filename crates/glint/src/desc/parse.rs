@@ -103,8 +103,13 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
     })
 }
 
-/// Reads and parses a scene file; an unreadable file is an error with line 0.
+/// Reads and parses a scene file; an unreadable file is an error with line 0. A glTF
+/// file (`.gltf`, `.glb`) is a scene of its own (1.1, see
+/// [`crate::asset::model_scene::model_scene`]).
 pub fn parse_file(path: &Path) -> Result<SceneDesc, SceneError> {
+    if crate::asset::is_gltf(path) {
+        return crate::asset::model_scene::model_scene(path);
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(path, 0, format!("cannot read the scene file: {e}")))?;
     parse_str(&text, path)
