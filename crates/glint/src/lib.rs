@@ -31,6 +31,7 @@ pub mod light;
 pub mod material;
 pub mod math;
 pub mod obj;
+pub mod obj_mtl;
 pub mod output;
 pub mod ray_log;
 pub mod render;

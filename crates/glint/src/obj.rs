@@ -10,8 +10,8 @@
 //!
 //! A polygon of corners `c0..c(n-1)` is fanned into the triangles `(c0, ck, ck+1)`,
 //! `k = 1..n-2`, and triangles keep the order of the file over all objects and groups (the
-//! mesh benchmark's primitive ids depend on both). Other records (`o`, `g`, `s`,
-//! `usemtl`, `mtllib`, `l`, `p`, ...) are skipped. A problem is an [`ObjError`] with the
+//! mesh benchmark's primitive ids depend on both). `mtllib` and `usemtl` are recorded for
+//! [`crate::obj_mtl`]; other records (`o`, `g`, `s`, `l`, `p`, ...) are skipped. A problem is an [`ObjError`] with the
 //! 1-based line: a malformed number, a non-finite coordinate, an index of 0 or one that
 //! refers to a vertex not yet read, a face of fewer than 3 corners.
 //!
@@ -41,6 +41,10 @@ pub struct ObjMesh {
     pub uvs: Vec<Vec2>,
     pub normals: Vec<Vec3>,
     pub triangles: Vec<[Corner; 3]>,
+    /// `mtllib` records: the file names as written and their line (see [`crate::obj_mtl`]).
+    pub mtllibs: Vec<(String, u32)>,
+    /// `usemtl` records: the first triangle they apply to, the material name, the line.
+    pub usemtl: Vec<(usize, String, u32)>,
 }
 
 /// What [`parse`] reads.
@@ -112,6 +116,18 @@ pub fn parse(text: &str, records: Records) -> Result<ObjMesh, ObjError> {
                 for k in 1..corners.len() - 1 {
                     mesh.triangles.push([corners[0], corners[k], corners[k + 1]]);
                 }
+            }
+            // Issue 10's hook for MTL materials: what to use is decided in `obj_mtl`.
+            ("mtllib", Records::All) => {
+                let name = content.trim_start().strip_prefix("mtllib").unwrap_or("").trim();
+                if name.is_empty() {
+                    return Err(err("mtllib needs a file name".into()));
+                }
+                mesh.mtllibs.push((name.to_string(), line));
+            }
+            ("usemtl", Records::All) => {
+                let name = content.trim_start().strip_prefix("usemtl").unwrap_or("").trim();
+                mesh.usemtl.push((mesh.triangles.len(), name.to_string(), line));
             }
             _ => {}
         }

@@ -214,13 +214,28 @@ impl Scene {
             };
             // ISSUE-10 SEAM: a glTF mesh becomes one primitive per (node, primitive,
             // material), its materials appended to the scene's unless the object names one.
-            if let ShapeDesc::Mesh { ref path, translate, scale, rotate_y } = obj.shape
-                && crate::asset::is_gltf(path)
+            // An OBJ without `material` takes its MTL materials the same way.
+            let file_asset = match obj.shape {
+                ShapeDesc::Mesh { ref path, .. } if crate::asset::is_gltf(path) => {
+                    let line = o.line_of("path");
+                    Some(
+                        crate::asset::gltf::load_cached(&dir.join(path))
+                            .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?,
+                    )
+                }
+                ShapeDesc::Mesh { ref path, .. } if obj.material.is_empty() => {
+                    let mesh =
+                        objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
+                    let line = o.line_of("path");
+                    crate::obj_mtl::obj_asset(&dir.join(path), &mesh)
+                        .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?
+                        .map(Arc::new)
+                }
+                _ => None,
+            };
+            if let ShapeDesc::Mesh { translate, scale, rotate_y, .. } = obj.shape
+                && let Some(asset) = file_asset
             {
-                let full = dir.join(path);
-                let line = o.line_of("path");
-                let asset = crate::asset::gltf::load_cached(&full)
-                    .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?;
                 let own = if obj.material.is_empty() {
                     None
                 } else {
@@ -292,17 +307,8 @@ impl Scene {
                     )
                 }
                 ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
-                    let obj = objs.load(&desc.file, path).map_err(|e| match e {
-                        ObjLoadError::Read(e) => err(
-                            o.line_of("path"),
-                            format!(
-                                "objects[{}].path: cannot read {:?}: {e}",
-                                o.index,
-                                path.display().to_string()
-                            ),
-                        ),
-                        ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
-                    })?;
+                    let obj =
+                        objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
                     let transform = MeshTransform { scale, rotate_y, translate };
                     (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
                 }
@@ -553,6 +559,18 @@ impl Scene {
         let o = crate::math::offset_origin(sp.p, sp.p_err, sp.ng, dir);
         let inward = dir.dot(sp.ng) < 0.0;
         (Ray::new(o, dir), Leaving { prim: it.prim, inward, part: it.hit.part })
+    }
+}
+
+/// The scene error for an OBJ that could not be had.
+fn obj_error(desc: &SceneDesc, o: &Origin, path: &Path, e: ObjLoadError) -> SceneError {
+    match e {
+        ObjLoadError::Read(e) => SceneError::new(
+            &desc.file,
+            o.line_of("path"),
+            format!("objects[{}].path: cannot read {:?}: {e}", o.index, path.display().to_string()),
+        ),
+        ObjLoadError::Obj(file, e) => SceneError::new(file, e.line, e.message),
     }
 }
 

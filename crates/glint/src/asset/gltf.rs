@@ -510,5 +510,6 @@ fn material(file: &Path, m: &::gltf::Material) -> Result<AssetMaterial, AssetErr
         double_sided: m.double_sided(),
         specular: None,
         specular_texture: None,
+        alpha_texture: None,
     })
 }

@@ -137,6 +137,8 @@ pub struct AssetMaterial {
     pub specular: Option<(Rgb, f32)>,
     /// MTL `map_Ks`.
     pub specular_texture: Option<TextureRef>,
+    /// MTL `map_d`: alpha in its first channel (glTF keeps alpha in the base colour's).
+    pub alpha_texture: Option<TextureRef>,
 }
 
 impl Default for AssetMaterial {
@@ -160,6 +162,7 @@ impl Default for AssetMaterial {
             double_sided: false,
             specular: None,
             specular_texture: None,
+            alpha_texture: None,
         }
     }
 }

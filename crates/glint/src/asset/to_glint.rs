@@ -245,6 +245,7 @@ pub fn to_glint(asset: &Asset, transform: &MeshTransform, override_material: boo
                 uvs: if has_t { uvs } else { Vec::new() },
                 normals: if has_n { mesh.normals.clone() } else { Vec::new() },
                 triangles: tris.iter().map(|&t| mesh.triangles[t].map(corner)).collect(),
+                ..ObjMesh::default()
             };
             let index = if override_material { u32::MAX } else { m };
             parts.meshes.push((Mesh::from_obj(&obj, transform), index, mesh.name.clone()));
