@@ -371,3 +371,35 @@ fn bench_prints_checksums_as_text_and_as_json() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_glb_renders_without_a_scene_file() {
+    // The obj2gltf teapot: the model's default 4:3 framing at 800 wide, overridden here.
+    let dir = TestDir::new("glb");
+    let model =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/meshes/teapot_obj2gltf.glb");
+    let out = dir.path("teapot.pfm");
+    let output = glint(
+        &dir,
+        &[
+            "render",
+            model.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--samples",
+            "2",
+            "--width",
+            "40",
+            "--height",
+            "30",
+        ],
+    );
+    assert_succeeded(&output);
+    assert_summary(&output, &out, 40, 30, 2);
+    let (_, _, values) = read_pfm(&out);
+    // The centre pixel is the teapot's red glaze, lit: more red than blue. The corners are
+    // the sky.
+    let centre = (15 * 40 + 20) * 3;
+    assert!(values[centre] > 1.5 * values[centre + 2], "{:?}", &values[centre..centre + 3]);
+    assert!(values[0] > 0.2 && values[2] > 0.2);
+}
