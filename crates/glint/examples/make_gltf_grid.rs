@@ -44,7 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let tex = RgbImage::from_fn(128, 128, |x, y| {
         let line = x % 32 < 2 || y % 32 < 2;
-        let tile = (x / 64 + y / 64) % 2 == 0;
+        let tile = (x / 64 + y / 64).is_multiple_of(2);
         image::Rgb(match (line, tile) {
             (true, _) => [20, 20, 30],
             (false, true) => [230, 190, 120],
@@ -63,7 +63,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             bytes.len()
         ));
         bin.extend(bytes);
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
     };
@@ -97,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         idx.len()
     );
     let mut j = json.into_bytes();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut glb = Vec::new();

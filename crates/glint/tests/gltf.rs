@@ -37,7 +37,7 @@ fn geometry(
             data.len()
         ));
         bytes.extend(data);
-        while bytes.len() % 4 != 0 {
+        while !bytes.len().is_multiple_of(4) {
             bytes.push(0);
         }
     };
@@ -304,11 +304,11 @@ fn external_embedded_and_binary_buffers_give_the_same_asset() {
 
     // GLB: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros).
     let mut j = json("").into_bytes();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut bin = g.bytes.clone();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut glb = Vec::new();

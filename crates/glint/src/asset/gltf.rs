@@ -261,7 +261,7 @@ impl Ctx<'_> {
             Mode::TriangleStrip => (0..indices.len().saturating_sub(2))
                 .map(|k| {
                     let (a, b, c) = (indices[k], indices[k + 1], indices[k + 2]);
-                    if k % 2 == 0 { [a, b, c] } else { [b, a, c] }
+                    if k.is_multiple_of(2) { [a, b, c] } else { [b, a, c] }
                 })
                 .collect(),
             _ => (1..indices.len().saturating_sub(1))

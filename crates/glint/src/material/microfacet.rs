@@ -189,7 +189,7 @@ impl MetalLobe {
         }
         let wi = wi_up * s;
         let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         let weight = self.eval(wo, wi) * wi_up.z / pdf;
@@ -320,7 +320,7 @@ impl RoughDielectricLobe {
             return Some(LobeSample { wi, weight: 1.0, pdf: 0.0 });
         }
         let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         let weight = self.eval(wo, wi) * wi.z.abs() / pdf;
