@@ -26,6 +26,7 @@
 //! ```
 
 pub mod accel;
+pub mod asset;
 pub mod bench;
 pub mod build;
 pub mod camera;
@@ -40,6 +41,7 @@ pub mod light;
 pub mod material;
 pub mod math;
 pub mod obj;
+pub mod obj_mtl;
 pub mod output;
 pub mod parts;
 pub mod ray_log;

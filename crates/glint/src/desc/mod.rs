@@ -263,13 +263,24 @@ pub enum MaterialKind {
         specular: Rgb,
         exponent: f32,
     },
+    /// 1.1: GGX conductor, Fresnel 1 times `reflectance`; `roughness` in [0, 1].
+    Metal {
+        reflectance: ColorDesc,
+        roughness: f32,
+    },
+    /// 1.1: GGX rough dielectric interface (Walter et al. 2007); `roughness` in [0, 1].
+    RoughDielectric {
+        ior: f32,
+        roughness: f32,
+    },
 }
 
 /// `[[objects]]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectDesc {
     pub shape: ShapeDesc,
-    /// Name of a material that exists in [`SceneDesc::materials`].
+    /// Name of a material that exists in [`SceneDesc::materials`]; empty (1.1, meshes
+    /// only) when the mesh takes its materials from its file.
     pub material: String,
     pub origin: Origin,
 }

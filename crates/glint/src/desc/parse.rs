@@ -113,8 +113,13 @@ pub fn parse_str(text: &str, file: &Path) -> Result<SceneDesc, SceneError> {
     })
 }
 
-/// Reads and parses a scene file; an unreadable file is an error with line 0.
+/// Reads and parses a scene file; an unreadable file is an error with line 0. A glTF
+/// file (`.gltf`, `.glb`) is a scene of its own (1.1, see
+/// [`crate::asset::model_scene::model_scene`]).
 pub fn parse_file(path: &Path) -> Result<SceneDesc, SceneError> {
+    if crate::asset::is_gltf(path) {
+        return crate::asset::model_scene::model_scene(path);
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(path, 0, format!("cannot read the scene file: {e}")))?;
     parse_str(&text, path)
@@ -437,10 +442,13 @@ fn parse_material(
     earlier: &[MaterialDesc],
     textures: &[TextureDesc],
 ) -> Res<MaterialDesc> {
-    let kind = s
-        .required("type")?
-        .one_of("type", &["diffuse", "mirror", "dielectric", "emissive", "phong"])?;
+    let kind = s.required("type")?.one_of(
+        "type",
+        &["diffuse", "mirror", "dielectric", "emissive", "phong", "metal", "rough_dielectric"],
+    )?;
     let fields: &[&str] = match kind {
+        "metal" => &["name", "type", "reflectance", "roughness", "normal_map"],
+        "rough_dielectric" => &["name", "type", "ior", "roughness"],
         "diffuse" => &["name", "type", "albedo", "normal_map"],
         "mirror" => &["name", "type", "reflectance", "normal_map"],
         "dielectric" => &["name", "type", "ior", "absorption"],
@@ -462,6 +470,17 @@ fn parse_material(
                 Some(f) => checked(&f, |x| x > 0.0, "must be > 0")?,
             },
             absorption: s.rgb_or("absorption", Rgb::ZERO)?,
+        },
+        "metal" => MaterialKind::Metal {
+            reflectance: s.color_or("reflectance", Rgb::ONE, textures)?,
+            roughness: roughness(s)?,
+        },
+        "rough_dielectric" => MaterialKind::RoughDielectric {
+            ior: match s.get("ior") {
+                None => 1.5,
+                Some(f) => checked(&f, |x| x > 0.0, "must be > 0")?,
+            },
+            roughness: roughness(s)?,
         },
         "emissive" => MaterialKind::Emissive {
             radiance: s.required("radiance")?.rgb()?,
@@ -492,6 +511,14 @@ fn parse_material(
     Ok(MaterialDesc { name, kind, normal_map, origin: s.origin(index) })
 }
 
+/// `roughness` of the 1.1 materials: in [0, 1], 0.5 when not written.
+fn roughness(s: &Section<'_, '_>) -> Res<f32> {
+    match s.get("roughness") {
+        None => Ok(0.5),
+        Some(f) => checked(&f, |x| (0.0..=1.0).contains(&x), "must be in [0, 1]"),
+    }
+}
+
 fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -> Res<ObjectDesc> {
     let ty = s.required("type")?;
     let kind = ty.one_of(
@@ -513,11 +540,19 @@ fn parse_object(s: &Section<'_, '_>, index: usize, materials: &[MaterialDesc]) -
     let fields: Vec<&str> = ["type", "material"].iter().chain(shape_fields).copied().collect();
     s.check_fields(&fields)?;
 
-    let material_field = s.required("material")?;
-    let material = material_field.str()?;
-    if !materials.iter().any(|m| m.name == material) {
-        return Err(material_field.err_colon(format_args!("unknown material {material:?}")));
-    }
+    // 1.1: a mesh without `material` takes its materials from its file (glTF, or OBJ
+    // with MTL); the empty name says so to the build stage.
+    let material = match s.get("material") {
+        None if kind == "mesh" => "",
+        _ => {
+            let material_field = s.required("material")?;
+            let material = material_field.str()?;
+            if !materials.iter().any(|m| m.name == material) {
+                return Err(material_field.err_colon(format_args!("unknown material {material:?}")));
+            }
+            material
+        }
+    };
 
     let shape = match kind {
         "sphere" => ShapeDesc::Sphere {

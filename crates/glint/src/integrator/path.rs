@@ -145,6 +145,11 @@ fn trace<O: Observer>(
         }
         let uc = rng.uniform();
         let Some(b) = bsdf.sample(s.wo, uc, rng.next2()) else { break };
+        // A transmission the shading frame allows but the geometric surface does not (a
+        // smooth normal near the silhouette) would leave on the near side: it is lost.
+        if b.transmitted && b.wi.dot(s.ng) >= 0.0 {
+            break;
+        }
         throughput *= b.weight;
         arrival = if b.delta {
             Arrival::Specular

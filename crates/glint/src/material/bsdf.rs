@@ -12,10 +12,9 @@
 //! # Adding a lobe
 //!
 //! 1. A variant of [`Lobe`] holding the lobe's parameters with its textures evaluated
-//!    (e.g. `Metal(microfacet::Metal)`, `RoughDielectric(microfacet::RoughDielectric)` for
-//!    scene format 1.1, their math in `material/microfacet.rs`), each a type with
-//!    `eval(wo, wi) -> Rgb`, `pdf(wo, wi) -> f32` and
-//!    `sample(wo, uc, u) -> Option<LocalSample>`, all in the local frame.
+//!    (as `Metal { reflectance, lobe: MetalLobe }` and `RoughDielectric(RoughDielectricLobe)`
+//!    for scene format 1.1, their math in `material/microfacet.rs`), each a type with
+//!    `eval(wo, wi)`, `pdf(wo, wi)` and `sample(wo, ...)`, all in the local frame.
 //! 2. One arm in each of [`Lobe::eval`], [`Lobe::pdf`], [`Lobe::sample_local`] and
 //!    [`Lobe::is_delta`] (the compiler lists them; nothing falls through to Lambert).
 //! 3. Its `Material` variant and the arm of [`super::Material::bsdf`] that reads its
@@ -28,6 +27,7 @@
 //! the smooth dielectric. `eta` in the lobe is the ratio of the index on the far side to
 //! the index on `wo`'s side, as [`Lobe::Dielectric`] has it.
 
+use super::microfacet::{MetalLobe, RoughDielectricLobe};
 use super::{fresnel_dielectric, reflect, refract};
 use crate::math::{Frame, Rgb, Vec3, luminance};
 use crate::sampling::cosine_hemisphere;
@@ -47,6 +47,13 @@ pub enum Lobe {
     /// A smooth dielectric interface: exact Fresnel reflection and refraction. `eta` is the
     /// index on the far side over the index on `wo`'s side.
     Dielectric { eta: f32 },
+    /// GGX metal (scene format 1.1): `reflectance` times the scalar lobe, never a delta
+    /// ([`super::Material::bsdf`] makes roughness 0 a [`Lobe::Mirror`]).
+    Metal { reflectance: Rgb, lobe: MetalLobe },
+    /// GGX rough dielectric (1.1), never a delta (roughness 0 is [`Lobe::Dielectric`]).
+    /// Its `ior` is the `eta` of [`Lobe::Dielectric`]: the index on the far side over the
+    /// index on `wo`'s side, so that the lobe's `z > 0` side is always `wo`'s.
+    RoughDielectric(RoughDielectricLobe),
 }
 
 /// A direction sampled in the local frame.
@@ -158,7 +165,11 @@ impl Bsdf {
     fn branch_choice(&self, b: &DeltaBranch) -> f32 {
         match self.lobe {
             Lobe::Dielectric { .. } => b.weight.x,
-            Lobe::Lambert { .. } | Lobe::Phong { .. } | Lobe::Mirror { .. } => luminance(b.weight),
+            Lobe::Lambert { .. }
+            | Lobe::Phong { .. }
+            | Lobe::Mirror { .. }
+            | Lobe::Metal { .. }
+            | Lobe::RoughDielectric(_) => luminance(b.weight),
         }
     }
 
@@ -167,7 +178,10 @@ impl Bsdf {
     pub fn delta_branches(&self, wo: Vec3) -> [Option<DeltaBranch>; 2] {
         let n = self.frame.z;
         match self.lobe {
-            Lobe::Lambert { .. } | Lobe::Phong { .. } => [None, None],
+            Lobe::Lambert { .. }
+            | Lobe::Phong { .. }
+            | Lobe::Metal { .. }
+            | Lobe::RoughDielectric(_) => [None, None],
             Lobe::Mirror { reflectance } => {
                 let r = (reflectance != Rgb::ZERO).then(|| DeltaBranch {
                     wi: reflect(wo, n),
@@ -191,11 +205,36 @@ impl Bsdf {
         }
     }
 
+    /// Whether it can send light through the surface: lights on the far side of the
+    /// shading normal are then sampled too.
+    #[inline]
+    pub fn transmits(&self) -> bool {
+        matches!(self.lobe, Lobe::Dielectric { .. } | Lobe::RoughDielectric(_))
+    }
+
+    /// The BSDF as Whitted renders it: a rough dielectric as the smooth one of the same
+    /// index (scene format 1.1, "Whitted, exactly"); every other lobe as it is (a rough
+    /// metal is evaluated per light like phong).
+    pub fn for_whitted(self) -> Bsdf {
+        match self.lobe {
+            Lobe::RoughDielectric(l) => Bsdf { lobe: Lobe::Dielectric { eta: l.ior }, ..self },
+            Lobe::Lambert { .. }
+            | Lobe::Phong { .. }
+            | Lobe::Mirror { .. }
+            | Lobe::Dielectric { .. }
+            | Lobe::Metal { .. } => self,
+        }
+    }
+
     /// The part of the BSDF that Whitted's ambient term lights: the diffuse albedo.
     pub fn diffuse_albedo(&self) -> Rgb {
         match self.lobe {
             Lobe::Lambert { albedo } | Lobe::Phong { albedo, .. } => albedo,
-            Lobe::Mirror { .. } | Lobe::Dielectric { .. } => Rgb::ZERO,
+            // A metal has no albedo for `ambient` to act on (the format's Whitted rule).
+            Lobe::Mirror { .. }
+            | Lobe::Dielectric { .. }
+            | Lobe::Metal { .. }
+            | Lobe::RoughDielectric(_) => Rgb::ZERO,
         }
     }
 }
@@ -206,6 +245,8 @@ impl Lobe {
         match self {
             Lobe::Lambert { .. } | Lobe::Phong { .. } => false,
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => true,
+            Lobe::Metal { lobe, .. } => lobe.is_delta(),
+            Lobe::RoughDielectric(lobe) => lobe.is_delta(),
         }
     }
 
@@ -227,6 +268,8 @@ impl Lobe {
                 albedo * (1.0 / PI)
                     + specular * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent))
             }
+            Lobe::Metal { reflectance, lobe } => reflectance * lobe.eval(wo, wi),
+            Lobe::RoughDielectric(lobe) => Rgb::splat(lobe.eval(wo, wi)),
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => Rgb::ZERO,
         }
     }
@@ -250,6 +293,8 @@ impl Lobe {
                 pd * wi.z / PI
                     + (1.0 - pd) * (exponent + 1.0) / (2.0 * PI) * cos_alpha.powf(exponent)
             }
+            Lobe::Metal { lobe, .. } => lobe.pdf(wo, wi),
+            Lobe::RoughDielectric(lobe) => lobe.pdf(wo, wi),
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => 0.0,
         }
     }
@@ -274,6 +319,17 @@ impl Lobe {
                     let local = Vec3::new(sin * phi.cos(), sin * phi.sin(), cos);
                     Frame::from_z(mirror_z(wo)).to_world(local)
                 }
+            }
+            // Visible-normal sampling (Heitz 2018); the weight is the lobe's own.
+            Lobe::Metal { reflectance, lobe } => {
+                let s = lobe.sample(wo, u)?;
+                let weight = reflectance * s.weight;
+                return Some(LocalSample { wi: s.wi, weight, pdf: s.pdf, transmitted: false });
+            }
+            Lobe::RoughDielectric(lobe) => {
+                let s = lobe.sample(wo, u, uc)?;
+                let (weight, transmitted) = (Rgb::splat(s.weight), s.wi.z < 0.0);
+                return Some(LocalSample { wi: s.wi, weight, pdf: s.pdf, transmitted });
             }
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => return None,
         };
@@ -362,6 +418,32 @@ mod tests {
             let (e, q) = (furnace(&phong, wo), quadrature_albedo(&phong, wo));
             assert!((e - q).abs() < 0.01 * q.max(0.1) && e <= 1.0 + 1e-3, "phong {e} vs {q}");
         }
+    }
+
+    #[test]
+    fn ggx_lobes_sample_their_pdf_through_the_lobe() {
+        // The microfacet lobes as the path tracer sees them: `Lobe::sample_local` (the
+        // metal's colour and the dielectric's transmission flag included) against the pdf.
+        let lobes = [
+            Lobe::Metal { reflectance: Rgb::new(0.9, 0.6, 0.3), lobe: MetalLobe::new(0.5) },
+            Lobe::RoughDielectric(RoughDielectricLobe::new(1.5, 0.5)),
+            // From inside the glass: eta < 1, total internal reflection beyond ~42 degrees.
+            Lobe::RoughDielectric(RoughDielectricLobe::new(1.0 / 1.5, 0.4)),
+        ];
+        for lobe in lobes {
+            check_lobe(&lobe, dir(50.0, 30.0));
+        }
+        let glass = Lobe::RoughDielectric(RoughDielectricLobe::new(1.5, 0.3));
+        let mut transmitted = 0;
+        for i in 0..64 {
+            let u = Vec2::new((i % 8) as f32 / 8.0 + 0.06, (i / 8) as f32 / 8.0 + 0.06);
+            if let Some(s) = glass.sample_local(dir(20.0, 0.0), 0.9, u) {
+                assert_eq!(s.transmitted, s.wi.z < 0.0);
+                transmitted += s.transmitted as u32;
+            }
+        }
+        // uc = 0.9 is above F (about 0.04 at 20 degrees): refraction nearly every time.
+        assert!(transmitted > 48, "{transmitted}");
     }
 
     #[test]

@@ -7,9 +7,11 @@ pub mod bsdf;
 #[cfg(test)]
 pub(crate) mod chi2;
 mod fresnel;
+pub mod microfacet;
 
 pub use bsdf::{Bsdf, BsdfSample, DeltaBranch, Lobe};
 pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use microfacet::{MetalLobe, RoughDielectricLobe};
 
 use crate::math::{Frame, Rgb};
 use crate::texture::{TexCoord, Texture};
@@ -41,6 +43,20 @@ pub enum Material {
         radiance: Rgb,
         two_sided: bool,
     },
+    /// `"metal"` (scene format 1.1): GGX, Fresnel 1 times `reflectance`. The scene builder
+    /// makes roughness 0 a [`Material::Mirror`]; a delta `lobe` built in code is read as
+    /// the mirror too.
+    Metal {
+        reflectance: Texture,
+        lobe: MetalLobe,
+        normal_map: Option<Texture>,
+    },
+    /// `"rough_dielectric"` (1.1): a GGX interface (Walter et al. 2007), `lobe.ior`
+    /// relative to the outside, nothing absorbed inside. Roughness 0 is built as
+    /// [`Material::Dielectric`] without absorption (and a delta `lobe` is read as it).
+    RoughDielectric {
+        lobe: RoughDielectricLobe,
+    },
 }
 
 impl Material {
@@ -61,6 +77,23 @@ impl Material {
             Material::Dielectric { ior, .. } => {
                 Lobe::Dielectric { eta: if front { *ior } else { 1.0 / *ior } }
             }
+            Material::Metal { reflectance, lobe, .. } => {
+                let reflectance = reflectance.eval_at(tc);
+                if lobe.is_delta() {
+                    Lobe::Mirror { reflectance }
+                } else {
+                    Lobe::Metal { reflectance, lobe: *lobe }
+                }
+            }
+            Material::RoughDielectric { lobe } => {
+                let eta = if front { lobe.ior } else { 1.0 / lobe.ior };
+                if lobe.is_delta() {
+                    Lobe::Dielectric { eta }
+                } else {
+                    // The lobe sees the side of `wo` as its outside: `ior` becomes `eta`.
+                    Lobe::RoughDielectric(RoughDielectricLobe { alpha: lobe.alpha, ior: eta })
+                }
+            }
             Material::Emissive { .. } => return None,
         };
         Some(Bsdf::new(frame, lobe))
@@ -76,7 +109,9 @@ impl Material {
             Material::Diffuse { .. }
             | Material::Phong { .. }
             | Material::Mirror { .. }
-            | Material::Dielectric { .. } => None,
+            | Material::Dielectric { .. }
+            | Material::Metal { .. }
+            | Material::RoughDielectric { .. } => None,
         }
     }
 
@@ -88,7 +123,9 @@ impl Material {
             Material::Diffuse { .. }
             | Material::Phong { .. }
             | Material::Mirror { .. }
-            | Material::Emissive { .. } => None,
+            | Material::Emissive { .. }
+            | Material::Metal { .. }
+            | Material::RoughDielectric { .. } => None,
         }
     }
 
@@ -97,8 +134,11 @@ impl Material {
         match self {
             Material::Diffuse { normal_map, .. }
             | Material::Phong { normal_map, .. }
-            | Material::Mirror { normal_map, .. } => normal_map.as_ref(),
-            Material::Dielectric { .. } | Material::Emissive { .. } => None,
+            | Material::Mirror { normal_map, .. }
+            | Material::Metal { normal_map, .. } => normal_map.as_ref(),
+            Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::RoughDielectric { .. } => None,
         }
     }
 
@@ -106,9 +146,11 @@ impl Material {
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(albedo),
-            Material::Mirror { .. } | Material::Dielectric { .. } | Material::Emissive { .. } => {
-                None
-            }
+            Material::Mirror { .. }
+            | Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::Metal { .. }
+            | Material::RoughDielectric { .. } => None,
         }
     }
 
@@ -118,8 +160,12 @@ impl Material {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
                 albedo.needs_footprint()
             }
-            Material::Mirror { reflectance, .. } => reflectance.needs_footprint(),
-            Material::Dielectric { .. } | Material::Emissive { .. } => false,
+            Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
+                reflectance.needs_footprint()
+            }
+            Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::RoughDielectric { .. } => false,
         }
     }
 
@@ -127,8 +173,12 @@ impl Material {
     pub fn needs_uv(&self) -> bool {
         match self {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
-            Material::Mirror { reflectance, .. } => reflectance.needs_uv(),
-            Material::Dielectric { .. } | Material::Emissive { .. } => false,
+            Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
+                reflectance.needs_uv()
+            }
+            Material::Dielectric { .. }
+            | Material::Emissive { .. }
+            | Material::RoughDielectric { .. } => false,
         }
     }
 }
