@@ -66,7 +66,8 @@ pub(super) fn build(
             for (mesh, m, label) in parts.meshes {
                 primitives.push(Primitive {
                     shape: Shape::Mesh(Arc::new(mesh)),
-                    material: own.unwrap_or(base + m),
+                    // Lazily: an overridden mesh carries u32::MAX.
+                    material: own.unwrap_or_else(|| base + m),
                 });
                 labels.push(format!("objects[{}] (mesh {label})", o.index));
             }
