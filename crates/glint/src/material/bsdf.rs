@@ -447,6 +447,24 @@ mod tests {
     }
 
     #[test]
+    fn whitted_reads_rough_glass_as_the_smooth_glass_of_its_eta() {
+        let frame = Frame::from_z(Vec3::Z);
+        // From inside (eta = 1 / 1.5), as Material::bsdf builds it for a back-side hit.
+        let rough =
+            Bsdf::new(frame, Lobe::RoughDielectric(RoughDielectricLobe::new(1.0 / 1.5, 0.4)));
+        assert!(!rough.is_delta() && rough.transmits());
+        let w = rough.for_whitted();
+        assert_eq!(w.lobe, Lobe::Dielectric { eta: 1.0 / 1.5 });
+        // 30 degrees from inside is below the critical angle (41.8): both branches, R + T = 1.
+        let [r, t] = w.delta_branches(dir(30.0, 0.0));
+        assert_relative_eq!(r.unwrap().weight.x + t.unwrap().weight.x, 1.0);
+        // A rough metal stays what it is: Whitted evaluates it per light.
+        let metal = Lobe::Metal { reflectance: Rgb::ONE, lobe: MetalLobe::new(0.3) };
+        assert_eq!(Bsdf::new(frame, metal).for_whitted().lobe, metal);
+        assert_eq!(Bsdf::new(frame, metal).diffuse_albedo(), Rgb::ZERO);
+    }
+
+    #[test]
     fn delta_lobes_conserve_energy_and_sample_their_branches() {
         let frame = Frame::from_z(Vec3::Z);
         let mirror = Bsdf::new(frame, Lobe::Mirror { reflectance: Rgb::splat(0.8) });
