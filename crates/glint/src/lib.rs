@@ -26,6 +26,7 @@
 //! ```
 
 pub mod accel;
+pub mod asset;
 pub mod bench;
 pub mod build;
 pub mod camera;
@@ -42,6 +43,7 @@ pub mod limits;
 pub mod material;
 pub mod math;
 pub mod obj;
+pub mod obj_mtl;
 pub mod output;
 pub mod parts;
 pub mod ray_log;

@@ -3,7 +3,8 @@
 
 use super::textures::build_image_texture;
 use crate::desc::{ColorDesc, MaterialKind, Origin, SceneDesc, SceneError};
-use crate::material::Material;
+use crate::material::{Material, MetalLobe, RoughDielectricLobe};
+use crate::math::Rgb;
 use crate::texture::Texture;
 use std::path::Path;
 
@@ -77,6 +78,24 @@ pub(super) fn build(
             MaterialKind::Emissive { radiance, two_sided } => {
                 no_normal_map("emissive")?;
                 Material::Emissive { radiance: *radiance, two_sided: *two_sided }
+            }
+            // Roughness 0 is exactly the smooth material (the format says so), built as it
+            // so that both integrators treat it as a delta lobe.
+            MaterialKind::Metal { reflectance, roughness } => {
+                let reflectance = texture(reflectance, o, "reflectance".into())?;
+                if *roughness == 0.0 {
+                    Material::Mirror { reflectance, normal_map }
+                } else {
+                    Material::Metal { reflectance, lobe: MetalLobe::new(*roughness), normal_map }
+                }
+            }
+            MaterialKind::RoughDielectric { ior, roughness } => {
+                no_normal_map("rough_dielectric")?;
+                if *roughness == 0.0 {
+                    Material::Dielectric { ior: *ior, absorption: Rgb::ZERO }
+                } else {
+                    Material::RoughDielectric { lobe: RoughDielectricLobe::new(*ior, *roughness) }
+                }
             }
         });
     }

@@ -5,9 +5,11 @@
 //! 1. `textures.rs`: every texture once, images read and MIP-mapped;
 //! 2. `materials.rs`: materials with their textures and normal maps resolved by name;
 //! 3. `shapes.rs`: primitives, meshes read through `obj_cache.rs`, materials by index;
+//!    model files (glTF, OBJ with MTL) through `assets.rs`, their materials appended;
 //! 4. `lights.rs`: the file's lights and the sky;
 //! 5. [`Scene::assemble`]: area lights for the emitters, the acceleration structures.
 
+mod assets;
 mod lights;
 mod materials;
 mod obj_cache;
@@ -24,8 +26,8 @@ pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
     // Files are read relative to the scene file.
     let dir = desc.file.parent().unwrap_or(Path::new(""));
     let textures = textures::build(desc, dir)?;
-    let materials = materials::build(desc, dir, &textures)?;
-    let (primitives, labels) = shapes::build(desc)?;
+    let mut materials = materials::build(desc, dir, &textures)?;
+    let (primitives, labels) = shapes::build(desc, dir, &mut materials)?;
     let lights = lights::build(desc);
     let sky = lights::sky(desc, dir)?;
     let settings = desc.render.clone();

@@ -1,18 +1,29 @@
 //! Stage 2, shapes: each `[[objects]]` entry as a primitive, its geometry checked
 //! (degenerate triangles, quads, cylinders and tori are refused with the object's line),
-//! its meshes read through the OBJ cache, its material named by index.
+//! its meshes read through the OBJ cache, its material named by index. A glTF mesh, or an
+//! OBJ without a `material` whose MTL gives it its own, becomes one primitive per (node,
+//! primitive, material), its materials (from `assets.rs`) appended to the scene's unless
+//! the object names one.
 
+use super::assets::to_glint;
 use super::obj_cache::ObjCache;
-use crate::desc::{FractalKind, SceneDesc, SceneError, ShapeDesc};
+use crate::desc::{FractalKind, Origin, SceneDesc, SceneError, ShapeDesc};
 use crate::geometry::{
     AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
 };
+use crate::material::Material;
 use crate::obj::ObjFileError;
 use crate::scene::Primitive;
+use std::path::Path;
 use std::sync::Arc;
 
-/// The primitives in file order, and a label for each (`objects[i] (type)`).
-pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
+/// The primitives in file order, and a label for each (`objects[i] (type)`); the materials
+/// of model files are appended to `materials`.
+pub(super) fn build(
+    desc: &SceneDesc,
+    dir: &Path,
+    materials: &mut Vec<Material>,
+) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
     let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
     let mut objs = ObjCache::default();
     let mut primitives = Vec::with_capacity(desc.objects.len());
@@ -22,6 +33,54 @@ pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), S
         let at = |field: &str, what: &str| {
             err(o.line_of(field), format!("objects[{}].{field} {what}", o.index))
         };
+        let file_asset = match obj.shape {
+            ShapeDesc::Mesh { ref path, .. } if crate::asset::is_gltf(path) => {
+                let line = o.line_of("path");
+                Some(
+                    crate::asset::gltf::load_cached(&dir.join(path))
+                        .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?,
+                )
+            }
+            ShapeDesc::Mesh { ref path, .. } if obj.material.is_empty() => {
+                let mesh = objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
+                let line = o.line_of("path");
+                crate::obj_mtl::obj_asset(&dir.join(path), &mesh)
+                    .map_err(|e| err(line, format!("objects[{}].path: {e}", o.index)))?
+                    .map(Arc::new)
+            }
+            _ => None,
+        };
+        if let ShapeDesc::Mesh { translate, scale, rotate_y, .. } = obj.shape
+            && let Some(asset) = file_asset
+        {
+            let own = if obj.material.is_empty() {
+                None
+            } else {
+                Some(desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(
+                    || at("material", &format!("names no material: \"{}\"", obj.material)),
+                )? as u32)
+            };
+            let transform = MeshTransform { scale, rotate_y, translate };
+            let parts = to_glint(&asset, &transform, own.is_some());
+            let base = materials.len() as u32;
+            materials.extend(parts.materials);
+            for (mesh, m, label) in parts.meshes {
+                primitives.push(Primitive {
+                    shape: Shape::Mesh(Arc::new(mesh)),
+                    // Lazily: an overridden mesh carries u32::MAX.
+                    material: own.unwrap_or_else(|| base + m),
+                });
+                labels.push(format!("objects[{}] (mesh {label})", o.index));
+            }
+            continue;
+        }
+        if obj.material.is_empty() {
+            return Err(at(
+                "type",
+                "needs a material: its file has none (only glTF files and OBJ files with MTL \
+                 materials carry their own)",
+            ));
+        }
         let (shape, kind) = match obj.shape {
             ShapeDesc::Sphere { center, radius } => {
                 (Shape::Sphere(Sphere::new(center, radius)), "sphere")
@@ -63,18 +122,7 @@ pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), S
                 "fractal",
             ),
             ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
-                let obj = objs.load(&desc.file, path).map_err(|e| match e {
-                    ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
-                    ObjFileError::Read(_, why) => err(
-                        o.line_of("path"),
-                        format!(
-                            "objects[{}].path: cannot read {:?}: {why}",
-                            o.index,
-                            path.display().to_string()
-                        ),
-                    ),
-                    other => err(o.line_of("path"), format!("objects[{}].path: {other}", o.index)),
-                })?;
+                let obj = objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
                 let transform = MeshTransform { scale, rotate_y, translate };
                 (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
             }
@@ -88,4 +136,18 @@ pub(super) fn build(desc: &SceneDesc) -> Result<(Vec<Primitive>, Vec<String>), S
     }
 
     Ok((primitives, labels))
+}
+
+/// The scene error for an OBJ that could not be had.
+fn obj_error(desc: &SceneDesc, o: &Origin, path: &Path, e: ObjFileError) -> SceneError {
+    let at = |message: String| SceneError::new(&desc.file, o.line_of("path"), message);
+    match e {
+        ObjFileError::Obj(file, e) => SceneError::new(file, e.line, e.message),
+        ObjFileError::Read(_, why) => at(format!(
+            "objects[{}].path: cannot read {:?}: {why}",
+            o.index,
+            path.display().to_string()
+        )),
+        other => at(format!("objects[{}].path: {other}", o.index)),
+    }
 }

@@ -28,7 +28,8 @@ impl Candidate {
 }
 
 /// One sample of `light` toward the surface `s`, from two uniform numbers (delta lights
-/// ignore them); `None` where it cannot light the side the shading normal is on.
+/// ignore them); `None` where it cannot light the side the shading normal is on (either
+/// side for a BSDF that transmits).
 #[inline]
 pub(crate) fn light_candidate(
     scene: &Scene,
@@ -38,7 +39,9 @@ pub(crate) fn light_candidate(
     u: Vec2,
 ) -> Option<Candidate> {
     let ls = light.sample_li(s.it.surface.p, u)?;
+    // A transmitting BSDF (rough glass) is lit from both sides of the surface.
     let cos = bsdf.n().dot(ls.wi);
+    let cos = if bsdf.transmits() { cos.abs() } else { cos };
     // A delta light that sends nothing here (outside a spot's cone) costs no shadow ray.
     if cos <= 0.0 || (ls.is_delta() && ls.li == Rgb::ZERO) {
         return None;

@@ -187,7 +187,8 @@ impl<O: Observer> Walk<'_, O> {
         if let Some(le) = material.emission(s.front) {
             return Visit::Done(attenuate(le, attenuation));
         }
-        let Some(bsdf) = s.bsdf(scene).filter(|_| task.budget > 0) else {
+        // Whitted's reading of the BSDF: a rough dielectric as the smooth one.
+        let Some(bsdf) = s.bsdf(scene).map(Bsdf::for_whitted).filter(|_| task.budget > 0) else {
             return Visit::Done(Rgb::ZERO);
         };
         if !bsdf.is_delta() {
