@@ -486,3 +486,30 @@ fn io_errors_say_their_cause_once() {
         "/no/such/scene.toml: cannot read the scene file: No such file or directory"
     );
 }
+
+/// Vertices within the OBJ limit (1e18) times a scale within the length limit (1e18)
+/// would overflow f32 and silently drop out of the BVH: refused, naming the field.
+#[test]
+fn a_mesh_scaled_beyond_f32_is_refused_naming_scale() {
+    let dir = TestDir::new("mesh-scale");
+    std::fs::write(dir.path("big.obj"), b"v 0 0 0\nv 1e18 0 0\nv 0 1e18 0\nf 1 2 3\n").unwrap();
+    let scene = dir.path("scene.toml");
+    let mesh = |scale: &str| {
+        format!(
+            "{MATERIAL}[[objects]]\ntype = \"mesh\"\npath = \"big.obj\"\nscale = {scale}\nmaterial = \"m\"\n"
+        )
+    };
+    let desc = parse_str(&mesh("1e18"), &scene).unwrap();
+    let message = Scene::build(&desc).unwrap_err().to_string();
+    assert_eq!(
+        message,
+        format!(
+            "{}:7: objects[0].scale and translate take the mesh's vertices beyond 1e18 (or past \
+             what f32 holds): scale it down or move it nearer the origin",
+            scene.display()
+        )
+    );
+    // Scaled down into range, the same file builds.
+    let desc = parse_str(&mesh("1e-1"), &scene).unwrap();
+    assert!(Scene::build(&desc).is_ok());
+}

@@ -124,7 +124,9 @@ pub(super) fn build(
             ShapeDesc::Mesh { ref path, translate, scale, rotate_y } => {
                 let obj = objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
                 let transform = MeshTransform { scale, rotate_y, translate };
-                (Shape::Mesh(Arc::new(Mesh::from_obj(&obj, &transform))), "mesh")
+                let mesh = Mesh::from_obj(&obj, &transform);
+                check_transformed(&mesh, obj.triangles.len()).map_err(|why| at("scale", &why))?;
+                (Shape::Mesh(Arc::new(mesh)), "mesh")
             }
         };
         let material =
@@ -150,4 +152,22 @@ fn obj_error(desc: &SceneDesc, o: &Origin, path: &Path, e: ObjFileError) -> Scen
         )),
         other => at(format!("objects[{}].path: {other}", o.index)),
     }
+}
+
+/// A mesh's vertices are checked within `limits::MAX_COORD` as read, but the object's
+/// `scale` and `translate` can still carry them past what `f32` holds; such a triangle
+/// would silently drop out of the BVH (its bounds are not finite). Refuse it instead: the
+/// file must render as it says or not at all.
+fn check_transformed(mesh: &Mesh, triangles: usize) -> Result<(), String> {
+    let b = mesh.bounds();
+    let limit = crate::limits::MAX_COORD as f32;
+    let within = |v: crate::math::Vec3| v.is_finite() && v.abs().max_element() <= limit;
+    if mesh.len() < triangles || (mesh.len() > 0 && !(within(b.min) && within(b.max))) {
+        return Err(format!(
+            "and translate take the mesh's vertices beyond {:e} (or past what f32 holds): \
+             scale it down or move it nearer the origin",
+            crate::limits::MAX_COORD
+        ));
+    }
+    Ok(())
 }
