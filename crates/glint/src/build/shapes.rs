@@ -162,7 +162,8 @@ fn check_transformed(mesh: &Mesh, triangles: usize) -> Result<(), String> {
     let b = mesh.bounds();
     let limit = crate::limits::MAX_COORD as f32;
     let within = |v: crate::math::Vec3| v.is_finite() && v.abs().max_element() <= limit;
-    if mesh.len() < triangles || (!mesh.is_empty() && !(within(b.min) && within(b.max))) {
+    let contained = mesh.is_empty() || (within(b.min) && within(b.max));
+    if mesh.len() < triangles || !contained {
         return Err(format!(
             "and translate take the mesh's vertices beyond {:e} (or past what f32 holds): \
              scale it down or move it nearer the origin",
