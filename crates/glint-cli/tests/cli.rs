@@ -1,5 +1,8 @@
 //! End-to-end tests of the `glint` binary: arguments, errors, and real renders read back.
 
+mod common;
+use common::TestDir;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -31,44 +34,12 @@ radius = 1
 material = "white"
 "#;
 
-/// A fresh directory under the system temp dir, removed on drop.
-struct TestDir(PathBuf);
-
-impl TestDir {
-    fn new(name: &str) -> TestDir {
-        let dir =
-            std::env::temp_dir().join(format!("glint-cli-test-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TestDir(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    /// The directory with the tiny scene written into it, as `scene.toml`.
-    fn with_tiny_scene(name: &str) -> (TestDir, PathBuf) {
-        let dir = TestDir::new(name);
-        let scene = dir.path("scene.toml");
-        std::fs::write(&scene, TINY_SCENE).unwrap();
-        (dir, scene)
-    }
-
-    fn entries(&self) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
+/// A test directory with the tiny scene written into it, as `scene.toml`.
+fn tiny_scene_dir(name: &str) -> (TestDir, PathBuf) {
+    let dir = TestDir::new(name);
+    let scene = dir.path("scene.toml");
+    std::fs::write(&scene, TINY_SCENE).unwrap();
+    (dir, scene)
 }
 
 /// Runs glint in `dir` (so a default `glint.png` would land there, not in the source tree).
@@ -163,7 +134,7 @@ fn version_is_printed() {
 
 #[test]
 fn unknown_output_extension_fails_before_rendering_and_writes_nothing() {
-    let (dir, scene) = TestDir::with_tiny_scene("bad-extension");
+    let (dir, scene) = tiny_scene_dir("bad-extension");
     let out = dir.path("picture.jpg");
     // A negative exposure must parse as a value, not as a flag.
     let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--exposure", "-1"];
@@ -192,7 +163,7 @@ fn missing_scene_file_fails_with_its_path() {
 
 #[test]
 fn out_of_range_options_fail() {
-    let (dir, scene) = TestDir::with_tiny_scene("bad-options");
+    let (dir, scene) = tiny_scene_dir("bad-options");
     let scene = scene.to_str().unwrap();
     for (option, value) in [
         ("--width", "0"),
@@ -213,7 +184,7 @@ fn out_of_range_options_fail() {
 
 #[test]
 fn film_too_large_after_overrides_fails() {
-    let (dir, scene) = TestDir::with_tiny_scene("too-large");
+    let (dir, scene) = tiny_scene_dir("too-large");
     let args = ["render", scene.to_str().unwrap(), "--width", "32768", "--height", "32768"];
     let output = glint(&dir, &args);
     assert_eq!(output.status.code(), Some(1));
@@ -224,7 +195,7 @@ fn film_too_large_after_overrides_fails() {
 
 #[test]
 fn renders_png_exr_and_pfm_of_the_right_size() {
-    let (dir, scene) = TestDir::with_tiny_scene("formats");
+    let (dir, scene) = tiny_scene_dir("formats");
     let scene = scene.to_str().unwrap();
     let mut halves = Vec::new();
     for name in ["sphere.png", "sphere.exr", "sphere.pfm"] {
@@ -254,7 +225,7 @@ fn renders_png_exr_and_pfm_of_the_right_size() {
 
 #[test]
 fn command_line_overrides_the_render_table() {
-    let (dir, scene) = TestDir::with_tiny_scene("overrides");
+    let (dir, scene) = tiny_scene_dir("overrides");
     let out = dir.path("small.png");
     let args = [
         "render",
@@ -285,7 +256,7 @@ fn command_line_overrides_the_render_table() {
 
 #[test]
 fn exposure_one_doubles_the_float_output() {
-    let (dir, scene) = TestDir::with_tiny_scene("exposure");
+    let (dir, scene) = tiny_scene_dir("exposure");
     let scene = scene.to_str().unwrap();
     let plain = dir.path("plain.pfm");
     let bright = dir.path("bright.pfm");
@@ -302,7 +273,7 @@ fn exposure_one_doubles_the_float_output() {
 
 #[test]
 fn default_output_is_glint_png_in_the_working_directory() {
-    let (dir, _) = TestDir::with_tiny_scene("default-output");
+    let (dir, _) = tiny_scene_dir("default-output");
     let output = glint(&dir, &["render", "scene.toml", "--width", "4", "--height", "3"]);
     assert_succeeded(&output);
     assert_summary(&output, Path::new("glint.png"), 4, 3, 1);

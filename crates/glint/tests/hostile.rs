@@ -3,44 +3,16 @@
 //! The command-line classes (signals, `--threads`, `bench`) are in
 //! `crates/glint-cli/tests/hostile.rs`.
 
+mod common;
+use common::TestDir;
+
 use glint::desc::{parse_bytes, parse_file, parse_str};
 use glint::material::Material;
 use glint::output::{OutputError, write_atomic, write_image};
 use glint::texture::Texture;
 use glint::{Film, RenderOptions, Scene, render};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
-
-/// A fresh directory under the system temp dir, removed on drop.
-struct TestDir(PathBuf);
-
-impl TestDir {
-    fn new(name: &str) -> TestDir {
-        let dir = std::env::temp_dir().join(format!("glint-hostile-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TestDir(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn entries(&self) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn build_error(text: &str) -> String {
     let desc = parse_str(text, Path::new("scene.toml")).unwrap();
