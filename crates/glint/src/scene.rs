@@ -315,10 +315,19 @@ impl Scene {
         }
     }
 
-    /// The full surface record of a hit.
+    /// The surface record of a hit: position, error bound and normals always; the uv
+    /// frame (texture coordinates and their tangents) only where the material reads it
+    /// through a texture or a normal map, since on curved shapes it costs trigonometry
+    /// that most hits never use. Elsewhere `uv`, `dpdu` and `dpdv` are zero.
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: PrimHit) -> Interaction {
-        let surface = self.primitives[hit.prim as usize].shape.surface(ray, &hit.hit);
+        let prim = &self.primitives[hit.prim as usize];
+        let mut surface = prim.shape.surface_geometry(ray, &hit.hit);
+        let material = self.materials.get(prim.material as usize);
+        if material.is_some_and(|m| m.needs_uv() || m.normal_map().is_some()) {
+            let (uv, dpdu, dpdv) = prim.shape.uv_frame(&surface, &hit.hit);
+            surface = surface.with_uv(uv, dpdu, dpdv);
+        }
         Interaction { prim: hit.prim, hit: hit.hit, surface }
     }
 

@@ -68,12 +68,19 @@ impl AaBox {
         let p = p.clamp(self.min, self.max);
         let mut ng = Vec3::ZERO;
         ng[axis] = sign;
+        SurfacePoint::new(p, p.abs() * gamma(3), ng)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint) -> (Vec2, Vec3, Vec3) {
+        let axis = sp.ng.abs().max_position();
         let (a, c) = face_axes(axis);
         let e = self.max - self.min;
         let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
         dpdu[a] = e[a];
         dpdv[c] = e[c];
-        SurfacePoint::new(p, p.abs() * gamma(3), ng).with_uv(self.uv(p, ng), dpdu, dpdv)
+        (self.uv(sp.p, sp.ng), dpdu, dpdv)
     }
 
     pub fn area(&self) -> f32 {

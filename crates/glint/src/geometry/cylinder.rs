@@ -131,7 +131,14 @@ impl Cylinder {
         };
         let p = self.base + local;
         let p_err = (self.base.abs() + local.abs()) * gamma(7);
-        let uv = self.uv(p, hit);
+        SurfacePoint::new(p, p_err, ng)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint, hit: &Hit) -> (Vec2, Vec3, Vec3) {
+        let local = sp.p - self.base;
+        let uv = self.uv(sp.p, hit);
         // The radial direction at the point; u turns it by 2 pi toward `axis x radial`.
         let across = local - self.axis * local.dot(self.axis);
         let rho = across.length();
@@ -143,7 +150,7 @@ impl Cylinder {
             // v is the distance from the axis over the radius.
             (around * (2.0 * PI * rho), radial * self.radius)
         };
-        SurfacePoint::new(p, p_err, ng).with_uv(uv, dpdu, dpdv)
+        (uv, dpdu, dpdv)
     }
 
     /// `u` is the angle around the axis over 2 pi, from [`reference_direction`] toward

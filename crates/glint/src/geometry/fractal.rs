@@ -185,12 +185,18 @@ impl Fractal {
         let world = self.center + p * self.scale;
         // The point is within the hit threshold of the surface, plus rounding.
         let p_err = Vec3::splat(self.hit_epsilon()) + (world.abs() + self.center.abs()) * gamma(4);
+        SurfacePoint::new(world, p_err, n)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint) -> (Vec2, Vec3, Vec3) {
         // As the box: (u, v) are two coordinates over the cube's edge of 2 * scale.
-        let (a, c) = face_axes(n);
+        let (a, c) = face_axes(sp.ng);
         let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
         dpdu[a] = 2.0 * self.scale;
         dpdv[c] = 2.0 * self.scale;
-        SurfacePoint::new(world, p_err, n).with_uv(self.uv(world, n), dpdu, dpdv)
+        (self.uv(sp.p, sp.ng), dpdu, dpdv)
     }
 
     /// As the box: on a surface whose normal is mostly along axis k, `(u, v)` are the

@@ -510,8 +510,16 @@ impl Mesh {
             // On the side of the geometric front, whichever way the file wound it.
             sp.ns = if ns.dot(ng) < 0.0 { -ns } else { ns };
         }
-        let (uv, dpdu, dpdv) = self.uv_frame(v, hit);
-        sp.with_uv(uv, dpdu, dpdv)
+        sp
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Mesh::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn surface_uv_frame(&self, hit: &Hit) -> (Vec2, Vec3, Vec3) {
+        match self.tris.get(hit.part as usize) {
+            Some(v) => self.uv_frame(v, hit),
+            None => (Vec2::ZERO, Vec3::ZERO, Vec3::ZERO),
+        }
     }
 
     /// The uv of a hit on triangle `v` and its tangents: with OBJ `vt`, `dp/du` and

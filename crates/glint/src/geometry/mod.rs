@@ -254,6 +254,16 @@ impl Shape {
     /// normals, uv and its tangents.
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        let sp = self.surface_geometry(ray, hit);
+        let (uv, dpdu, dpdv) = self.uv_frame(&sp, hit);
+        sp.with_uv(uv, dpdu, dpdv)
+    }
+
+    /// The surface record without its uv frame: position, error bound and normals, what
+    /// every hit needs. Texture coordinates cost trigonometry on curved shapes, so they
+    /// are [`Shape::uv_frame`]'s, asked for only by materials that read them.
+    #[inline]
+    pub fn surface_geometry(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         match self {
             Shape::Sphere(s) => s.surface(ray, hit),
             Shape::Plane(s) => s.surface(ray, hit),
@@ -264,6 +274,22 @@ impl Shape {
             Shape::Torus(s) => s.surface(ray, hit),
             Shape::Fractal(s) => s.surface(ray, hit),
             Shape::Mesh(m) => m.surface(ray, hit),
+        }
+    }
+
+    /// `(uv, dp/du, dp/dv)` at the point [`Shape::surface_geometry`] found for `hit`.
+    #[inline]
+    pub fn uv_frame(&self, sp: &SurfacePoint, hit: &Hit) -> (Vec2, Vec3, Vec3) {
+        match self {
+            Shape::Sphere(s) => s.uv_frame(sp),
+            Shape::Plane(s) => s.uv_frame(sp),
+            Shape::Triangle(s) => s.uv_frame(hit),
+            Shape::Quad(s) => s.uv_frame(hit),
+            Shape::Box(s) => s.uv_frame(sp),
+            Shape::Cylinder(s) => s.uv_frame(sp, hit),
+            Shape::Torus(s) => s.uv_frame(sp),
+            Shape::Fractal(s) => s.uv_frame(sp),
+            Shape::Mesh(m) => m.surface_uv_frame(hit),
         }
     }
 

@@ -43,8 +43,14 @@ impl Plane {
         // Project back onto the plane so the error no longer grows with t.
         let p = p - self.normal * (self.normal.dot(p) + self.offset);
         let p_err = (p.abs() + (self.normal * self.offset).abs()) * gamma(8);
+        SurfacePoint::new(p, p_err, self.normal)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint) -> (Vec2, Vec3, Vec3) {
         // u and v are linear in P along orthonormal axes, which are then dp/du and dp/dv.
-        SurfacePoint::new(p, p_err, self.normal).with_uv(self.uv(p), self.u_axis, self.v_axis)
+        (self.uv(sp.p), self.u_axis, self.v_axis)
     }
 
     pub fn uv(&self, p: Vec3) -> Vec2 {

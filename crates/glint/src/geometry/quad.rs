@@ -43,12 +43,14 @@ impl Quad {
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let p = self.corner + self.edge_u * hit.a + self.edge_v * hit.b;
         let p_err = super::affine_err(self.corner, self.edge_u, hit.a, self.edge_v, hit.b);
+        SurfacePoint::new(p, p_err, self.n)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, hit: &Hit) -> (Vec2, Vec3, Vec3) {
         // (u, v) = (s, t), so dp/du and dp/dv are the edges.
-        SurfacePoint::new(p, p_err, self.n).with_uv(
-            Vec2::new(hit.a, hit.b),
-            self.edge_u,
-            self.edge_v,
-        )
+        (Vec2::new(hit.a, hit.b), self.edge_u, self.edge_v)
     }
 
     pub fn area(&self) -> f32 {

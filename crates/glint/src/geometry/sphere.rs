@@ -63,15 +63,21 @@ impl Sphere {
         let local = if len > 0.0 { local * (self.radius / len) } else { Vec3::Y * self.radius };
         let p = self.center + local;
         let p_err = local.abs() * gamma(5) + p.abs() * gamma(1);
-        let d = local / self.radius;
-        let uv = self.uv(p);
+        SurfacePoint::new(p, p_err, local / self.radius)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint) -> (Vec2, Vec3, Vec3) {
+        let d = sp.ng;
+        let uv = self.uv(sp.p);
         // d = (sin t cos f, cos t, -sin t sin f) with f = 2 pi u, t = pi v, so
         // dp/du = 2 pi r dd/df and dp/dv = pi r dd/dt.
         let (sin_t, cos_t) = (uv.y * PI).sin_cos();
         let (sin_f, cos_f) = (uv.x * 2.0 * PI).sin_cos();
         let dpdu = Vec3::new(d.z, 0.0, -d.x) * (2.0 * PI * self.radius);
         let dpdv = Vec3::new(cos_t * cos_f, -sin_t, -cos_t * sin_f) * (PI * self.radius);
-        SurfacePoint::new(p, p_err, d).with_uv(uv, dpdu, dpdv)
+        (uv, dpdu, dpdv)
     }
 
     pub fn area(&self) -> f32 {

@@ -202,6 +202,15 @@ impl Torus {
         let ng = self.to_world(n).normalize().as_vec3a();
         let extent = Vec3::splat(self.major_radius + self.minor_radius);
         let p_err = (p.abs() + self.center.abs() + extent) * gamma(6);
+        SurfacePoint::new(p, p_err, ng)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, sp: &SurfacePoint) -> (Vec2, Vec3, Vec3) {
+        let (q, circle) = self.local_and_circle(sp.p.as_dvec3());
+        let n = (q - circle).try_normalize().unwrap_or(DVec3::Y);
+        let on = circle + n * self.ratio;
         // In local units on = ((1 + k cos b) cos a, k sin b, -(1 + k cos b) sin a) with
         // a = 2 pi u, b = 2 pi v, k = r / R, and the tube normal n = cos b c + sin b y
         // around the circle point c: d on / da = (on.z, 0, -on.x) and
@@ -209,7 +218,7 @@ impl Torus {
         let scale = 2.0 * std::f64::consts::PI * f64::from(self.major_radius);
         let dpdu = self.to_world(DVec3::new(on.z, 0.0, -on.x)) * scale;
         let dpdv = self.to_world((DVec3::Y * n.dot(circle) - circle * n.y) * self.ratio) * scale;
-        SurfacePoint::new(p, p_err, ng).with_uv(self.uv(p), dpdu.as_vec3a(), dpdv.as_vec3a())
+        (self.uv(sp.p), dpdu.as_vec3a(), dpdv.as_vec3a())
     }
 
     /// `u` is the angle around the axis over 2 pi, from the frame's x (the cylinder's

@@ -31,12 +31,14 @@ impl Triangle {
     pub fn surface(&self, hit: &Hit) -> SurfacePoint {
         let (p0, e1, e2) = (self.v[0], self.v[1] - self.v[0], self.v[2] - self.v[0]);
         let p = p0 + e1 * hit.a + e2 * hit.b;
+        SurfacePoint::new(p, super::affine_err(p0, e1, hit.a, e2, hit.b), self.n)
+    }
+
+    /// Texture coordinates and their tangents `(uv, dp/du, dp/dv)` at a point [`Self::surface`]
+    /// found: computed only when a texture, a normal map or a footprint asks for them.
+    pub fn uv_frame(&self, hit: &Hit) -> (Vec2, Vec3, Vec3) {
         // (u, v) are the barycentrics of vertices 1 and 2, so dp/du and dp/dv are the edges.
-        SurfacePoint::new(p, super::affine_err(p0, e1, hit.a, e2, hit.b), self.n).with_uv(
-            Vec2::new(hit.a, hit.b),
-            e1,
-            e2,
-        )
+        (Vec2::new(hit.a, hit.b), self.v[1] - self.v[0], self.v[2] - self.v[0])
     }
 
     /// A point uniform by area, from two uniform numbers.
