@@ -51,6 +51,8 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 #[cfg(test)]
+mod test_dir;
+#[cfg(test)]
 mod test_rng;
 pub mod texture;
 pub mod tiles;

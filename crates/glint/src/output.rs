@@ -344,37 +344,7 @@ mod tests {
     use super::*;
     use crate::math::Rgb;
 
-    /// A fresh directory under the system temp dir, removed on drop.
-    struct TestDir(PathBuf);
-
-    impl TestDir {
-        fn new(name: &str) -> TestDir {
-            let dir = std::env::temp_dir()
-                .join(format!("glint-output-test-{}-{name}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            TestDir(dir)
-        }
-
-        fn file(&self, name: &str) -> PathBuf {
-            self.0.join(name)
-        }
-
-        fn entries(&self) -> Vec<String> {
-            let mut names: Vec<String> = std::fs::read_dir(&self.0)
-                .unwrap()
-                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .collect();
-            names.sort();
-            names
-        }
-    }
-
-    impl Drop for TestDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    use crate::test_dir::TestDir;
 
     /// 2x2: top row red 1.0, green 0.5; bottom row blue 2.5 (over white), black.
     fn film_2x2() -> Film {
@@ -441,7 +411,7 @@ mod tests {
     #[test]
     fn unknown_extension_writes_nothing() {
         let dir = TestDir::new("unknown");
-        let err = write_image(&dir.file("a.tiff"), &film_2x2(), 0.0).unwrap_err();
+        let err = write_image(&dir.path("a.tiff"), &film_2x2(), 0.0).unwrap_err();
         assert!(matches!(err, OutputError::UnknownFormat { .. }));
         assert!(dir.entries().is_empty());
     }
@@ -449,7 +419,7 @@ mod tests {
     #[test]
     fn png_holds_clamped_srgb_bytes() {
         let dir = TestDir::new("png");
-        let path = dir.file("a.png");
+        let path = dir.path("a.png");
         write_image(&path, &film_2x2(), 0.0).unwrap();
         let image = image::open(&path).unwrap();
         assert_eq!(image.color(), image::ColorType::Rgb8);
@@ -462,7 +432,7 @@ mod tests {
     #[test]
     fn exr_holds_the_unclamped_floats() {
         let dir = TestDir::new("exr");
-        let path = dir.file("a.exr");
+        let path = dir.path("a.exr");
         let mut film = film_2x2();
         film.pixels[3] = Rgb::new(0.125, 17.0, 1e-4);
         write_image(&path, &film, 0.0).unwrap();
@@ -475,7 +445,7 @@ mod tests {
     #[test]
     fn pfm_bytes_are_little_endian_bottom_row_first() {
         let dir = TestDir::new("pfm");
-        let path = dir.file("a.pfm");
+        let path = dir.path("a.pfm");
         write_image(&path, &film_2x2(), 0.0).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let header = b"PF\n2 2\n-1.0\n";
@@ -491,7 +461,7 @@ mod tests {
     #[test]
     fn exposure_scales_by_powers_of_two() {
         let dir = TestDir::new("exposure");
-        let path = dir.file("a.pfm");
+        let path = dir.path("a.pfm");
         write_image(&path, &film_2x2(), 1.0).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let floats: Vec<f32> = bytes[b"PF\n2 2\n-1.0\n".len()..]
@@ -501,7 +471,7 @@ mod tests {
         assert_eq!(floats, [0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0, 0.0],);
 
         // In a PNG, green 0.5 * 2 reaches white; -1 stop halves red to 0.5.
-        let png = dir.file("a.png");
+        let png = dir.path("a.png");
         write_image(&png, &film_2x2(), 1.0).unwrap();
         assert_eq!(image::open(&png).unwrap().to_rgb8().get_pixel(1, 0).0, [0, 255, 0]);
         write_image(&png, &film_2x2(), -1.0).unwrap();
@@ -511,7 +481,7 @@ mod tests {
     #[test]
     fn non_finite_exposure_is_an_error() {
         let dir = TestDir::new("nan-exposure");
-        assert!(write_image(&dir.file("a.png"), &film_2x2(), f32::NAN).is_err());
+        assert!(write_image(&dir.path("a.png"), &film_2x2(), f32::NAN).is_err());
         assert!(dir.entries().is_empty());
     }
 
@@ -519,17 +489,17 @@ mod tests {
     fn inconsistent_film_is_an_error_not_a_panic() {
         let dir = TestDir::new("bad-film");
         let film = Film { width: 3, height: 2, pixels: vec![Rgb::ZERO; 4] };
-        let message = write_image(&dir.file("a.pfm"), &film, 0.0).unwrap_err().to_string();
+        let message = write_image(&dir.path("a.pfm"), &film, 0.0).unwrap_err().to_string();
         assert!(message.contains("3x2") && message.contains("4 pixels"), "{message}");
         let empty = Film::new(0, 5);
-        assert!(write_image(&dir.file("a.png"), &empty, 0.0).is_err());
+        assert!(write_image(&dir.path("a.png"), &empty, 0.0).is_err());
         assert!(dir.entries().is_empty());
     }
 
     #[test]
     fn missing_directory_is_an_error_naming_the_file() {
         let dir = TestDir::new("missing");
-        let path = dir.file("no/such/dir/a.png");
+        let path = dir.path("no/such/dir/a.png");
         let err = write_image(&path, &film_2x2(), 0.0).unwrap_err();
         assert!(matches!(err, OutputError::Io { .. }));
         assert!(err.to_string().contains("no/such/dir/a.png"), "{err}");
@@ -540,7 +510,7 @@ mod tests {
     fn failed_rename_leaves_no_temporary_file() {
         // The target is a non-empty directory: the encode succeeds, the rename cannot.
         let dir = TestDir::new("rename");
-        let target = dir.file("a.png");
+        let target = dir.path("a.png");
         std::fs::create_dir(&target).unwrap();
         std::fs::write(target.join("keep"), b"x").unwrap();
         assert!(write_image(&target, &film_2x2(), 0.0).is_err());
@@ -550,7 +520,7 @@ mod tests {
     #[test]
     fn existing_file_is_replaced_whole() {
         let dir = TestDir::new("replace");
-        let path = dir.file("a.pfm");
+        let path = dir.path("a.pfm");
         std::fs::write(&path, vec![0xAB; 100_000]).unwrap();
         write_image(&path, &film_2x2(), 0.0).unwrap();
         let bytes = std::fs::read(&path).unwrap();

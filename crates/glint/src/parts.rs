@@ -593,37 +593,7 @@ fn foreign_reason(info: &PartInfo, reference: &PartInfo) -> String {
 mod tests {
     use super::*;
 
-    /// A fresh directory under the system temp dir, removed on drop.
-    struct TestDir(PathBuf);
-
-    impl TestDir {
-        fn new(name: &str) -> TestDir {
-            let dir = std::env::temp_dir()
-                .join(format!("glint-parts-test-{}-{name}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            TestDir(dir)
-        }
-
-        fn file(&self, name: &str) -> PathBuf {
-            self.0.join(name)
-        }
-
-        fn entries(&self) -> Vec<String> {
-            let mut names: Vec<String> = std::fs::read_dir(&self.0)
-                .unwrap()
-                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .collect();
-            names.sort();
-            names
-        }
-    }
-
-    impl Drop for TestDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    use crate::test_dir::TestDir;
 
     /// Pixel (x, y) of the 5x7 test image: distinct, exact in f32, some negative and
     /// huge, so a misplaced or rounded value shows.
@@ -652,7 +622,7 @@ mod tests {
         edit(&mut info);
         let pixels: Vec<Rgb> =
             tile.rows(7).flat_map(|y| (0..5).map(move |x| value(x, y))).collect();
-        let path = dir.file(&format!("tile_{index}.exr"));
+        let path = dir.path(&format!("tile_{index}.exr"));
         write_part(&path, &info, &pixels).unwrap();
         path
     }
@@ -666,11 +636,11 @@ mod tests {
             .map(|i| Rgb::new((i % 7) as f32, (i % 13) as f32 * 0.5, (i / w) as f32))
             .collect();
         let film = Film { width: w, height: h, pixels };
-        let first = dir.file("a.exr");
+        let first = dir.path("a.exr");
         crate::output::write_image(&first, &film, 0.0).unwrap();
         let bytes = std::fs::read(&first).unwrap();
         for _ in 0..4 {
-            let again = dir.file("b.exr");
+            let again = dir.path("b.exr");
             crate::output::write_image(&again, &film, 0.0).unwrap();
             assert!(std::fs::read(&again).unwrap() == bytes, "the same film gave other bytes");
         }
@@ -785,7 +755,7 @@ mod tests {
         assert!(err.to_string().contains("tile 1/2 is missing"), "{err}");
 
         // A plain EXR that glint did not write as a part.
-        let plain = dir.file("plain.exr");
+        let plain = dir.path("plain.exr");
         let film = Film { width: 5, height: 7, pixels: vec![Rgb::ONE; 35] };
         crate::output::write_image(&plain, &film, 0.0).unwrap();
         let err = read_part(&plain).unwrap_err().to_string();
