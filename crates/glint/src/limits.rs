@@ -35,6 +35,17 @@ pub const MAX_MESH_FILE_BYTES: u64 = 512 << 20;
 /// 2.5 GiB (some 150 bytes a triangle once its BVH is built).
 pub const MAX_MESH_TRIANGLES: usize = 1 << 24;
 
+/// Most triangles all the meshes of one scene may build, counting each object that uses a
+/// file once per object (its vertices are placed by its own transform, so each use is its
+/// own mesh and BVH): about 5 GiB at some 150 bytes a built triangle. Without it a scene
+/// of many objects naming one large file would multiply that file's memory without bound.
+pub const MAX_SCENE_TRIANGLES: usize = 1 << 25;
+
+/// Most bytes the distinct mesh files of one scene may hold once parsed (positions, uvs,
+/// normals, triangles and their materials), however many files it names. Each file is
+/// already bounded; this bounds their sum.
+pub const MAX_SCENE_MESH_DATA_BYTES: u64 = 4 << 30;
+
 /// Largest compressed image file read, in bytes.
 pub const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
 
@@ -206,6 +217,45 @@ pub fn normalize_f64(v: glam::DVec3) -> Option<glam::DVec3> {
     Some(s / s.length())
 }
 
+/// What the meshes of one scene have taken so far, against [`MAX_SCENE_TRIANGLES`] and
+/// [`MAX_SCENE_MESH_DATA_BYTES`]. The build charges each mesh before it builds it, so a
+/// refused scene never allocates the mesh that would have broken the budget.
+#[derive(Debug, Default)]
+pub struct MeshBudget {
+    triangles: usize,
+    data_bytes: u64,
+}
+
+impl MeshBudget {
+    /// Charges `n` more built triangles, or says how far over the budget they go.
+    pub fn charge_triangles(&mut self, n: usize) -> Result<(), String> {
+        let total = self.triangles.saturating_add(n);
+        if total > MAX_SCENE_TRIANGLES {
+            return Err(format!(
+                "would bring the scene's meshes to {total} triangles (each object counts its \
+                 file again), more than the {MAX_SCENE_TRIANGLES} one scene may build"
+            ));
+        }
+        self.triangles = total;
+        Ok(())
+    }
+
+    /// Charges a newly read mesh file's parsed size, in bytes.
+    pub fn charge_file_data(&mut self, bytes: u64) -> Result<(), String> {
+        let total = self.data_bytes.saturating_add(bytes);
+        if total > MAX_SCENE_MESH_DATA_BYTES {
+            return Err(format!(
+                "would bring the scene's mesh files to {} MiB parsed, more than the {} MiB \
+                 one scene may read",
+                total >> 20,
+                MAX_SCENE_MESH_DATA_BYTES >> 20
+            ));
+        }
+        self.data_bytes = total;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,5 +292,23 @@ mod tests {
             assert!((n.x - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
         }
         assert!(normalize_f64(glam::DVec3::ZERO).is_none());
+    }
+
+    #[test]
+    fn the_mesh_budget_takes_up_to_its_limits_and_refuses_past_them() {
+        let mut b = MeshBudget::default();
+        b.charge_file_data(3 << 30).unwrap();
+        b.charge_file_data(1 << 30).unwrap();
+        assert_eq!(
+            b.charge_file_data(1).unwrap_err(),
+            "would bring the scene's mesh files to 4096 MiB parsed, more than the 4096 MiB \
+             one scene may read"
+        );
+        b.charge_triangles(1 << 24).unwrap();
+        b.charge_triangles(1 << 24).unwrap();
+        assert!(b.charge_triangles(1).is_err());
+        // A refused charge takes nothing: the totals stay where they were.
+        assert!(b.charge_triangles(0).is_ok());
+        assert!(b.charge_triangles(usize::MAX).is_err());
     }
 }

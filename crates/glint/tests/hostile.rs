@@ -485,3 +485,38 @@ fn a_mesh_scaled_beyond_f32_is_refused_naming_scale() {
     let desc = parse_str(&mesh("1e-1"), &scene).unwrap();
     assert!(Scene::build(&desc).is_ok());
 }
+
+#[test]
+fn many_objects_naming_one_large_mesh_are_refused_before_any_is_built() {
+    // One polygon of 65538 corners fans into 65536 triangles (2^16) in a file of 160 KB.
+    // 512 objects naming it reach the scene's 2^25 triangles exactly; the 513th would
+    // build past it. Without the scene-wide budget each object builds its own copy, so
+    // a small file multiplied this way asks for gigabytes.
+    let dir = TestDir::new("mesh-budget");
+    let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf");
+    for i in 0..65538u32 {
+        obj.push_str([" 1", " 2", " 4", " 3"][(i % 4) as usize]);
+    }
+    obj.push('\n');
+    std::fs::write(dir.path("fan.obj"), obj).unwrap();
+    let scene = dir.path("scene.toml");
+    let mut text = String::from(MATERIAL);
+    for _ in 0..513 {
+        text.push_str("[[objects]]\ntype = \"mesh\"\npath = \"fan.obj\"\nmaterial = \"m\"\n");
+    }
+    let desc = parse_str(&text, &scene).unwrap();
+    assert_eq!(desc.objects.len(), 513);
+    let message = within(Duration::from_secs(60), move || Scene::build(&desc).map(|_| ()));
+    // objects[512] starts on line 4 + 4 * 512; its path is two lines further.
+    assert_eq!(
+        message.unwrap_err().to_string(),
+        format!(
+            "{}:{}: objects[512].path would bring the scene's meshes to {} triangles (each \
+             object counts its file again), more than the {} one scene may build",
+            scene.display(),
+            4 + 4 * 512 + 2,
+            513u64 << 16,
+            1u64 << 25
+        )
+    );
+}

@@ -7,13 +7,16 @@
 
 use super::assets::to_glint;
 use super::obj_cache::ObjCache;
+use crate::asset::Asset;
 use crate::desc::{FractalKind, Origin, SceneDesc, SceneError, ShapeDesc};
 use crate::geometry::{
     AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
 };
+use crate::limits::MeshBudget;
 use crate::material::Material;
-use crate::obj::ObjFileError;
+use crate::obj::{ObjFileError, ObjMesh};
 use crate::scene::Primitive;
+use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -26,6 +29,7 @@ pub(super) fn build(
 ) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
     let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
     let mut objs = ObjCache::default();
+    check_mesh_budget(desc, dir, &mut objs)?;
     let mut primitives = Vec::with_capacity(desc.objects.len());
     let mut labels = Vec::with_capacity(desc.objects.len());
     for obj in &desc.objects {
@@ -138,6 +142,77 @@ pub(super) fn build(
     }
 
     Ok((primitives, labels))
+}
+
+/// Refuses a scene whose meshes, all together, would take more than
+/// [`crate::limits::MeshBudget`] allows, before any mesh is built: each object's triangles
+/// count (a file used by several objects counts once per object, as each builds its own
+/// mesh), and each distinct file's parsed data counts once. The files are read through the
+/// same caches the build then uses, so nothing is read twice.
+fn check_mesh_budget(desc: &SceneDesc, dir: &Path, objs: &mut ObjCache) -> Result<(), SceneError> {
+    let mut budget = MeshBudget::default();
+    // Files already charged, by the address of their shared data.
+    let mut charged: HashSet<usize> = HashSet::new();
+    for obj in &desc.objects {
+        let ShapeDesc::Mesh { ref path, .. } = obj.shape else { continue };
+        let o = &obj.origin;
+        let err = |message: String| {
+            SceneError::new(
+                &desc.file,
+                o.line_of("path"),
+                format!("objects[{}].path {message}", o.index),
+            )
+        };
+        let (new, data, triangles) = if crate::asset::is_gltf(path) {
+            let asset = crate::asset::gltf::load_cached(&dir.join(path)).map_err(|e| {
+                SceneError::new(
+                    &desc.file,
+                    o.line_of("path"),
+                    format!("objects[{}].path: {e}", o.index),
+                )
+            })?;
+            let triangles = asset.meshes.iter().map(|m| m.triangles.len()).sum();
+            (charged.insert(Arc::as_ptr(&asset) as usize), asset_data_bytes(&asset), triangles)
+        } else {
+            let mesh = objs.load(&desc.file, path).map_err(|e| obj_error(desc, o, path, e))?;
+            (
+                charged.insert(Arc::as_ptr(&mesh) as usize),
+                obj_data_bytes(&mesh),
+                mesh.triangles.len(),
+            )
+        };
+        if new {
+            budget.charge_file_data(data).map_err(err)?;
+        }
+        budget.charge_triangles(triangles).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The parsed size of an OBJ file.
+fn obj_data_bytes(m: &ObjMesh) -> u64 {
+    use std::mem::size_of_val;
+    (size_of_val(m.positions.as_slice())
+        + size_of_val(m.uvs.as_slice())
+        + size_of_val(m.normals.as_slice())
+        + size_of_val(m.triangles.as_slice())) as u64
+}
+
+/// The parsed size of a glTF file's meshes (its images are charged to the texture budget
+/// when decoded).
+fn asset_data_bytes(a: &Asset) -> u64 {
+    use std::mem::size_of_val;
+    a.meshes
+        .iter()
+        .map(|m| {
+            (size_of_val(m.positions.as_slice())
+                + size_of_val(m.normals.as_slice())
+                + size_of_val(m.uvs.as_slice())
+                + size_of_val(m.tangents.as_slice())
+                + size_of_val(m.triangles.as_slice())
+                + size_of_val(m.materials.as_slice())) as u64
+        })
+        .sum()
 }
 
 /// The scene error for an OBJ that could not be had.
