@@ -367,6 +367,19 @@ impl<const N: usize> Bins<N> {
     }
 }
 
+/// The best object split of `items` under `binning`, binned with an array no larger than
+/// the bins in use. Small nodes, the great majority, use 4 or 8 bins (`4 + count / 20`),
+/// and filling, moving and sweeping the unused bins of an `N = 16` array was a third of
+/// the build's time (callgrind, bunny). Only the first `binning.n` bins ever hold items,
+/// so the split, and the tree, are the same as with the full array.
+fn best_split<const N: usize>(items: &[Prim], binning: &Binning) -> Option<ObjectSplit> {
+    match binning.n {
+        n if n <= 4 => Bins::<4>::of(items, binning).best(binning),
+        n if n <= 8 => Bins::<8>::of(items, binning).best(binning),
+        _ => Bins::<N>::of(items, binning).best(binning),
+    }
+}
+
 /// A split of the items by centroid bin.
 #[derive(Clone, Copy, Debug)]
 struct ObjectSplit {

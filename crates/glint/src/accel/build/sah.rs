@@ -9,8 +9,8 @@
 //! and build their children as two rayon tasks.
 
 use super::{
-    Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, bounds_of, half_area,
-    make_leaf, parallel, partition, relocate,
+    Binning, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split, bounds_of,
+    half_area, make_leaf, parallel, partition, relocate,
 };
 use crate::math::Aabb;
 
@@ -46,7 +46,7 @@ fn node<const N: usize>(
     }
     let area = half_area(&bounds);
     let binning = Binning::new::<N>(&cb, count);
-    let split = Bins::<N>::of(items, &binning).best(&binning);
+    let split = best_split::<N>(items, &binning);
     if make_leaf(count, split.map(|s| s.cost), area) {
         return leaf;
     }

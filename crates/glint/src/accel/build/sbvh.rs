@@ -16,8 +16,8 @@
 //! box widened by their rounding error, so a box never misses a point of its part.
 
 use super::{
-    BINS, Binning, Bins, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, TRAVERSAL_COST, append_relocated,
-    half_area, intersection, is_empty, make_leaf, partition, relocate,
+    BINS, Binning, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, TRAVERSAL_COST, append_relocated,
+    best_split, half_area, intersection, is_empty, make_leaf, partition, relocate,
 };
 use crate::math::{Aabb, Vec3};
 
@@ -85,7 +85,7 @@ fn node(
     }
     let area = half_area(&bounds);
     let binning = Binning::new::<BINS>(&cb, count);
-    let object = Bins::<BINS>::of(&refs, &binning).best(&binning);
+    let object = best_split::<BINS>(&refs, &binning);
     let overlap = object.map_or(f32::INFINITY, |s| {
         let o = intersection(&s.left.0, &s.right.0);
         if is_empty(&o) { 0.0 } else { half_area(&o) }

@@ -272,3 +272,26 @@ fn degenerate_triangles_and_nan_vertices() {
         assert_eq!((hit.0, hit.1), (Some(1.0), true));
     }
 }
+
+#[test]
+fn narrow_bin_arrays_find_the_split_of_the_full_array() {
+    // `best_split` bins small nodes in 4- or 8-bin arrays; the full `BINS` array over the
+    // same binning is the reference, for every node size where the choice switches.
+    let mut rng = Rng(0x5eed_0007);
+    for count in [2, 3, 5, 19, 20, 21, 79, 80, 81, 200, 500] {
+        let tris = random_triangles(&mut rng, count, 10.0, 1.0, count % 2 == 0);
+        let items: Vec<Prim> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Prim::new(&tri_box(t), i as u32).unwrap())
+            .collect();
+        let (_, cb) = bounds_of(&items);
+        let binning = Binning::new::<BINS>(&cb, count);
+        let narrow = best_split::<BINS>(&items, &binning);
+        let full = Bins::<BINS>::of(&items, &binning).best(&binning);
+        let key = |s: Option<ObjectSplit>| {
+            s.map(|s| (s.axis, s.bin, s.cost.to_bits(), s.left.1, s.right.1, s.left.0, s.right.0))
+        };
+        assert_eq!(key(narrow), key(full), "{count} items");
+    }
+}
