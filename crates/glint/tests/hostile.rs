@@ -520,3 +520,59 @@ fn many_objects_naming_one_large_mesh_are_refused_before_any_is_built() {
         )
     );
 }
+
+#[test]
+fn reflectances_above_one_are_refused_and_texels_above_one_clamped() {
+    // Found by the fuzzer: albedo 1e18 on a plane and a box, lit by an emissive
+    // triangle, made the path tracer's throughput grow 1e18 a bounce until it overflowed.
+    assert_eq!(
+        parse_error("[[materials]]\nname = \"d\"\ntype = \"diffuse\"\nalbedo = [1e18, 0, 0]\n"),
+        "scene.toml:4: materials[0].albedo has a component of 1000000000000000000: a \
+         reflectance is at most 1 (a surface cannot send back more light than reaches it)"
+    );
+    for (kind, field) in
+        [("mirror", "reflectance"), ("metal", "reflectance"), ("phong", "specular")]
+    {
+        let text =
+            format!("[[materials]]\nname = \"x\"\ntype = \"{kind}\"\n{field} = [0.5, 1.5, 0]\n");
+        assert_eq!(
+            parse_error(&text),
+            format!(
+                "scene.toml:4: materials[0].{field} has a component of 1.5: a reflectance is at \
+                 most 1 (a surface cannot send back more light than reaches it)"
+            )
+        );
+    }
+    assert!(
+        parse_error("[[textures]]\nname = \"c\"\ntype = \"checker\"\neven = [2, 2, 2]\n")
+            .starts_with("scene.toml:4: textures[0].even has a component of 2: a reflectance")
+    );
+    // Exactly 1 is a white surface, still allowed.
+    assert!(
+        parse_str(
+            "[[materials]]\nname = \"d\"\ntype = \"diffuse\"\nalbedo = [1, 1, 1]\n",
+            Path::new("scene.toml")
+        )
+        .is_ok()
+    );
+
+    // What does not come through the parser (an MTL Kd of 5) is clamped to 1 when shaded:
+    // a Kd 5 surface under a light renders exactly like a Kd 1 surface.
+    let dir = TestDir::new("kd-above-one");
+    let quad = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 2 3 4\n";
+    let pixels = |kd: &str| {
+        std::fs::write(dir.path("m.mtl"), format!("newmtl w\nKd {kd} {kd} {kd}\n")).unwrap();
+        std::fs::write(dir.path("q.obj"), format!("mtllib m.mtl\nusemtl w\n{quad}")).unwrap();
+        let text = "[render]\nwidth = 8\nheight = 8\n[camera]\nposition = [0, 2, 0.01]\n\
+                    look_at = [0, 0, 0]\n[[lights]]\ntype = \"point\"\nposition = [0, 1, 0]\n\
+                    intensity = [1, 1, 1]\n[[objects]]\ntype = \"mesh\"\npath = \"q.obj\"\n";
+        let desc = parse_str(text, &dir.path("scene.toml")).unwrap();
+        let scene = Scene::build(&desc).unwrap();
+        let (film, _) =
+            render(&scene, &RenderOptions { threads: Some(1), progress: None }).unwrap();
+        film.pixels
+    };
+    let one = pixels("1");
+    assert!(one.iter().any(|p| p.x > 0.0), "the quad is lit");
+    assert_eq!(pixels("5"), one);
+}

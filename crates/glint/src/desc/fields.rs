@@ -206,13 +206,19 @@ impl<'a, 'i> Section<'a, 'i> {
         self.get(key).map_or(Ok(default), |f| f.uint(min, max))
     }
 
-    pub(super) fn color_or(
+    /// A reflectance (see [`Field::reflectance`]), or `default`.
+    pub(super) fn reflectance_or(
         &self,
         key: &str,
         default: Rgb,
         textures: &[TextureDesc],
     ) -> Res<ColorDesc> {
-        self.get(key).map_or(Ok(ColorDesc::Rgb(default)), |f| f.color(textures))
+        self.get(key).map_or(Ok(ColorDesc::Rgb(default)), |f| f.reflectance(textures))
+    }
+
+    /// An RGB reflectance in `[0, 1]`, or `default`.
+    pub(super) fn reflectance_rgb_or(&self, key: &str, default: Rgb) -> Res<Rgb> {
+        self.get(key).map_or(Ok(default), |f| f.reflectance_rgb())
     }
 }
 
@@ -339,6 +345,30 @@ impl<'a, 'i> Field<'a, 'i> {
             )));
         }
         Ok(c)
+    }
+
+    /// An RGB triple in `[0, 1]`: the fraction of light a surface sends back. Above 1 a
+    /// surface would make light, and a path between two such surfaces would grow until
+    /// it overflows (the fuzzer found albedo 1e18 giving infinite samples).
+    pub(super) fn reflectance_rgb(&self) -> Res<Rgb> {
+        let c = self.rgb()?;
+        if c.max_element() > 1.0 {
+            return Err(self.err(format_args!(
+                "has a component of {}: a reflectance is at most 1 (a surface cannot send \
+                 back more light than reaches it)",
+                c.max_element()
+            )));
+        }
+        Ok(c)
+    }
+
+    /// A reflectance: an RGB triple in `[0, 1]` ([`Field::reflectance_rgb`]) or the name
+    /// of one of `textures` (whose colours the parser bounds alike).
+    pub(super) fn reflectance(&self, textures: &[TextureDesc]) -> Res<ColorDesc> {
+        match self.value.get_ref() {
+            DeValue::Array(_) => self.reflectance_rgb().map(ColorDesc::Rgb),
+            _ => self.color(textures),
+        }
     }
 
     /// An RGB triple, or the name of one of `textures`.

@@ -387,8 +387,8 @@ fn parse_texture(s: &Section<'_, '_>, index: usize, earlier: &[TextureDesc]) -> 
     let kind = match ty {
         "checker" => TextureKind::Checker {
             scale,
-            even: s.rgb_or("even", Rgb::ONE)?,
-            odd: s.rgb_or("odd", Rgb::ZERO)?,
+            even: s.reflectance_rgb_or("even", Rgb::ONE)?,
+            odd: s.reflectance_rgb_or("odd", Rgb::ZERO)?,
         },
         "image" => TextureKind::Image {
             path: file_path(&s.required("path")?)?,
@@ -416,8 +416,8 @@ fn parse_texture(s: &Section<'_, '_>, index: usize, earlier: &[TextureDesc]) -> 
                 _ => NoiseKind::Sin,
             },
             scale,
-            low: s.rgb_or("low", Rgb::ZERO)?,
-            high: s.rgb_or("high", Rgb::ONE)?,
+            low: s.reflectance_rgb_or("low", Rgb::ZERO)?,
+            high: s.reflectance_rgb_or("high", Rgb::ONE)?,
         },
     };
     Ok(TextureDesc { name, kind, origin: s.origin(index) })
@@ -491,11 +491,11 @@ fn parse_material(
     let name = unique_name(s, "materials", earlier.iter().map(|m| m.name.as_str()))?;
     let kind = match kind {
         "diffuse" => {
-            MaterialKind::Diffuse { albedo: s.color_or("albedo", Rgb::splat(0.8), textures)? }
+            MaterialKind::Diffuse { albedo: s.reflectance_or("albedo", Rgb::splat(0.8), textures)? }
         }
-        "mirror" => {
-            MaterialKind::Mirror { reflectance: s.color_or("reflectance", Rgb::ONE, textures)? }
-        }
+        "mirror" => MaterialKind::Mirror {
+            reflectance: s.reflectance_or("reflectance", Rgb::ONE, textures)?,
+        },
         "dielectric" => MaterialKind::Dielectric {
             ior: match s.get("ior") {
                 None => 1.5,
@@ -504,7 +504,7 @@ fn parse_material(
             absorption: s.rgb_or("absorption", Rgb::ZERO)?,
         },
         "metal" => MaterialKind::Metal {
-            reflectance: s.color_or("reflectance", Rgb::ONE, textures)?,
+            reflectance: s.reflectance_or("reflectance", Rgb::ONE, textures)?,
             roughness: roughness(s)?,
         },
         "rough_dielectric" => MaterialKind::RoughDielectric {
@@ -519,8 +519,8 @@ fn parse_material(
             two_sided: s.bool_or("two_sided", false)?,
         },
         _ => MaterialKind::Phong {
-            albedo: s.color_or("albedo", Rgb::splat(0.8), textures)?,
-            specular: s.rgb_or("specular", Rgb::splat(0.2))?,
+            albedo: s.reflectance_or("albedo", Rgb::splat(0.8), textures)?,
+            specular: s.reflectance_rgb_or("specular", Rgb::splat(0.2))?,
             exponent: match s.get("exponent") {
                 None => 32.0,
                 // Above 1e6 the lobe is a mirror to f32 precision, and its normalisation

@@ -59,6 +59,22 @@ pub enum Material {
     },
 }
 
+/// A reflectance read from its texture, within [0, 1] as pbrt-v4's materials clamp it.
+/// A scene file's constant reflectances are refused above 1 by the parser; what reaches
+/// this from elsewhere (an HDR image texel, an MTL `Kd` or glTF factor above 1) would
+/// make a surface that returns more light than it receives, and a path between two such
+/// surfaces grows without bound until it overflows `f32` (the fuzzer found it: albedo
+/// 1e18 in the path tracer gave infinite samples).
+#[inline]
+fn reflectance_at(t: &Texture, tc: &TexCoord) -> Rgb {
+    unit_clamped(t.eval_at(tc))
+}
+
+#[inline]
+fn unit_clamped(c: Rgb) -> Rgb {
+    c.clamp(Rgb::ZERO, Rgb::ONE)
+}
+
 impl Material {
     /// The BSDF at a surface point: `frame` is the shading frame (`z` on the side of `wo`),
     /// `tc` where the textures are read, `front` whether `wo` is on the geometric front
@@ -66,19 +82,23 @@ impl Material {
     /// scatters nothing.
     pub fn bsdf(&self, frame: Frame, tc: &TexCoord, front: bool) -> Option<Bsdf> {
         let lobe = match self {
-            Material::Diffuse { albedo, .. } => Lobe::Lambert { albedo: albedo.eval_at(tc) },
-            Material::Phong { albedo, specular, exponent, .. } => {
-                Lobe::Phong { albedo: albedo.eval_at(tc), specular: *specular, exponent: *exponent }
+            Material::Diffuse { albedo, .. } => {
+                Lobe::Lambert { albedo: reflectance_at(albedo, tc) }
             }
+            Material::Phong { albedo, specular, exponent, .. } => Lobe::Phong {
+                albedo: reflectance_at(albedo, tc),
+                specular: unit_clamped(*specular),
+                exponent: *exponent,
+            },
             Material::Mirror { reflectance, .. } => {
-                Lobe::Mirror { reflectance: reflectance.eval_at(tc) }
+                Lobe::Mirror { reflectance: reflectance_at(reflectance, tc) }
             }
             // Entering from the front (outside, vacuum) or leaving from the back.
             Material::Dielectric { ior, .. } => {
                 Lobe::Dielectric { eta: if front { *ior } else { 1.0 / *ior } }
             }
             Material::Metal { reflectance, lobe, .. } => {
-                let reflectance = reflectance.eval_at(tc);
+                let reflectance = reflectance_at(reflectance, tc);
                 if lobe.is_delta() {
                     Lobe::Mirror { reflectance }
                 } else {
