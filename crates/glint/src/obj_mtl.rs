@@ -14,7 +14,7 @@
 //!   width matches Phong's: `alpha = sqrt(2 / (Ns + 2))`;
 //! - `d` < 1 (or `Tr` > 0), or `illum` 4, 6, 7 or 9 → a smooth dielectric of index `Ni`;
 //! - `Pr` / `Pm` (the PBR extension) → roughness / metallic;
-//! - `map_d` → alpha cut-out at 0.5 (kept in the asset; today's renderer does not cut out).
+//! - `map_d` → alpha cut-out at 0.5 (applied to closest-hit and shadow queries).
 //!
 //! Errors: a missing MTL names the OBJ file and its `mtllib` line; a missing texture or a
 //! malformed statement names the MTL file and its line; `usemtl` of an unknown material
@@ -328,10 +328,15 @@ fn read_image(path: &Path, bump: bool, bm: f32) -> Result<AssetImage, String> {
     if w as usize * h as usize > MAX_ELEMENTS {
         return Err(format!("{w}x{h} is too large"));
     }
-    let rgba = img.to_rgba32f();
-    let data: Vec<f32> = rgba.into_raw();
+    // Alpha only where the file has it: `map_d` reads a grey or RGB map's first channel
+    // and an RGBA map's alpha (see `build/assets.rs`).
+    let (channels, data) = if img.color().has_alpha() {
+        (4, img.to_rgba32f().into_raw())
+    } else {
+        (3, img.to_rgb32f().into_raw())
+    };
     let mut out =
-        AssetImage { name: path.display().to_string(), width: w, height: h, channels: 4, data };
+        AssetImage { name: path.display().to_string(), width: w, height: h, channels, data };
     if bump {
         let height = |x: i64, y: i64| -> f32 {
             let x = x.clamp(0, w as i64 - 1) as u32;
@@ -351,6 +356,7 @@ fn read_image(path: &Path, bump: bool, bm: f32) -> Result<AssetImage, String> {
             }
         }
         out.data = data;
+        out.channels = 4;
     }
     Ok(out)
 }

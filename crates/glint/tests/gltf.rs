@@ -458,3 +458,104 @@ fn a_gltf_quad_renders_exactly_like_the_same_obj_quad() {
     .to_string();
     assert!(e.contains("objects[0].type needs a material"), "{e}");
 }
+
+/// The scene of the alpha-mask shadow tests: a white floor at y = 0 lit straight down by
+/// a directional light of 1 W/m^2, a camera at y = 0.5 looking down with a 90 degree field
+/// of view (it sees the floor for x and z in [-0.5, 0.5], and nothing above it), and the
+/// model at `path` (a quad at y = 1 over x, z in [-1, 1], u = (x + 1) / 2) in between.
+fn shadow_scene(d: &Path, path: &str) -> String {
+    let text = format!(
+        "[render]\nwidth = 32\nheight = 32\n\n\
+         [camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\nfov = 90\n\n\
+         [[lights]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nirradiance = [1, 1, 1]\n\n\
+         [[materials]]\nname = \"white\"\ntype = \"diffuse\"\nalbedo = [1, 1, 1]\n\n\
+         [[objects]]\ntype = \"plane\"\nnormal = [0, 1, 0]\noffset = 0\nmaterial = \"white\"\n\n\
+         [[objects]]\ntype = \"mesh\"\npath = \"{path}\"\n"
+    );
+    let scene = d.join(format!("{path}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    scene.to_string_lossy().into_owned()
+}
+
+/// The fraction of pixels in shadow, checking that every pixel is either black (shadow:
+/// Whitted lights nothing else) or the lit floor, `albedo / pi * E`.
+fn shadow_fraction(scene: &str) -> f64 {
+    let desc = glint::desc::parse_file(Path::new(scene)).unwrap();
+    let scene = glint::Scene::build(&desc).unwrap();
+    let film = glint::render(&scene, &glint::RenderOptions::default()).unwrap().0;
+    let lit = 1.0 / PI;
+    let mut dark = 0;
+    for p in &film.pixels {
+        if p.max_element() < 1e-6 {
+            dark += 1;
+        } else {
+            assert!((p.x - lit).abs() < 1e-4 && (p.y - lit).abs() < 1e-4, "{p}");
+        }
+    }
+    dark as f64 / film.pixels.len() as f64
+}
+
+/// The quad above the floor, its material given as JSON, with the 2x1 image `mask.png`
+/// whose alpha is 255 in the left texel and 0 in the right one: bilinear alpha falls
+/// from 1 at u = 0.25 to 0 at u = 0.75, `1 - 2 (u - 0.25)`, exactly the floor the camera
+/// sees (x in [-0.5, 0.5]).
+fn masked_quad(d: &Path, name: &str, material: &str) -> String {
+    image::RgbaImage::from_raw(2, 1, vec![90, 90, 90, 255, 90, 90, 90, 0])
+        .unwrap()
+        .save(d.join("mask.png"))
+        .unwrap();
+    let g = geometry(
+        &[[-1.0, 1.0, -1.0], [1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [-1.0, 1.0, 1.0]],
+        &[[0.0, 1.0, 0.0]; 4],
+        &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        &[0, 2, 1, 0, 3, 2],
+    );
+    let rest = format!(
+        r#""materials": [{material}],
+        "images": [{{"uri": "mask.png"}}], "textures": [{{"source": 0}}],
+        "meshes": [{{"primitives": [{PRIMITIVE}]}}], "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}]"#
+    );
+    write_gltf(d, name, &g, &rest);
+    format!("{name}.gltf")
+}
+
+/// glTF `alphaMode: MASK` cuts the quad where `alpha < cutoff`: the floor under the quad
+/// is shadowed where `1 - 2 (u - 0.25) >= cutoff`, i.e. on the fraction `(1 - cutoff)` of
+/// the floor in view (u from 0.25 to 0.75 across it). OPAQUE shadows it all; BLEND is
+/// drawn opaque (documented as approximated); a constant alpha below the cutoff (no
+/// texture) cuts the whole quad, and one exactly at the cutoff keeps it.
+#[test]
+fn alpha_mask_cuts_shadows_where_alpha_is_below_the_cutoff() {
+    let d = dir("mask");
+    let mat = |extra: &str| {
+        format!(
+            r#"{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicFactor": 0}}{extra}}}"#
+        )
+    };
+    let mut cases = vec![
+        ("opaque", mat(""), 1.0),
+        ("blend", mat(r#", "alphaMode": "BLEND""#), 1.0),
+        ("mask_default", mat(r#", "alphaMode": "MASK""#), 0.5),
+    ];
+    for cutoff in [0.25, 0.75] {
+        cases.push((
+            if cutoff < 0.5 { "mask_low" } else { "mask_high" },
+            mat(&format!(r#", "alphaMode": "MASK", "alphaCutoff": {cutoff}"#)),
+            1.0 - cutoff,
+        ));
+    }
+    // No texture: the factor's alpha alone, just below and exactly at the cutoff.
+    let flat = |alpha: &str| {
+        format!(
+            r#"{{"pbrMetallicRoughness": {{"baseColorFactor": [1, 1, 1, {alpha}]}}, "alphaMode": "MASK", "alphaCutoff": 0.375}}"#
+        )
+    };
+    cases.push(("flat_below", flat("0.37499997"), 0.0));
+    cases.push(("flat_at", flat("0.375"), 1.0));
+    for (name, material, want) in cases {
+        let scene = shadow_scene(&d, &masked_quad(&d, name, &material));
+        let got = shadow_fraction(&scene);
+        // One column of 32 may fall either way at the edge of the shadow.
+        assert!((got - want).abs() <= 1.0 / 32.0 + 1e-9, "{name}: {got} vs {want}");
+    }
+}

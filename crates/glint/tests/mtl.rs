@@ -155,3 +155,65 @@ fn an_mtl_quad_renders_like_the_same_quad_with_a_scene_material() {
     assert!(own.pixels.iter().any(|p| p.x > 0.0));
     assert_eq!(own.pixels, render(scene("material = \"red\"\n")).pixels);
 }
+
+/// `map_d` cuts the quad out where the map is below 0.5, in shadows as in camera rays:
+/// a quad at y = 1 over x, z in [-1, 1] (u = (x + 1) / 2) between a directional light
+/// straight down and a white floor, seen by a camera at y = 0.5 looking down with a 90
+/// degree field of view (the floor for x in [-0.5, 0.5], u in [0.25, 0.75], and nothing
+/// above). The 2x1 map is 1 on the left and 0 on the right: bilinear, `1 - 2 (u - 0.25)`
+/// across the view, so the left half of the floor is in shadow and the right half lit.
+/// A grey map is read from its first channel, an RGBA one from its alpha; a scene
+/// material overriding the file's takes the cut-out away with it.
+#[test]
+fn map_d_cuts_the_shadow_where_the_map_is_below_one_half() {
+    let d = dir("map_d");
+    image::GrayImage::from_raw(2, 1, vec![255, 0]).unwrap().save(d.join("tex/grey.png")).unwrap();
+    image::RgbaImage::from_raw(2, 1, vec![0, 0, 0, 255, 255, 255, 255, 0])
+        .unwrap()
+        .save(d.join("tex/rgba.png"))
+        .unwrap();
+    let quad = "v -1 1 -1\nv 1 1 -1\nv 1 1 1\nv -1 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+                f 1/1 3/3 2/2\nf 1/1 4/4 3/3\n";
+    let fraction = |map: &str, material: &str| -> (f64, f64) {
+        std::fs::write(d.join("q.mtl"), format!("newmtl leaf\nKd 0.5 0.5 0.5\n{map}")).unwrap();
+        std::fs::write(d.join("q.obj"), format!("mtllib q.mtl\nusemtl leaf\n{quad}")).unwrap();
+        let text = format!(
+            "[render]\nwidth = 32\nheight = 32\n\n\
+             [camera]\nposition = [0, 0.5, 0]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\nfov = 90\n\n\
+             [[lights]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nirradiance = [1, 1, 1]\n\n\
+             [[materials]]\nname = \"white\"\ntype = \"diffuse\"\nalbedo = [1, 1, 1]\n\n\
+             [[objects]]\ntype = \"plane\"\nnormal = [0, 1, 0]\noffset = 0\nmaterial = \"white\"\n\n\
+             [[objects]]\ntype = \"mesh\"\npath = \"q.obj\"\n{material}"
+        );
+        let desc = glint::desc::parse_str(&text, &d.join("s.toml")).unwrap();
+        let film =
+            glint::render(&glint::Scene::build(&desc).unwrap(), &glint::RenderOptions::default())
+                .unwrap()
+                .0;
+        // The image's left half (world -x, with up = -z and the camera looking down) and
+        // its right half, each as a fraction of black pixels.
+        let (w, mut dark) = (film.width as usize, [0usize; 2]);
+        for (i, p) in film.pixels.iter().enumerate() {
+            if p.max_element() < 1e-6 {
+                dark[usize::from(i % w >= w / 2)] += 1;
+            } else {
+                let lit = 1.0 / std::f32::consts::PI;
+                assert!((p.x - lit).abs() < 1e-4, "{p}");
+            }
+        }
+        let half = film.pixels.len() as f64 / 2.0;
+        (dark[0] as f64 / half, dark[1] as f64 / half)
+    };
+    // One column of 16 per half may fall either way at the shadow's edge.
+    let near = |(l, r): (f64, f64), (wl, wr): (f64, f64)| {
+        (l - wl).abs() <= 1.0 / 16.0 + 1e-9 && (r - wr).abs() <= 1.0 / 16.0 + 1e-9
+    };
+    let grey = fraction("map_d tex/grey.png\n", "");
+    assert!(near(grey, (1.0, 0.0)), "{grey:?}");
+    let rgba = fraction("map_d tex/rgba.png\n", "");
+    assert!(near(rgba, (1.0, 0.0)), "{rgba:?}");
+    let opaque = fraction("", "");
+    assert_eq!(opaque, (1.0, 1.0));
+    let overridden = fraction("map_d tex/grey.png\n", "material = \"white\"\n");
+    assert_eq!(overridden, (1.0, 1.0));
+}

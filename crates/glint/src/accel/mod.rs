@@ -9,5 +9,6 @@ pub use build::{BINS, BuildQuality, SPATIAL_BUDGET, triangle_bounds};
 pub use bvh::{Bvh, Node};
 pub use sphere_packets::SpherePackets;
 pub use wide::{
-    Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh, WideNode,
+    AllHits, HitFilter, Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh,
+    WideNode,
 };

@@ -145,6 +145,48 @@ impl Observer for TraversalStats {
     }
 }
 
+/// Which triangle hits count, asked in the leaves after the triangle test: [`AllHits`]
+/// (the plain queries, where the filter compiles away), or an alpha cut-out that drops
+/// hits on its holes so the ray goes on past them.
+pub trait HitFilter {
+    /// Whether the hit on the triangle at `slot`, barycentrics `(b1, b2)`, counts.
+    fn keep(&self, slot: u32, b1: f32, b2: f32) -> bool;
+
+    /// The lanes of a packet's hit `mask` whose hits count.
+    #[inline(always)]
+    fn lanes(
+        &self,
+        mask: u32,
+        slot: &[u32; PACKET],
+        b1: &[f32; PACKET],
+        b2: &[f32; PACKET],
+    ) -> u32 {
+        let (mut kept, mut rest) = (mask, mask);
+        while rest != 0 {
+            let l = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            if !self.keep(slot[l], b1[l], b2[l]) {
+                kept &= !(1 << l);
+            }
+        }
+        kept
+    }
+}
+
+/// Every hit counts.
+pub struct AllHits;
+
+impl HitFilter for AllHits {
+    #[inline(always)]
+    fn keep(&self, _: u32, _: f32, _: f32) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn lanes(&self, mask: u32, _: &[u32; PACKET], _: &[f32; PACKET], _: &[f32; PACKET]) -> u32 {
+        mask
+    }
+}
+
 /// The instruction sets the traversal is compiled for, best last.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Isa {
@@ -350,24 +392,38 @@ impl<const N: usize> WideBvh<N> {
         skip: u32,
         obs: &mut O,
     ) -> Option<Hit> {
+        self.intersect_filtered(isa, ray, t_max, skip, &AllHits, obs)
+    }
+
+    /// [`WideBvh::intersect`] counting only the hits `filter` keeps.
+    #[inline]
+    pub fn intersect_filtered<F: HitFilter, O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> Option<Hit> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         {
             // SAFETY: each path runs only where `Isa::supported` found its features.
             match isa {
                 Isa::Avx512 if isa.supported() => {
-                    return unsafe { x86::closest_avx512(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::closest_avx512(self, ray, t_max, skip, filter, obs) };
                 }
                 Isa::Avx2 if isa.supported() => {
-                    return unsafe { x86::closest_avx2(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::closest_avx2(self, ray, t_max, skip, filter, obs) };
                 }
                 Isa::Sse41 if isa.supported() => {
-                    return unsafe { x86::closest_sse41(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::closest_sse41(self, ray, t_max, skip, filter, obs) };
                 }
                 _ => {}
             }
         }
         let _ = isa;
-        closest::<Portable, N, O>(self, ray, t_max, skip, obs)
+        closest::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
     }
 
     /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
@@ -380,24 +436,38 @@ impl<const N: usize> WideBvh<N> {
         skip: u32,
         obs: &mut O,
     ) -> bool {
+        self.occluded_filtered(isa, ray, t_max, skip, &AllHits, obs)
+    }
+
+    /// [`WideBvh::occluded`] counting only the hits `filter` keeps.
+    #[inline]
+    pub fn occluded_filtered<F: HitFilter, O: Observer>(
+        &self,
+        isa: Isa,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> bool {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         {
             // SAFETY: as in `intersect`.
             match isa {
                 Isa::Avx512 if isa.supported() => {
-                    return unsafe { x86::any_avx512(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::any_avx512(self, ray, t_max, skip, filter, obs) };
                 }
                 Isa::Avx2 if isa.supported() => {
-                    return unsafe { x86::any_avx2(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::any_avx2(self, ray, t_max, skip, filter, obs) };
                 }
                 Isa::Sse41 if isa.supported() => {
-                    return unsafe { x86::any_sse41(self, ray, t_max, skip, obs) };
+                    return unsafe { x86::any_sse41(self, ray, t_max, skip, filter, obs) };
                 }
                 _ => {}
             }
         }
         let _ = isa;
-        any::<Portable, N, O>(self, ray, t_max, skip, obs)
+        any::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
     }
 }
 
@@ -410,25 +480,27 @@ mod x86 {
     macro_rules! paths {
         ($closest:ident, $any:ident, $kernels:ty, $features:literal) => {
             #[target_feature(enable = $features)]
-            pub(super) unsafe fn $closest<const N: usize, O: Observer>(
+            pub(super) unsafe fn $closest<const N: usize, O: Observer, F: HitFilter>(
                 bvh: &WideBvh<N>,
                 ray: &Ray,
                 t_max: f32,
                 skip: u32,
+                filter: &F,
                 obs: &mut O,
             ) -> Option<Hit> {
-                closest::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
+                closest::<$kernels, N, O, F>(bvh, ray, t_max, skip, filter, obs)
             }
 
             #[target_feature(enable = $features)]
-            pub(super) unsafe fn $any<const N: usize, O: Observer>(
+            pub(super) unsafe fn $any<const N: usize, O: Observer, F: HitFilter>(
                 bvh: &WideBvh<N>,
                 ray: &Ray,
                 t_max: f32,
                 skip: u32,
+                filter: &F,
                 obs: &mut O,
             ) -> bool {
-                any::<$kernels, N, O>(bvh, ray, t_max, skip, obs)
+                any::<$kernels, N, O, F>(bvh, ray, t_max, skip, filter, obs)
             }
         };
     }
@@ -842,11 +914,12 @@ fn lanes(slot: &[u32; PACKET]) -> u32 {
 
 /// The closest-hit traversal, nearest child first.
 #[inline(always)]
-fn closest<K: Kernels, const N: usize, O: Observer>(
+fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     bvh: &WideBvh<N>,
     ray: &Ray,
     mut t_max: f32,
     skip: u32,
+    filter: &F,
     obs: &mut O,
 ) -> Option<Hit> {
     if bvh.nodes.is_empty() {
@@ -899,6 +972,9 @@ fn closest<K: Kernels, const N: usize, O: Observer>(
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
                 let (mask, t, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
+                // Cut-out hits leave the mask before the nearest is chosen, so a hole in
+                // front lets the next triangle behind it win.
+                let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
                 if mask != 0 {
                     // The nearest lane; the first of equals, as a loop over the slots.
                     let mut lane = mask.trailing_zeros() as usize;
@@ -933,11 +1009,12 @@ fn closest<K: Kernels, const N: usize, O: Observer>(
 
 /// The any-hit traversal: stops at the first triangle hit.
 #[inline(always)]
-fn any<K: Kernels, const N: usize, O: Observer>(
+fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     bvh: &WideBvh<N>,
     ray: &Ray,
     t_max: f32,
     skip: u32,
+    filter: &F,
     obs: &mut O,
 ) -> bool {
     if bvh.nodes.is_empty() {
@@ -970,7 +1047,8 @@ fn any<K: Kernels, const N: usize, O: Observer>(
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                if unsafe { K::packet(pk, &p, t_max, skip) }.0 != 0 {
+                let (mask, _, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
+                if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
                     return true;
                 }
             }
@@ -1145,6 +1223,19 @@ impl<const N: usize> WideBvh<N> {
         skip: u32,
         hits: &mut [Option<Hit>],
     ) {
+        self.intersect_packet_filtered(isa, rays, t_max, skip, &AllHits, hits);
+    }
+
+    /// [`WideBvh::intersect_packet`] counting only the hits `filter` keeps.
+    pub fn intersect_packet_filtered<F: HitFilter>(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        hits: &mut [Option<Hit>],
+    ) {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
         for h in hits[..n].iter_mut() {
             *h = None;
@@ -1154,7 +1245,7 @@ impl<const N: usize> WideBvh<N> {
             Some(iv) if !self.nodes.is_empty() => iv,
             _ => {
                 for (h, r) in hits[..n].iter_mut().zip(rays) {
-                    *h = self.intersect(isa, r, t_max, skip, &mut ());
+                    *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
                 }
                 return;
             }
@@ -1170,6 +1261,7 @@ impl<const N: usize> WideBvh<N> {
                 }
                 for pk in &self.packets[leaf_packets(code)] {
                     let (mask, tt, a, b) = leaf_test(isa, pk, p, t[k], skip);
+                    let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
                     if mask != 0 {
                         let mut lane = mask.trailing_zeros() as usize;
                         let mut rest = mask & (mask - 1);
@@ -1201,13 +1293,27 @@ impl<const N: usize> WideBvh<N> {
         skip: u32,
         blocked: &mut [bool],
     ) {
+        self.occluded_packet_filtered(isa, rays, t_max, skip, &AllHits, blocked);
+    }
+
+    /// [`WideBvh::occluded_packet`] counting only the hits `filter` keeps.
+    pub fn occluded_packet_filtered<F: HitFilter>(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        filter: &F,
+        blocked: &mut [bool],
+    ) {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
         let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
         let iv = match Interval::new(&preps) {
             Some(iv) if !self.nodes.is_empty() => iv,
             _ => {
                 for k in 0..n {
-                    blocked[k] = self.occluded(isa, &rays[k], t_max[k], skip, &mut ());
+                    blocked[k] =
+                        self.occluded_filtered(isa, &rays[k], t_max[k], skip, filter, &mut ());
                 }
                 return;
             }
@@ -1224,7 +1330,8 @@ impl<const N: usize> WideBvh<N> {
                     continue;
                 }
                 for pk in &self.packets[leaf_packets(code)] {
-                    if leaf_test(isa, pk, p, t_max[k], skip).0 != 0 {
+                    let (mask, _, a, b) = leaf_test(isa, pk, p, t_max[k], skip);
+                    if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
                         blocked[k] = true;
                         left -= 1;
                         break;

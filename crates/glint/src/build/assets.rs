@@ -7,8 +7,10 @@
 //! glint cannot yet read per texel (metallic-roughness, emissive, transmission) enter as
 //! their mean (`docs/assets.md` lists what is approximate).
 
-use crate::asset::{Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform};
-use crate::geometry::{Mesh, MeshTransform};
+use crate::asset::{
+    AlphaMode, Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform,
+};
+use crate::geometry::{AlphaMask, Mesh, MeshTransform};
 use crate::material::{Material, MetalLobe, RoughDielectricLobe};
 use crate::math::{Rgb, Vec3};
 use crate::obj::{Corner, NONE, ObjMesh};
@@ -16,6 +18,7 @@ use crate::texture::image::{Image, srgb_to_linear};
 use crate::texture::{Filter, ImageTexture, Texture, Wrap};
 use glam::Vec2;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// What a scene adds for one asset.
 #[derive(Debug, Default)]
@@ -175,12 +178,44 @@ fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Materi
     }
 }
 
+/// The cut-out of an `alphaMode: MASK` material (MTL `map_d` is read as one), `None`
+/// for every other material and for a mask that keeps everything.
+///
+/// glTF: alpha = `baseColorFactor`'s alpha times the base colour texture's alpha (linear,
+/// never sRGB-decoded). MTL `map_d`: the texture's alpha channel where it has one (an
+/// RGBA or grey-alpha PNG), else its first channel (a grey map, as the MTL format means
+/// it); the factor is 1, since `d` itself maps onto glass (see `docs/assets.md`).
+fn alpha_mask(asset: &Asset, m: &AssetMaterial) -> Option<Arc<AlphaMask>> {
+    let AlphaMode::Mask { cutoff } = m.alpha else { return None };
+    let (r, factor, from_map_d) = match (&m.alpha_texture, &m.base_color_texture) {
+        (Some(r), _) => (Some(r), 1.0, true),
+        (None, r) => (r.as_ref(), m.base_color.w, false),
+    };
+    let img = r.and_then(|r| asset.images.get(r.image));
+    let Some((r, img)) = r.zip(img) else {
+        // One alpha for the whole surface: a hole everywhere, or nothing to cut.
+        return (factor < cutoff).then(|| Arc::new(AlphaMask::constant(factor, cutoff)));
+    };
+    let channel = match (from_map_d, img.channels) {
+        (true, 1 | 3) => 0,
+        _ => 3,
+    };
+    let mut alpha = Vec::with_capacity((img.width * img.height) as usize);
+    for y in 0..img.height {
+        for x in 0..img.width {
+            alpha.push(img.rgba(x, y)[channel] * factor);
+        }
+    }
+    let wrap = if r.repeat { Wrap::Repeat } else { Wrap::Clamp };
+    AlphaMask::from_rows_top_down(img.width, img.height, alpha, wrap, cutoff).map(Arc::new)
+}
+
 /// Glint's texture coordinate for a file's: the material's texture transform (its base
 /// colour texture's, else its normal texture's), then v turned upward (glint's images
 /// have v = 0 at the bottom row, glTF's and MTL's at the top... for MTL see
 /// [`crate::obj_mtl`], which hands over uvs already flipped).
 fn uv_transform(m: Option<&AssetMaterial>) -> UvTransform {
-    m.and_then(|m| m.base_color_texture.or(m.normal_texture))
+    m.and_then(|m| m.base_color_texture.or(m.normal_texture).or(m.alpha_texture))
         .map_or(UvTransform::IDENTITY, |r| r.transform)
 }
 
@@ -197,9 +232,13 @@ pub(super) fn to_glint(
     let mut images = Images::default();
     let default = AssetMaterial::default();
     let uses_default = asset.meshes.iter().any(|m| m.materials.contains(&DEFAULT_MATERIAL));
+    // The cut-outs go with the file's materials: a scene object that names its own
+    // material replaces them, holes included.
+    let mut masks = Vec::new();
     if !override_material {
         for m in asset.materials.iter().chain(uses_default.then_some(&default)) {
             parts.materials.push(map_material(asset, m, &mut images));
+            masks.push(alpha_mask(asset, m));
         }
     }
     let default_index = asset.materials.len() as u32;
@@ -244,7 +283,9 @@ pub(super) fn to_glint(
                 ..ObjMesh::default()
             };
             let index = if override_material { u32::MAX } else { m };
-            parts.meshes.push((Mesh::from_obj(&obj, transform), index, mesh.name.clone()));
+            let mut glint_mesh = Mesh::from_obj(&obj, transform);
+            glint_mesh.set_alpha_mask(masks.get(m as usize).cloned().flatten());
+            parts.meshes.push((glint_mesh, index, mesh.name.clone()));
         }
     }
     parts

@@ -10,12 +10,16 @@
 //! Every triangle is tested with the watertight test of [`RayTri`]. Triangles with a
 //! non-finite vertex are left out; degenerate ones (no area) stay but are never hit.
 
+use super::alpha_mask::{AlphaMask, MaskFilter};
 use super::{Hit, RayTri, SurfacePoint};
-use crate::accel::{BuildQuality, Bvh, Isa, MAX_PACKET_RAYS, Observer, WideBvh};
+use crate::accel::{
+    AllHits, BuildQuality, Bvh, HitFilter, Isa, MAX_PACKET_RAYS, Observer, WideBvh,
+};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
 use glam::Vec2;
 use std::fmt;
+use std::sync::Arc;
 
 /// "Skip no triangle", for [`Mesh::intersect`] and [`Mesh::occluded`].
 pub const NO_PART: u32 = u32::MAX;
@@ -81,6 +85,9 @@ pub struct Mesh {
     /// How `intersect` and `occluded` traverse, and the wide tree they use.
     traversal: Traversal,
     wide: Wide,
+    /// An alpha cut-out (glTF MASK, MTL `map_d`): hits on its holes do not count. `None`
+    /// for nearly every mesh, whose queries then run the unfiltered traversal.
+    alpha: Option<Arc<AlphaMask>>,
 }
 
 /// How a mesh's queries traverse its triangles: the binary BVH with one triangle at a time
@@ -155,6 +162,7 @@ impl fmt::Debug for Mesh {
             .field("smooth", &!self.normal_idx.is_empty())
             .field("uv", &!self.uv_idx.is_empty())
             .field("traversal", &self.traversal)
+            .field("alpha_mask", &self.alpha.as_ref().map(|m| m.cutoff()))
             .finish()
     }
 }
@@ -244,6 +252,7 @@ impl Mesh {
             area,
             traversal: Traversal::Binary,
             wide: Wide::None,
+            alpha: None,
         };
         mesh.set_traversal(Traversal::best());
         mesh
@@ -276,6 +285,17 @@ impl Mesh {
     /// The traversal in use.
     pub fn traversal(&self) -> Traversal {
         self.traversal
+    }
+
+    /// Cuts the mesh out where `mask` (looked up at each hit's [`Mesh::uv`]) is below its
+    /// cutoff, for every query: closest hit, any hit, packets, every traversal.
+    pub fn set_alpha_mask(&mut self, mask: Option<Arc<AlphaMask>>) {
+        self.alpha = mask;
+    }
+
+    /// The alpha cut-out, if any.
+    pub fn alpha_mask(&self) -> Option<&AlphaMask> {
+        self.alpha.as_deref()
     }
 
     /// Bytes of the wide tree in use (nodes and triangle packets); 0 for the binary one.
@@ -374,10 +394,31 @@ impl Mesh {
         skip: u32,
         obs: &mut O,
     ) -> Option<Hit> {
+        match &self.alpha {
+            None => self.intersect_with(ray, t_max, skip, &AllHits, obs),
+            Some(mask) => {
+                self.intersect_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn intersect_with<F: HitFilter, O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> Option<Hit> {
         match (&self.wide, self.traversal) {
-            (Wide::W8(w), Traversal::Bvh8(isa)) => w.intersect(isa, ray, t_max, skip, obs),
-            (Wide::W4(w), Traversal::Bvh4(isa)) => w.intersect(isa, ray, t_max, skip, obs),
-            _ => self.intersect_binary(ray, t_max, skip, obs),
+            (Wide::W8(w), Traversal::Bvh8(isa)) => {
+                w.intersect_filtered(isa, ray, t_max, skip, filter, obs)
+            }
+            (Wide::W4(w), Traversal::Bvh4(isa)) => {
+                w.intersect_filtered(isa, ray, t_max, skip, filter, obs)
+            }
+            _ => self.intersect_binary_with(ray, t_max, skip, filter, obs),
         }
     }
 
@@ -396,10 +437,31 @@ impl Mesh {
         skip: u32,
         obs: &mut O,
     ) -> bool {
+        match &self.alpha {
+            None => self.occluded_with(ray, t_max, skip, &AllHits, obs),
+            Some(mask) => {
+                self.occluded_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn occluded_with<F: HitFilter, O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> bool {
         match (&self.wide, self.traversal) {
-            (Wide::W8(w), Traversal::Bvh8(isa)) => w.occluded(isa, ray, t_max, skip, obs),
-            (Wide::W4(w), Traversal::Bvh4(isa)) => w.occluded(isa, ray, t_max, skip, obs),
-            _ => self.occluded_binary(ray, t_max, skip, obs),
+            (Wide::W8(w), Traversal::Bvh8(isa)) => {
+                w.occluded_filtered(isa, ray, t_max, skip, filter, obs)
+            }
+            (Wide::W4(w), Traversal::Bvh4(isa)) => {
+                w.occluded_filtered(isa, ray, t_max, skip, filter, obs)
+            }
+            _ => self.occluded_binary_with(ray, t_max, skip, filter, obs),
         }
     }
 
@@ -409,14 +471,38 @@ impl Mesh {
     /// tree with one interval box test per node for the whole packet; the binary
     /// traversal does them ray by ray.
     pub fn intersect_packet(&self, rays: &[Ray], t_max: f32, skip: u32, hits: &mut [Option<Hit>]) {
+        match &self.alpha {
+            None => self.intersect_packet_with(rays, t_max, skip, &AllHits, hits),
+            Some(mask) => self.intersect_packet_with(
+                rays,
+                t_max,
+                skip,
+                &MaskFilter { mesh: self, mask },
+                hits,
+            ),
+        }
+    }
+
+    fn intersect_packet_with<F: HitFilter>(
+        &self,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        hits: &mut [Option<Hit>],
+    ) {
         let n = rays.len().min(hits.len());
         for (r, h) in rays[..n].chunks(MAX_PACKET_RAYS).zip(hits[..n].chunks_mut(MAX_PACKET_RAYS)) {
             match (&self.wide, self.traversal) {
-                (Wide::W8(w), Traversal::Bvh8(isa)) => w.intersect_packet(isa, r, t_max, skip, h),
-                (Wide::W4(w), Traversal::Bvh4(isa)) => w.intersect_packet(isa, r, t_max, skip, h),
+                (Wide::W8(w), Traversal::Bvh8(isa)) => {
+                    w.intersect_packet_filtered(isa, r, t_max, skip, filter, h)
+                }
+                (Wide::W4(w), Traversal::Bvh4(isa)) => {
+                    w.intersect_packet_filtered(isa, r, t_max, skip, filter, h)
+                }
                 _ => {
                     for (r, h) in r.iter().zip(h) {
-                        *h = self.intersect(r, t_max, skip);
+                        *h = self.intersect_binary_with(r, t_max, skip, filter, &mut ());
                     }
                 }
             }
@@ -426,6 +512,23 @@ impl Mesh {
     /// Whether each ray of a packet is blocked within `(0, t_max[k])` (shadow rays toward
     /// one light), exactly as [`Mesh::occluded`] answers, as [`Mesh::intersect_packet`].
     pub fn occluded_packet(&self, rays: &[Ray], t_max: &[f32], skip: u32, blocked: &mut [bool]) {
+        match &self.alpha {
+            None => self.occluded_packet_with(rays, t_max, skip, &AllHits, blocked),
+            Some(mask) => {
+                let filter = MaskFilter { mesh: self, mask };
+                self.occluded_packet_with(rays, t_max, skip, &filter, blocked)
+            }
+        }
+    }
+
+    fn occluded_packet_with<F: HitFilter>(
+        &self,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        filter: &F,
+        blocked: &mut [bool],
+    ) {
         let n = rays.len().min(t_max.len()).min(blocked.len());
         let chunks = rays[..n]
             .chunks(MAX_PACKET_RAYS)
@@ -433,11 +536,15 @@ impl Mesh {
             .zip(blocked[..n].chunks_mut(MAX_PACKET_RAYS));
         for ((r, t), b) in chunks {
             match (&self.wide, self.traversal) {
-                (Wide::W8(w), Traversal::Bvh8(isa)) => w.occluded_packet(isa, r, t, skip, b),
-                (Wide::W4(w), Traversal::Bvh4(isa)) => w.occluded_packet(isa, r, t, skip, b),
+                (Wide::W8(w), Traversal::Bvh8(isa)) => {
+                    w.occluded_packet_filtered(isa, r, t, skip, filter, b)
+                }
+                (Wide::W4(w), Traversal::Bvh4(isa)) => {
+                    w.occluded_packet_filtered(isa, r, t, skip, filter, b)
+                }
                 _ => {
                     for ((r, t), b) in r.iter().zip(t).zip(b) {
-                        *b = self.occluded(r, *t, skip);
+                        *b = self.occluded_binary_with(r, *t, skip, filter, &mut ());
                     }
                 }
             }
@@ -453,6 +560,23 @@ impl Mesh {
         skip: u32,
         obs: &mut O,
     ) -> Option<Hit> {
+        match &self.alpha {
+            None => self.intersect_binary_with(ray, t_max, skip, &AllHits, obs),
+            Some(mask) => {
+                self.intersect_binary_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn intersect_binary_with<F: HitFilter, O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> Option<Hit> {
         let rt = RayTri::new(ray);
         let mut best = None;
         self.bvh.intersect(ray, t_max, |slot, t_max| {
@@ -463,7 +587,7 @@ impl Mesh {
             let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
             // Another leaf's copy of the skipped triangle: checked only on a hit, where
             // it costs nothing on the rays that miss.
-            if self.same_triangle(slot, skip) {
+            if self.same_triangle(slot, skip) || !filter.keep(slot, hit.a, hit.b) {
                 return None;
             }
             best = Some(hit);
@@ -480,11 +604,30 @@ impl Mesh {
         skip: u32,
         obs: &mut O,
     ) -> bool {
+        match &self.alpha {
+            None => self.occluded_binary_with(ray, t_max, skip, &AllHits, obs),
+            Some(mask) => {
+                self.occluded_binary_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn occluded_binary_with<F: HitFilter, O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> bool {
         let rt = RayTri::new(ray);
         self.bvh.occluded(ray, t_max, |slot, t_max| {
             obs.prims(1);
             slot != skip
-                && rt.intersect(&self.tris[slot as usize], t_max, slot).is_some()
+                && rt
+                    .intersect(&self.tris[slot as usize], t_max, slot)
+                    .is_some_and(|h| filter.keep(slot, h.a, h.b))
                 && !self.same_triangle(slot, skip)
         })
     }
@@ -550,13 +693,19 @@ impl Mesh {
     /// The interpolated OBJ `vt` at a hit, or its barycentrics `(b1, b2)` where the
     /// triangle has none.
     pub fn uv(&self, hit: &Hit) -> Vec2 {
-        if let Some(&[i0, i1, i2]) = self.uv_idx.get(hit.part as usize)
+        self.uv_at(hit.part, hit.a, hit.b)
+    }
+
+    /// [`Mesh::uv`] of the triangle at `slot` at barycentrics `(b1, b2)`.
+    #[inline]
+    pub fn uv_at(&self, slot: u32, b1: f32, b2: f32) -> Vec2 {
+        if let Some(&[i0, i1, i2]) = self.uv_idx.get(slot as usize)
             && i0 != obj::NONE
         {
             let t = |i: u32| self.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO);
-            return t(i0) * (1.0 - hit.a - hit.b) + t(i1) * hit.a + t(i2) * hit.b;
+            return t(i0) * (1.0 - b1 - b2) + t(i1) * b1 + t(i2) * b2;
         }
-        Vec2::new(hit.a, hit.b)
+        Vec2::new(b1, b2)
     }
 }
 
@@ -565,6 +714,7 @@ mod tests {
     use super::*;
     use crate::obj::{Corner, NONE, Records};
     use crate::test_rng::Rng;
+    use crate::texture::Wrap;
 
     fn corner(v: u32) -> Corner {
         Corner { v, t: NONE, n: NONE }
@@ -710,6 +860,63 @@ mod tests {
     fn quad_obj(text_extra: &str) -> ObjMesh {
         let text = format!("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n{text_extra}");
         obj::parse(&text, Records::All).unwrap()
+    }
+
+    /// A front quad at z = 0 over x, y in [0, 1] with uv = (x, 0), cut by a clamped 4 x 2
+    /// mask whose bottom row is 0, 0, c, c (c = the cutoff) and whose top row is 1: along
+    /// v = 0 bilinear alpha is 0 for u <= 0.375, rises to c at u = 0.625 and is exactly c
+    /// beyond; and a back quad at z = -1 whose uvs all sit at (0.9, 1), alpha 1. Every traversal, one ray at a time and in packets,
+    /// closest and any hit: the front is hit only where u >= 0.625 (alpha exactly at the
+    /// cutoff counts, glTF's `alpha < cutoff` is the hole), elsewhere the ray goes on to
+    /// the back quad, and a shadow ray ending between the two passes. A cutoff one ulp
+    /// above c cuts the whole front.
+    #[test]
+    fn an_alpha_mask_cuts_hits_in_every_traversal() {
+        let quads = quad_obj(
+            "v 0 0 -1\nv 1 0 -1\nv 1 1 -1\nv 0 1 -1\n\
+             vt 0 0\nvt 1 0\nvt 0.9 1\n\
+             f 1/1 2/2 3/2 4/1\nf 5/3 6/3 7/3 8/3\n",
+        );
+        let c = 0.3f32;
+        for (cutoff, front_from) in [(c, 0.625f32), (c.next_up(), f32::INFINITY)] {
+            let texels = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, c, c];
+            let mask = AlphaMask::from_rows_top_down(4, 2, texels, Wrap::Clamp, cutoff);
+            let mask = Arc::new(mask.unwrap());
+            for traversal in Traversal::supported() {
+                let mut mesh = Mesh::from_obj(&quads, &MeshTransform::IDENTITY);
+                mesh.set_alpha_mask(Some(mask.clone()));
+                assert_eq!(mesh.set_traversal(traversal), traversal);
+                let mut rays = Vec::new();
+                // Columns clear of the ramp's end (u = 0.625) by more than rounding.
+                for i in 0..40 {
+                    let x = (i as f32 + 0.5) / 40.0;
+                    for y in [0.2, 0.7] {
+                        rays.push(Ray::new(Vec3::new(x, y, 1.0), -Vec3::Z));
+                    }
+                }
+                let mut hits = vec![None; rays.len()];
+                mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+                let mut blocked = vec![false; rays.len()];
+                mesh.occluded_packet(&rays, &vec![1.5; rays.len()], NO_PART, &mut blocked);
+                for (k, ray) in rays.iter().enumerate() {
+                    let x = ray.o.x;
+                    let front = x >= front_from;
+                    let want_t = if front { 1.0 } else { 2.0 };
+                    let hit = mesh.intersect(ray, f32::INFINITY, NO_PART).unwrap();
+                    assert!((hit.t - want_t).abs() < 1e-5, "{traversal:?} x {x}: {}", hit.t);
+                    assert!((hits[k].unwrap().t - want_t).abs() < 1e-5, "{traversal:?} x {x}");
+                    let binary = mesh.intersect_binary(ray, f32::INFINITY, NO_PART, &mut ());
+                    assert_eq!(binary.map(|h| h.t), Some(hit.t));
+                    // A shadow ray from z = 1 to z = -0.5: blocked only by the front.
+                    assert_eq!(mesh.occluded(ray, 1.5, NO_PART), front, "{traversal:?} x {x}");
+                    assert_eq!(blocked[k], front, "{traversal:?} x {x}");
+                    assert_eq!(mesh.occluded_binary(ray, 1.5, NO_PART, &mut ()), front);
+                    // Onward from the hit, leaving its triangle: from the front the back
+                    // quad is still ahead, from the back nothing is.
+                    assert_eq!(mesh.occluded(ray, f32::INFINITY, hit.part), front);
+                }
+            }
+        }
     }
 
     #[test]

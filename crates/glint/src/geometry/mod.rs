@@ -26,6 +26,7 @@
 //! 4. The viewer's slice of it (`crates/glint-view/src/slice.rs`), so the 2D view draws it.
 
 mod aabox;
+mod alpha_mask;
 mod cylinder;
 mod fractal;
 mod mesh;
@@ -38,6 +39,7 @@ mod triangle;
 mod watertight;
 
 pub use aabox::AaBox;
+pub use alpha_mask::AlphaMask;
 pub use cylinder::Cylinder;
 pub use fractal::{Fractal, MAX_ITERATIONS as MAX_FRACTAL_ITERATIONS};
 pub use mesh::{MESH_QUALITY, Mesh, MeshTransform, NO_PART, Traversal};
