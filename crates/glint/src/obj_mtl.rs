@@ -307,7 +307,13 @@ fn texture(
     let image = match lib.loaded.get(&(path.clone(), bump)) {
         Some(&i) => i,
         None => {
-            let img = read_image(&path, bump, bm)
+            // What this file's images may take: the decode budget the live textures
+            // leave, less the images this MTL library decoded already.
+            let held: u64 = lib.images.iter().map(|i| i.data.len() as u64 * 4).sum();
+            let budget = crate::limits::MAX_TEXTURE_BYTES
+                .saturating_sub(crate::texture::image::texel_bytes_in_use())
+                .saturating_sub(held);
+            let img = read_image(&path, bump, bm, budget)
                 .map_err(|why| err(format!("{keyword}: cannot read {name:?}: {why}")))?;
             lib.images.push(img);
             lib.loaded.insert((path, bump), lib.images.len() - 1);
@@ -322,8 +328,21 @@ fn texture(
 
 /// An image file as stored values (no sRGB decoding); a bump (height) map becomes a
 /// tangent-space normal map by central differences, `-bm` scaling the slopes.
-fn read_image(path: &Path, bump: bool, bm: f32) -> Result<AssetImage, String> {
-    let img = image::open(path).map_err(|e| e.to_string())?;
+///
+/// Read and decoded within glint's limits, as textures are: a regular file of at most
+/// `MAX_IMAGE_FILE_BYTES`, its header's size checked against the image limits and
+/// `budget` (at 16 bytes a texel, what the decode may hold) before decoding.
+fn read_image(path: &Path, bump: bool, bm: f32, budget: u64) -> Result<AssetImage, String> {
+    use crate::texture::image::{LoadError, check_header, decode_bounded};
+    let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_IMAGE_FILE_BYTES)
+        .map_err(|e| e.to_string())?;
+    let why = |e: LoadError| match e {
+        LoadError::Read(m) | LoadError::Size(m) => m,
+        LoadError::Decode(m) => format!("cannot decode: {m}"),
+    };
+    check_header(&bytes, budget, 16).map_err(why)?;
+    let img = decode_bounded(&bytes).map_err(why)?;
+    drop(bytes);
     let (w, h) = (img.width(), img.height());
     if w as usize * h as usize > MAX_ELEMENTS {
         return Err(format!("{w}x{h} is too large"));

@@ -9,6 +9,8 @@ use glint::math::Vec3;
 use std::f32::consts::PI;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("glint-gltf-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -404,7 +406,13 @@ fn errors_name_the_file_and_the_json_path() {
     )
     .unwrap();
     let e = gltf::load(&path).unwrap_err().to_string();
-    assert!(e.starts_with(&format!("{}: cannot read", path.display())), "{e}");
+    assert_eq!(
+        e,
+        format!(
+            "{}: buffers[0].uri: cannot read \"gone.bin\": No such file or directory",
+            path.display()
+        )
+    );
 }
 
 #[test]
@@ -558,4 +566,96 @@ fn alpha_mask_cuts_shadows_where_alpha_is_below_the_cutoff() {
         // One column of 32 may fall either way at the edge of the shadow.
         assert!((got - want).abs() <= 1.0 / 32.0 + 1e-9, "{name}: {got} vs {want}");
     }
+}
+
+/// Images inside the file go through glint's own bounded decoder: one whose header
+/// claims 100000 x 100000 (40 GB of RGBA) in a data URI, or 9000 x 9000 (over the 64 Mi
+/// pixel limit) in a GLB's buffer view, is refused from its header with the file and the
+/// JSON path (nothing is allocated for it: the refusal names the header's size, before
+/// any decoding); a real embedded PNG still decodes, with its channels.
+#[test]
+fn embedded_images_are_decoded_within_glints_limits() {
+    let d = dir("embedded_images");
+    let gltf_with_image = |name: &str, image: &str| -> PathBuf {
+        let path = d.join(name);
+        let json = format!(r#"{{"asset": {{"version": "2.0"}}, "images": [{image}]}}"#);
+        std::fs::write(&path, json).unwrap();
+        path
+    };
+    let uri = format!(
+        r#"{{"uri": "data:image/png;base64,{}"}}"#,
+        base64(&common::png_claiming(100_000, 100_000))
+    );
+    let path = gltf_with_image("huge.gltf", &uri);
+    let e = gltf::load(&path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: images[0]: is 100000 x 100000, over the limit of 16384 on a side and 64 Mi pixels",
+            path.display()
+        )
+    );
+
+    // The same through a buffer view of a GLB's binary chunk.
+    let bin = common::png_claiming(9000, 9000);
+    let mut j = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": {n}}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": {n}}}],
+        "images": [{{"bufferView": 0, "mimeType": "image/png"}}]}}"#,
+        n = bin.len()
+    )
+    .into_bytes();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut padded = bin.clone();
+    while !padded.len().is_multiple_of(4) {
+        padded.push(0);
+    }
+    let mut glb = Vec::new();
+    glb.extend(b"glTF");
+    glb.extend(2u32.to_le_bytes());
+    glb.extend(((12 + 8 + j.len() + 8 + padded.len()) as u32).to_le_bytes());
+    glb.extend((j.len() as u32).to_le_bytes());
+    glb.extend(b"JSON");
+    glb.extend(&j);
+    glb.extend((padded.len() as u32).to_le_bytes());
+    glb.extend(b"BIN\0");
+    glb.extend(&padded);
+    let glb_path = d.join("huge.glb");
+    std::fs::write(&glb_path, glb).unwrap();
+    let e = gltf::load(&glb_path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: images[0]: is 9000 x 9000, over the limit of 16384 on a side and 64 Mi pixels",
+            glb_path.display()
+        )
+    );
+
+    // Not an image at all, and a missing file: named alike.
+    let path = gltf_with_image("junk.gltf", r#"{"uri": "data:image/png;base64,AAAA"}"#);
+    let e = gltf::load(&path).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}: images[0]: ", path.display())), "{e}");
+    let path = gltf_with_image("gone.gltf", r#"{"uri": "gone%20away.png"}"#);
+    let e = gltf::load(&path).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{}: images[0].uri: cannot read \"gone away.png\": ",
+            path.display()
+        )),
+        "{e}"
+    );
+
+    // A real PNG, embedded: grey-alpha keeps its two channels.
+    let mut png = Vec::new();
+    image::GrayAlphaImage::from_raw(2, 1, vec![10, 255, 200, 0])
+        .unwrap()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let uri = format!(r#"{{"uri": "data:image/png;base64,{}"}}"#, base64(&png));
+    let asset = gltf::load(&gltf_with_image("real.gltf", &uri)).unwrap();
+    let img = &asset.images[0];
+    assert_eq!((img.width, img.height, img.channels), (2, 1, 2));
+    assert_eq!(img.rgba(1, 0), Vec4::new(200.0 / 255.0, 200.0 / 255.0, 200.0 / 255.0, 0.0));
 }

@@ -9,6 +9,8 @@ use glint::obj::{Records, parse};
 use glint::obj_mtl::obj_asset;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("glint-mtl-{}-{name}", std::process::id()));
     std::fs::create_dir_all(d.join("tex")).unwrap();
@@ -116,6 +118,18 @@ fn errors_name_the_obj_or_mtl_file_and_line() {
             d.join("m.mtl").display()
         )),
         "{e}"
+    );
+    // A texture whose header claims 100000 x 100000 is refused from the header, before
+    // anything is decoded or allocated for it, like a scene's texture.
+    std::fs::write(d.join("huge.png"), common::png_claiming(100_000, 100_000)).unwrap();
+    let e = load(&d, &obj("m.mtl"), "newmtl a\nmap_Kd huge.png\n").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}:2: map_Kd: cannot read \"huge.png\": is 100000 x 100000, over the limit of 16384 \
+             on a side and 64 Mi pixels",
+            d.join("m.mtl").display()
+        )
     );
     let e = load(&d, &obj("m.mtl"), "newmtl a\nKd 1 x 1\n").unwrap_err().to_string();
     assert_eq!(e, format!("{}:2: Kd: \"x\" is not a finite number", d.join("m.mtl").display()));

@@ -1,5 +1,6 @@
 //! glTF 2.0 (`.gltf` with external or embedded buffers, and `.glb`) into an [`Asset`],
-//! through the `gltf` crate (which validates the JSON and reports JSON paths).
+//! through the `gltf` crate (which parses and validates the JSON and reports JSON paths;
+//! glint reads the buffers and decodes the images itself, within its limits).
 //!
 //! Read: the default scene (or the first) with its node hierarchy and transforms;
 //! triangle primitives (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN; points and lines are
@@ -52,27 +53,43 @@ pub fn load_cached(path: &Path) -> Result<Arc<Asset>, AssetError> {
 }
 
 /// Reads the glTF file at `path` and its buffers and images.
+///
+/// The `gltf` crate parses and validates the JSON (or the GLB container); the buffers and
+/// images it names are read here, not by the crate's `import`, so that they obey glint's
+/// limits: every file is a regular file read with a size limit (a FIFO or `/dev/zero` as
+/// a buffer is refused, not read), and every image, embedded or not, is decoded by glint's
+/// bounded decoder, its header checked against the image size limits and the decode
+/// budget shared with the scene's textures before a texel is allocated.
 pub fn load(path: &Path) -> Result<Asset, AssetError> {
-    // The glTF reader opens the file itself: first make sure it is a regular file within
-    // the mesh-file limit, so a FIFO, a device or a huge file is refused, not read.
-    crate::limits::read_regular_file(path, crate::limits::MAX_MESH_FILE_BYTES)
+    // First make sure it is a regular file within the mesh-file limit, so a FIFO, a
+    // device or a huge file is refused, not read.
+    let bytes = crate::limits::read_regular_file(path, crate::limits::MAX_MESH_FILE_BYTES)
         .map_err(|e| AssetError::at_path(path, "", format!("cannot read: {e}")))?;
     // The `gltf` crate's validation indexes some arrays before checking them (an
     // out-of-range POSITION accessor panics in gltf-json 1.4.1); such a file is refused
     // like any other invalid one rather than taking the renderer down.
-    let imported = std::panic::catch_unwind(|| ::gltf::import(path)).map_err(|panic| {
-        let why = panic
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| panic.downcast_ref::<&str>().copied())
-            .unwrap_or("unknown");
-        AssetError::at_path(path, "", format!("invalid glTF (the glTF reader failed: {why})"))
-    })?;
-    let (doc, buffers, images) =
-        imported.map_err(|e| AssetError::at_path(path, "", import_message(e)))?;
+    let parsed =
+        std::panic::catch_unwind(|| ::gltf::Gltf::from_slice(&bytes)).map_err(|panic| {
+            let why = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("unknown");
+            AssetError::at_path(path, "", format!("invalid glTF (the glTF reader failed: {why})"))
+        })?;
+    let ::gltf::Gltf { document: doc, blob } =
+        parsed.map_err(|e| AssetError::at_path(path, "", import_message(e)))?;
+    drop(bytes);
+    let base = path.parent().unwrap_or(Path::new(""));
+    let buffers = read_buffers(path, base, &doc, blob)?;
     let mut asset = Asset { file: path.to_path_buf(), ..Asset::default() };
-    for (i, img) in images.iter().enumerate() {
-        asset.images.push(image(path, i, doc.images().nth(i).and_then(|m| m.name()), img)?);
+    // What this asset's images may take: the budget the live textures leave.
+    let mut budget = crate::limits::MAX_TEXTURE_BYTES
+        .saturating_sub(crate::texture::image::texel_bytes_in_use());
+    for img in doc.images() {
+        let decoded = read_image(path, base, &img, &buffers, budget)?;
+        budget = budget.saturating_sub(decoded.data.len() as u64 * 4);
+        asset.images.push(decoded);
     }
     for m in doc.materials() {
         asset.materials.push(material(path, &m)?);
@@ -92,9 +109,155 @@ fn import_message(e: ::gltf::Error) -> String {
     match e {
         // The crate lists each problem as `path: reason;`.
         ::gltf::Error::Validation(_) => e.to_string(),
-        ::gltf::Error::Io(io) => format!("cannot read: {io}"),
+        ::gltf::Error::Io(io) => format!("cannot read: {}", crate::limits::io_message(&io)),
         other => format!("cannot load: {other}"),
     }
+}
+
+/// The bytes a buffer or image `uri` names: a `data:` URI's base64 payload, or a file
+/// (relative to the glTF file, percent-encoded; or `file:`) read within `limit` bytes.
+fn read_uri(
+    file: &Path,
+    json: &str,
+    base: &Path,
+    uri: &str,
+    limit: u64,
+) -> Result<Vec<u8>, AssetError> {
+    let err = |m: String| AssetError::at_path(file, format!("{json}.uri"), m);
+    if let Some(rest) = uri.strip_prefix("data:") {
+        // `data:[<media type>][;base64],<data>`: glTF embeds only base64.
+        let payload = rest.split_once(";base64,").map(|(_, p)| p).ok_or_else(|| {
+            err("is a data URI without ;base64, (glTF embeds only base64)".into())
+        })?;
+        // 3 bytes for every 4 characters: the decoded size is known before decoding.
+        if payload.len() as u64 / 4 * 3 > limit {
+            return Err(err(format!("embeds more than the limit of {} MiB", limit >> 20)));
+        }
+        return base64::decode(payload).map_err(|e| err(format!("is not valid base64: {e}")));
+    }
+    let name: std::borrow::Cow<str> = if let Some(p) = uri.strip_prefix("file://") {
+        p.into()
+    } else if let Some(p) = uri.strip_prefix("file:") {
+        p.into()
+    } else if uri.contains(':') {
+        return Err(err(format!("{uri:?} has a URI scheme glint does not read")));
+    } else {
+        urlencoding::decode(uri)
+            .map_err(|_| err(format!("{uri:?} is not valid UTF-8 once decoded")))?
+    };
+    crate::limits::read_regular_file(&base.join(&*name), limit)
+        .map_err(|e| err(format!("cannot read {name:?}: {e}")))
+}
+
+/// Every buffer's bytes (the GLB's binary chunk for the one without a `uri`), each at
+/// least as long as its `byteLength`, padded to a multiple of 4 as the crate's readers
+/// expect.
+fn read_buffers(
+    file: &Path,
+    base: &Path,
+    doc: &::gltf::Document,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<::gltf::buffer::Data>, AssetError> {
+    let mut buffers = Vec::new();
+    for b in doc.buffers() {
+        let json = format!("buffers[{}]", b.index());
+        let mut data = match b.source() {
+            ::gltf::buffer::Source::Uri(uri) => {
+                read_uri(file, &json, base, uri, crate::limits::MAX_MESH_FILE_BYTES)?
+            }
+            ::gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                AssetError::at_path(file, &json, "has no uri, and there is no GLB binary chunk")
+            })?,
+        };
+        if data.len() < b.length() {
+            return Err(AssetError::at_path(
+                file,
+                format!("{json}.byteLength"),
+                format!("is {}, but the buffer holds {} bytes", b.length(), data.len()),
+            ));
+        }
+        while !data.len().is_multiple_of(4) {
+            data.push(0);
+        }
+        buffers.push(::gltf::buffer::Data(data));
+    }
+    Ok(buffers)
+}
+
+/// One image, decoded by glint's bounded decoder (PNG, JPEG, and the other formats glint
+/// reads) into values in [0, 1] with the file's channels (grey, grey-alpha, RGB, RGBA).
+/// Its header's size is checked against the image limits and `budget` (at 16 bytes a
+/// texel, what the decode may hold) before anything is decoded.
+fn read_image(
+    file: &Path,
+    base: &Path,
+    img: &::gltf::Image,
+    buffers: &[::gltf::buffer::Data],
+    budget: u64,
+) -> Result<AssetImage, AssetError> {
+    let json = format!("images[{}]", img.index());
+    let err = |m: String| AssetError::at_path(file, &json, m);
+    let owned;
+    let bytes: &[u8] = match img.source() {
+        ::gltf::image::Source::Uri { uri, .. } => {
+            owned = read_uri(file, &json, base, uri, crate::limits::MAX_IMAGE_FILE_BYTES)?;
+            &owned
+        }
+        ::gltf::image::Source::View { view, .. } => {
+            let data = buffers.get(view.buffer().index()).map_or(&[][..], |d| &d.0[..]);
+            let range = view.offset()..view.offset().saturating_add(view.length());
+            data.get(range).ok_or_else(|| {
+                AssetError::at_path(
+                    file,
+                    format!("bufferViews[{}]", view.index()),
+                    "reaches past the end of its buffer",
+                )
+            })?
+        }
+    };
+    use crate::texture::image::{LoadError, check_header, decode_bounded};
+    let why = |e: LoadError| match e {
+        LoadError::Read(m) | LoadError::Size(m) => err(m),
+        LoadError::Decode(m) => err(format!("cannot decode: {m}")),
+    };
+    check_header(bytes, budget, 16).map_err(why)?;
+    let decoded = decode_bounded(bytes).map_err(why)?;
+    let color = decoded.color();
+    let (width, height) = (decoded.width(), decoded.height());
+    let pick: &[usize] = match (color.channel_count(), color.has_alpha()) {
+        (1, _) => &[0],
+        (2, _) => &[0, 3],
+        (_, false) => &[0, 1, 2],
+        _ => &[0, 1, 2, 3],
+    };
+    let mut data = Vec::with_capacity(width as usize * height as usize * pick.len());
+    // Integer texels over their largest value, as the glTF reader's own conversion did;
+    // a float image clamped to [0, 1], as the asset promises.
+    match color.bytes_per_pixel() / color.channel_count() {
+        1 => {
+            for p in decoded.into_rgba8().pixels() {
+                data.extend(pick.iter().map(|&c| f32::from(p.0[c]) / 255.0));
+            }
+        }
+        2 => {
+            for p in decoded.into_rgba16().pixels() {
+                data.extend(pick.iter().map(|&c| f32::from(p.0[c]) / 65535.0));
+            }
+        }
+        _ => {
+            for p in decoded.into_rgba32f().pixels() {
+                let v = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+                data.extend(pick.iter().map(|&c| v(p.0[c])));
+            }
+        }
+    }
+    Ok(AssetImage {
+        name: img.name().unwrap_or("").to_string(),
+        width,
+        height,
+        channels: pick.len() as u32,
+        data,
+    })
 }
 
 struct Ctx<'a> {
@@ -306,61 +469,6 @@ impl Ctx<'_> {
             materials: vec![material; count],
         }))
     }
-}
-
-/// A decoded image, its values scaled to [0, 1].
-fn image(
-    file: &Path,
-    index: usize,
-    name: Option<&str>,
-    data: &::gltf::image::Data,
-) -> Result<AssetImage, AssetError> {
-    use ::gltf::image::Format;
-    let (channels, bytes) = match data.format {
-        Format::R8 => (1, 1),
-        Format::R8G8 => (2, 1),
-        Format::R8G8B8 => (3, 1),
-        Format::R8G8B8A8 => (4, 1),
-        Format::R16 => (1, 2),
-        Format::R16G16 => (2, 2),
-        Format::R16G16B16 => (3, 2),
-        Format::R16G16B16A16 => (4, 2),
-        Format::R32G32B32FLOAT => (3, 4),
-        Format::R32G32B32A32FLOAT => (4, 4),
-    };
-    let texels = data.width as usize * data.height as usize;
-    if texels == 0 || texels > MAX_ELEMENTS || data.pixels.len() != texels * channels * bytes {
-        return Err(AssetError::at_path(
-            file,
-            format!("images[{index}]"),
-            format!(
-                "decodes to {} bytes for {}x{} texels",
-                data.pixels.len(),
-                data.width,
-                data.height
-            ),
-        ));
-    }
-    let values: Vec<f32> = match bytes {
-        1 => data.pixels.iter().map(|&b| f32::from(b) / 255.0).collect(),
-        2 => data
-            .pixels
-            .chunks_exact(2)
-            .map(|b| f32::from(u16::from_le_bytes([b[0], b[1]])) / 65535.0)
-            .collect(),
-        _ => data
-            .pixels
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect(),
-    };
-    Ok(AssetImage {
-        name: name.unwrap_or("").to_string(),
-        width: data.width,
-        height: data.height,
-        channels: channels as u32,
-        data: values,
-    })
 }
 
 /// KHR_texture_transform from an extension object (the crate reads it for `Info`, but

@@ -251,38 +251,8 @@ pub fn load(path: &Path, srgb: bool) -> Result<Image, LoadError> {
 /// Decodes image file bytes (see [`load`]); `budget` is how many texel bytes this image
 /// may take.
 pub fn decode(bytes: &[u8], srgb: bool, budget: u64) -> Result<Image, LoadError> {
-    let reader = || {
-        ::image::ImageReader::new(std::io::Cursor::new(bytes))
-            .with_guessed_format()
-            .map_err(|e| LoadError::Read(crate::limits::io_message(&e)))
-    };
-    let (w, h) = reader()?.into_dimensions().map_err(image_error)?;
-    if w == 0 || h == 0 {
-        return Err(LoadError::Size(format!("is {w} x {h}: an image texture needs pixels")));
-    }
-    if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE || u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
-        return Err(LoadError::Size(format!(
-            "is {w} x {h}, over the limit of {MAX_IMAGE_SIDE} on a side and {} Mi pixels",
-            MAX_IMAGE_PIXELS >> 20
-        )));
-    }
-    let bytes_needed = u64::from(w) * u64::from(h) * 12;
-    if bytes_needed > budget {
-        return Err(LoadError::Size(format!(
-            "is {w} x {h}: its {} MiB of texels would take the scene's decoded images over \
-             the limit of {} MiB",
-            bytes_needed.div_ceil(1 << 20),
-            crate::limits::MAX_TEXTURE_BYTES >> 20
-        )));
-    }
-    let mut r = reader()?;
-    let mut limits = ::image::Limits::default();
-    limits.max_image_width = Some(MAX_IMAGE_SIDE);
-    limits.max_image_height = Some(MAX_IMAGE_SIDE);
-    // The decoder's own buffer (RGBA f32 at most) must fit within the pixel limit.
-    limits.max_alloc = Some(MAX_IMAGE_PIXELS * 16);
-    r.limits(limits);
-    let img = r.decode().map_err(image_error)?;
+    check_header(bytes, budget, 12)?;
+    let img = decode_bounded(bytes)?;
     let (w, h) = (img.width(), img.height());
     // Straight from the decoder's buffer to linear texels: no f32 copy of the whole image
     // in between (that copy made a 196 KB PNG at the size limit cost 1.5 GB).
@@ -316,6 +286,62 @@ pub fn decode(bytes: &[u8], srgb: bool, budget: u64) -> Result<Image, LoadError>
     };
     Image::from_rows_top_down(w, h, pixels)
         .ok_or_else(|| LoadError::Size(format!("is {w} x {h}: an image texture needs pixels")))
+}
+
+/// The size an encoded image's header claims, refused before anything is decoded when it
+/// is empty, over [`MAX_IMAGE_SIDE`] or [`MAX_IMAGE_PIXELS`], or when its texels at
+/// `bytes_per_texel` would not fit in `budget` bytes: a small file claiming a huge image
+/// costs nothing. Shared by textures and the images inside model files.
+pub fn check_header(
+    bytes: &[u8],
+    budget: u64,
+    bytes_per_texel: u64,
+) -> Result<(u32, u32), LoadError> {
+    let reader = ::image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| LoadError::Read(crate::limits::io_message(&e)))?;
+    let (w, h) = reader.into_dimensions().map_err(image_error)?;
+    if w == 0 || h == 0 {
+        return Err(LoadError::Size(format!("is {w} x {h}: an image texture needs pixels")));
+    }
+    if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE || u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
+        return Err(LoadError::Size(format!(
+            "is {w} x {h}, over the limit of {MAX_IMAGE_SIDE} on a side and {} Mi pixels",
+            MAX_IMAGE_PIXELS >> 20
+        )));
+    }
+    let bytes_needed = u64::from(w) * u64::from(h) * bytes_per_texel;
+    if bytes_needed > budget {
+        return Err(LoadError::Size(format!(
+            "is {w} x {h}: its {} MiB of texels would take the scene's decoded images over \
+             the limit of {} MiB",
+            bytes_needed.div_ceil(1 << 20),
+            crate::limits::MAX_TEXTURE_BYTES >> 20
+        )));
+    }
+    Ok((w, h))
+}
+
+/// Decodes an image whose header [`check_header`] accepted, under the decoder's own
+/// [`::image::Limits`] too (a header that lies about its size still cannot make the
+/// decoder allocate more than the pixel limit allows).
+pub fn decode_bounded(bytes: &[u8]) -> Result<::image::DynamicImage, LoadError> {
+    let mut r = ::image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| LoadError::Read(crate::limits::io_message(&e)))?;
+    let mut limits = ::image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    // The decoder's own buffer (RGBA f32 at most) must fit within the pixel limit.
+    limits.max_alloc = Some(MAX_IMAGE_PIXELS * 16);
+    r.limits(limits);
+    r.decode().map_err(image_error)
+}
+
+/// Bytes of decoded texture texels alive now (shared files counted once): what
+/// [`crate::limits::MAX_TEXTURE_BYTES`] has left is that limit less this.
+pub fn texel_bytes_in_use() -> u64 {
+    cache::live_bytes()
 }
 
 /// The process-wide table of decoded images, so that a file named by several textures
@@ -364,8 +390,7 @@ mod cache {
         {
             return Ok(Image { width: e.width, height: e.height, pixels });
         }
-        let live: u64 =
-            table.values().map(|e| e.pixels.upgrade().map_or(0, |p| p.len() as u64 * 12)).sum();
+        let live = live_in(table);
         let budget = crate::limits::MAX_TEXTURE_BYTES.saturating_sub(live);
         let image = super::decode(&bytes, srgb, budget)?;
         let entry = Entry {
@@ -375,6 +400,15 @@ mod cache {
         };
         table.insert(key, entry);
         Ok(image)
+    }
+
+    fn live_in(table: &HashMap<Key, Entry>) -> u64 {
+        table.values().map(|e| e.pixels.upgrade().map_or(0, |p| p.len() as u64 * 12)).sum()
+    }
+
+    pub(super) fn live_bytes() -> u64 {
+        let guard = TABLE.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        guard.as_ref().map_or(0, live_in)
     }
 }
 
