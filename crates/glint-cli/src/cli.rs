@@ -244,7 +244,10 @@ The output format follows the file extension:
 
 A progress bar is shown on stderr when it is a terminal. When the render is done, \
 one summary line is printed to stdout: the file, the size, the samples per pixel, \
-the time and the rays cast.";
+the time and the rays cast, the time to load the scene (reading the scene file, its \
+meshes, models and textures, and building the BVHs) and the process's peak memory \
+(resident set high-water mark, VmHWM of /proc/self/status on Linux):
+  wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s, load 0.12 s, peak 330 MiB";
 
 const RENDER_AFTER_LONG_HELP: &str = "\
 Examples:

@@ -12,7 +12,7 @@
 
 use crate::cli::RenderArgs;
 use crate::progress::Progress;
-use crate::render_cmd::{apply_overrides, check_film_size, summary};
+use crate::render_cmd::{Load, apply_overrides, check_film_size, peak_memory, summary};
 use anyhow::{Context, Result, bail};
 use glint::output::{ImageFormat, write_image};
 use glint::parts::{PartInfo, scene_hash, settings_text, write_part};
@@ -97,9 +97,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 pixels_hash: 0,
             };
             write_part(&output, &info, &pixels)?;
+            let load = Load { seconds: built, peak_bytes: peak_memory() };
             let line = format!(
                 "{} (tile {tile}, {} rows)",
-                summary(&output, width, height, desc.render.samples, &stats),
+                summary(&output, width, height, desc.render.samples, &stats, &load),
                 rows.len()
             );
             (line, stats)
@@ -110,7 +111,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             progress.finish();
             let (film, stats) = rendered?;
             write_image(&output, &film, desc.render.exposure)?;
-            (summary(&output, width, height, desc.render.samples, &stats), stats)
+            let load = Load { seconds: built, peak_bytes: peak_memory() };
+            (summary(&output, width, height, desc.render.samples, &stats, &load), stats)
         }
     };
     let total = start.elapsed().as_secs_f64();

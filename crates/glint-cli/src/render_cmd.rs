@@ -8,6 +8,7 @@ use glint::output::{ImageFormat, write_image};
 use glint::{RenderOptions, RenderStats};
 use std::io::Write;
 use std::path::Path;
+use std::time::Instant;
 
 /// Where the built-in scene would live; only used in messages.
 const DEFAULT_SCENE_PATH: &str = "scenes/default.toml";
@@ -18,6 +19,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if args.tile.is_some() || args.frame.is_some() {
         return crate::farm_cmd::render(args);
     }
+    let start = Instant::now();
     // A typo in the extension must not cost a whole render.
     ImageFormat::from_path(&args.output)?;
 
@@ -26,6 +28,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     check_film_size(desc.render.width, desc.render.height)?;
 
     let scene = glint::Scene::build(&desc)?;
+    let load_seconds = start.elapsed().as_secs_f64();
     let progress = Progress::for_stderr();
     let report = |done, total| progress.update(done, total);
     let options = RenderOptions { threads: args.threads, progress: Some(&report) };
@@ -48,7 +51,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             stats.non_finite
         );
     }
-    let line = summary(&args.output, film.width, film.height, desc.render.samples, &stats);
+    let load = Load { seconds: load_seconds, peak_bytes: peak_memory() };
+    let line = summary(&args.output, film.width, film.height, desc.render.samples, &stats, &load);
     writeln!(std::io::stdout().lock(), "{line}")?;
     Ok(())
 }
@@ -89,13 +93,41 @@ pub(crate) fn check_film_size(width: u32, height: u32) -> Result<()> {
         .map_err(anyhow::Error::msg)
 }
 
-/// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s[, N non-finite ...]`.
+/// What getting ready to render cost, for the summary line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Load {
+    /// Seconds from the start of the command to the built scene: reading the scene file,
+    /// its meshes, models and textures, and building every BVH.
+    pub seconds: f64,
+    /// The process's peak resident memory so far ([`peak_memory`]), if the system says.
+    pub peak_bytes: Option<u64>,
+}
+
+/// The peak resident set size of this process so far, in bytes: `VmHWM` ("high water
+/// mark") of `/proc/self/status`, which Linux keeps for the whole life of the process;
+/// `None` where there is no such file (other systems).
+pub(crate) fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    parse_vm_hwm(&status)
+}
+
+/// `VmHWM:	  338112 kB` -> bytes.
+fn parse_vm_hwm(status: &str) -> Option<u64> {
+    let line = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
+    let kib: u64 = line.trim().strip_suffix("kB")?.trim().parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// `wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s, load 0.12 s,
+/// peak 330 MiB[, N non-finite ...]`: the render's time and rays, then the time to load
+/// and build the scene and the process's peak memory (left out where unknown).
 pub(crate) fn summary(
     output: &Path,
     width: u32,
     height: u32,
     samples: u32,
     stats: &RenderStats,
+    load: &Load,
 ) -> String {
     let mrays = stats.rays as f64 / 1e6;
     // A render too fast to time has no meaningful rate; avoid printing `inf`.
@@ -105,6 +137,10 @@ pub(crate) fn summary(
         output.display(),
         stats.seconds,
     );
+    line += &format!(", load {:.2} s", load.seconds);
+    if let Some(bytes) = load.peak_bytes {
+        line += &format!(", peak {} MiB", bytes.div_ceil(1 << 20));
+    }
     if stats.non_finite > 0 {
         line += &format!(", {} non-finite samples replaced by black", stats.non_finite);
     }
@@ -170,15 +206,33 @@ mod tests {
     #[test]
     fn summary_line_reads_as_documented() {
         let stats = RenderStats { rays: 1_310_000, non_finite: 0, seconds: 0.42 };
+        let load = Load { seconds: 0.123, peak_bytes: Some(330 << 20) };
         assert_eq!(
-            summary(Path::new("glint.png"), 512, 512, 1, &stats),
-            "wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s"
+            summary(Path::new("glint.png"), 512, 512, 1, &stats, &load),
+            "wrote glint.png: 512x512, 1 spp, 0.42 s, 1.31 M rays, 3.12 Mrays/s, load 0.12 s, \
+             peak 330 MiB"
         );
+        // A peak is rounded up to whole MiB; without one the line leaves it out.
         let stats = RenderStats { rays: 5, non_finite: 3, seconds: 0.0 };
+        let load = Load { seconds: 2.0, peak_bytes: None };
         assert_eq!(
-            summary(Path::new("a.exr"), 2, 1, 4, &stats),
-            "wrote a.exr: 2x1, 4 spp, 0.00 s, 0.00 M rays, 0.00 Mrays/s, \
+            summary(Path::new("a.exr"), 2, 1, 4, &stats, &load),
+            "wrote a.exr: 2x1, 4 spp, 0.00 s, 0.00 M rays, 0.00 Mrays/s, load 2.00 s, \
              3 non-finite samples replaced by black"
         );
+        let load = Load { seconds: 0.0, peak_bytes: Some((1 << 20) + 1) };
+        assert!(summary(Path::new("a.png"), 1, 1, 1, &stats, &load).contains(", peak 2 MiB,"));
+    }
+
+    #[test]
+    fn peak_memory_is_read_from_vm_hwm() {
+        let status = "Name:\tglint\nVmPeak:\t  999 kB\nVmHWM:\t   338112 kB\nVmRSS:\t 1 kB\n";
+        assert_eq!(parse_vm_hwm(status), Some(338_112 * 1024));
+        assert_eq!(parse_vm_hwm("VmRSS:\t1 kB\n"), None);
+        assert_eq!(parse_vm_hwm("VmHWM:\tmany kB\n"), None);
+        // This process has touched memory, so Linux reports a peak of some MiB.
+        if cfg!(target_os = "linux") {
+            assert!(peak_memory().is_some_and(|b| b > 1 << 20));
+        }
     }
 }

@@ -82,7 +82,11 @@ fn assert_summary(output: &Output, out: &Path, width: u32, height: u32, spp: u32
     let expected = format!("wrote {}: {width}x{height}, {spp} spp, ", out.display());
     assert_eq!(stdout.lines().count(), 1, "one summary line: {stdout:?}");
     assert!(stdout.starts_with(&expected), "{stdout:?} should start with {expected:?}");
-    assert!(stdout.contains(" M rays, ") && stdout.trim_end().ends_with(" Mrays/s"), "{stdout:?}");
+    assert!(stdout.contains(" M rays, ") && stdout.contains(" Mrays/s, load "), "{stdout:?}");
+    // The peak memory, on Linux from VmHWM: some MiB, last on the line.
+    let peak = stdout.trim_end().rsplit_once(", peak ").map(|(_, p)| p);
+    let mib = peak.and_then(|p| p.strip_suffix(" MiB")).and_then(|m| m.parse::<u64>().ok());
+    assert!(mib.is_some_and(|m| m >= 1), "{stdout:?}");
 }
 
 fn assert_succeeded(output: &Output) {
