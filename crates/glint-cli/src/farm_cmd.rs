@@ -73,6 +73,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let parsed = start.elapsed().as_secs_f64();
 
     let scene = glint::Scene::build(&desc)?;
+    // The frame's camera: `desc.camera` is already the animation's at this frame.
+    let camera = glint::Camera::of(&desc);
     let built = start.elapsed().as_secs_f64();
 
     let progress = Progress::for_stderr();
@@ -81,7 +83,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let (line, stats) = match tile {
         Some(tile) => {
             let rows: Vec<u32> = tile.rows(height).collect();
-            let rendered = render_rows(&scene, &rows, args.threads, Some(&report));
+            let rendered =
+                render_rows(&scene, &camera, &desc.render, &rows, args.threads, Some(&report));
             progress.finish();
             let (pixels, stats) = rendered?;
             let (settings, settings_hash) = settings_text(&desc.render, frame);
@@ -106,7 +109,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         }
         None => {
             let options = RenderOptions { threads: args.threads, progress: Some(&report) };
-            let rendered = glint::render(&scene, &options);
+            let rendered = glint::render(&scene, &camera, &desc.render, &options);
             progress.finish();
             let (film, stats) = rendered?;
             write_image(&output, &film, desc.render.exposure)?;

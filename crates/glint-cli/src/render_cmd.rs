@@ -29,7 +29,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let progress = Progress::for_stderr();
     let report = |done, total| progress.update(done, total);
     let options = RenderOptions { threads: args.threads, progress: Some(&report) };
-    let rendered = glint::render(&scene, &options);
+    let camera = glint::Camera::of(&desc);
+    let rendered = glint::render(&scene, &camera, &desc.render, &options);
     progress.finish();
     let (film, stats) = rendered?;
 

@@ -81,7 +81,8 @@ fn breakdown(runs: usize) {
     use glint_view::{rays, scene2d, slice, view2d::View};
     let desc = glint::desc::parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
     let scene = glint::Scene::build(&desc).unwrap();
-    let cam = &scene.camera;
+    let camera = glint::Camera::of(&desc);
+    let cam = &camera;
     let (min, max) = slice::bounds(&scene, cam.position);
     let view = View::fit(min, max, 512.0);
     let mut pixmap = tiny_skia::Pixmap::new(512, 512).unwrap();
@@ -97,10 +98,11 @@ fn breakdown(runs: usize) {
         )
     };
     let cut = slice::slice(&scene, cam.position.y);
-    let trees = rays::middle_row(&scene, cam, 10);
+    let trees = rays::middle_row(&scene, cam, &desc.render, 10);
     let list = scene2d::build(&scene, cam, &cut, &view, &trees, None);
     let t_slice = time(&mut || drop(std::hint::black_box(slice::slice(&scene, cam.position.y))));
-    let t_trees = time(&mut || drop(std::hint::black_box(rays::middle_row(&scene, cam, 10))));
+    let t_trees =
+        time(&mut || drop(std::hint::black_box(rays::middle_row(&scene, cam, &desc.render, 10))));
     let t_build = time(&mut || {
         drop(std::hint::black_box(scene2d::build(&scene, cam, &cut, &view, &trees, None)))
     });

@@ -30,6 +30,11 @@ impl Accumulation {
         self.res
     }
 
+    /// The sum of the passes, row-major.
+    pub fn sum(&self) -> &[Rgb] {
+        &self.sum
+    }
+
     /// Passes summed so far.
     pub fn samples(&self) -> u32 {
         self.samples
@@ -41,11 +46,11 @@ impl Accumulation {
     pub fn add_pass(
         &mut self,
         renderer: &Renderer,
-        scene: &mut Scene,
+        scene: &Scene,
         camera: &Camera,
         settings: &RenderDesc,
     ) -> RenderStats {
-        let stats = sample_pass(renderer, scene, camera, settings, self.samples, &mut self.sum);
+        let stats = renderer.add_sample_pass(scene, camera, settings, self.samples, &mut self.sum);
         self.samples += 1;
         stats
     }
@@ -80,32 +85,6 @@ impl Accumulation {
     }
 }
 
-/// The one place the viewer's own camera and render settings reach the library's
-/// renderer. Today's [`Renderer::add_sample_pass`] reads both from the scene, so they are
-/// put there first, sized to the pass; once the library takes them as arguments
-/// (`render(&Scene, &Camera, &Settings, ..)`) the two assignments go and the camera and
-/// settings are passed on in the call.
-pub fn sample_pass(
-    renderer: &Renderer,
-    scene: &mut Scene,
-    camera: &Camera,
-    settings: &RenderDesc,
-    index: u32,
-    sum: &mut [Rgb],
-) -> RenderStats {
-    bind(scene, camera, settings);
-    renderer.add_sample_pass(scene, index, sum)
-}
-
-/// Puts `camera` and `settings` (at the camera's size) into `scene`, for library calls
-/// that still read them from there (the integrators: max depth, seed, the camera's
-/// pixel spread for texture footprints). Goes with [`sample_pass`]'s assignments.
-pub fn bind<'s>(scene: &'s mut Scene, camera: &Camera, settings: &RenderDesc) -> &'s Scene {
-    scene.camera = camera.clone();
-    scene.settings = RenderDesc { width: camera.width, height: camera.height, ..settings.clone() };
-    scene
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,14 +99,14 @@ mod tests {
 
     #[test]
     fn passes_add_up_to_the_rendered_image_and_compose_shows_its_mean() {
-        let (mut scene, camera, settings, renderer) = setup(16);
+        let (scene, camera, settings, renderer) = setup(16);
         let mut acc = Accumulation::default();
         acc.restart(16);
         let mut pixels = vec![7u32; 32 * 20];
         acc.compose(&mut pixels, 32, 16, 1.0);
         assert!(pixels[..16].iter().all(|&p| p == 0), "black before the first pass");
         for _ in 0..3 {
-            acc.add_pass(&renderer, &mut scene, &camera, &settings);
+            acc.add_pass(&renderer, &scene, &camera, &settings);
         }
         assert_eq!((acc.samples(), acc.resolution()), (3, 16));
         // Independently: the library's render at 16x16 with 3 samples, encoded per channel
@@ -136,7 +115,8 @@ mod tests {
         desc.render.width = 16;
         desc.render.height = 16;
         desc.render.samples = 3;
-        let (film, _) = renderer.render(&Scene::build(&desc).unwrap(), None);
+        let scene = Scene::build(&desc).unwrap();
+        let (film, _) = renderer.render(&scene, &glint::Camera::of(&desc), &desc.render, None);
         let scale = 2.0;
         acc.compose(&mut pixels, 32, 16, scale);
         for y in 0..16 {
@@ -164,15 +144,5 @@ mod tests {
         acc.compose(&mut pixels, 4, 4, 1.0);
         let (r, k, w, b) = (0xff0000, 0, 0xffffff, 0x0000ff);
         assert_eq!(pixels, [r, r, k, k, r, r, k, k, w, w, b, b, w, w, b, b]);
-    }
-
-    #[test]
-    fn binding_sizes_the_settings_to_the_camera() {
-        let (mut scene, camera, mut settings, _) = setup(64);
-        settings.integrator = glint::desc::IntegratorKind::Path;
-        let s = bind(&mut scene, &camera, &settings);
-        assert_eq!((s.settings.width, s.settings.height), (64, 64));
-        assert_eq!(s.settings.integrator, glint::desc::IntegratorKind::Path);
-        assert_eq!(s.camera.width, 64);
     }
 }

@@ -2,7 +2,7 @@
 //! and each [`Viewer::frame`] leaves a finished 1024x512 picture in [`Viewer::pixels`].
 //! The window (`window.rs`) and the headless screenshot path drive the same code.
 
-use crate::accumulate::{self, Accumulation};
+use crate::accumulate::Accumulation;
 use crate::adaptive::{Adaptive, LEVELS};
 use crate::controller::Controller;
 use crate::debug::{self, DebugReport, Mode};
@@ -20,6 +20,7 @@ use glint::integrator::debug::DebugMode;
 use glint::render::Renderer;
 use glint::scene::Scene;
 use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Width of the window (and of a screenshot) in pixels.
@@ -53,13 +54,13 @@ pub struct Timings {
 }
 
 /// The viewer: a scene, its own camera and render settings, the accumulated image and the
-/// 2D view. It reads the scene and never changes it but through
-/// [`accumulate::sample_pass`] and [`accumulate::bind`], the bridge to today's library.
+/// 2D view. The scene is shared and read-only (an `Arc`, replaced whole on a reload); the
+/// camera and settings are the viewer's and go to the library beside it in every call.
 pub struct Viewer {
     /// The scene file being watched, `None` for the built-in scene.
     watch: Option<FileWatch>,
     desc: SceneDesc,
-    scene: Scene,
+    scene: Arc<Scene>,
     /// Material names by index, for the inspector.
     materials: Vec<String>,
     renderer: Renderer,
@@ -115,7 +116,7 @@ impl Viewer {
             settings: desc.render.clone(),
             camera: Camera::new(&desc.camera, LEVELS[0], LEVELS[0]),
             desc,
-            scene,
+            scene: Arc::new(scene),
             renderer,
             pool,
             controller,
@@ -210,8 +211,7 @@ impl Viewer {
             Input::Click { x, y } => {
                 if (0.0..PANEL as f32).contains(&x) && (0.0..PANEL as f32).contains(&y) {
                     let camera = self.full_camera();
-                    let scene = accumulate::bind(&mut self.scene, &camera, &self.settings);
-                    let tree = rays::pick(scene, &camera, self.settings.seed, x as u32, y as u32);
+                    let tree = rays::pick(&self.scene, &camera, &self.settings, x as u32, y as u32);
                     // The whole listing goes to stdout too: the window shows what fits.
                     for line in rays::listing(&tree, &self.scene.labels, &self.materials) {
                         println!("{line}");
@@ -343,7 +343,7 @@ impl Viewer {
             Mode::Debug(mode) if self.samples() == 0 => {
                 let t = Instant::now();
                 let (camera, settings, pool) = (&self.camera, &self.settings, &self.pool);
-                let scene = accumulate::bind(&mut self.scene, camera, settings);
+                let scene = &self.scene;
                 self.debug = self
                     .accumulation
                     .set_image(|out| debug::render(scene, camera, settings, mode, pool, out));
@@ -354,7 +354,7 @@ impl Viewer {
             Mode::Shaded if self.samples() < MAX_SAMPLES => {
                 let stats = self.accumulation.add_pass(
                     &self.renderer,
-                    &mut self.scene,
+                    &self.scene,
                     &self.camera,
                     &self.settings,
                 );
@@ -371,8 +371,7 @@ impl Viewer {
         if self.panel.dirty() {
             let t = Instant::now();
             let camera = self.full_camera();
-            let scene = accumulate::bind(&mut self.scene, &camera, &self.settings);
-            self.panel.redraw(scene, &camera);
+            self.panel.redraw(&self.scene, &camera, &self.settings);
             self.timings.view2d = t.elapsed().as_secs_f64();
             new_image = true;
         }
@@ -488,7 +487,7 @@ impl Viewer {
                 self.settings = RenderDesc { integrator, ..desc.render.clone() };
                 self.materials = desc.materials.iter().map(|m| m.name.clone()).collect();
                 self.desc = desc;
-                self.scene = scene;
+                self.scene = Arc::new(scene);
                 self.error = None;
                 self.panel.set_picked(None);
                 self.restart();
@@ -632,8 +631,17 @@ mod tests {
         assert_eq!(v.samples(), 0, "the accumulation restarts");
         v.frame(0.0);
         assert_eq!(v.samples(), 1);
-        // The pass was path traced: the scene's renderer saw the viewer's setting.
-        assert_eq!(v.scene().settings.integrator, IntegratorKind::Path);
+        // The pass was path traced: it is the library's path-traced sample 0 of the
+        // viewer's camera, and not the Whitted one.
+        let (scene, camera) = (v.scene(), v.camera());
+        let pass = |settings: &RenderDesc| {
+            let mut sum = vec![glint::math::Rgb::ZERO; v.accumulation.sum().len()];
+            v.renderer.add_sample_pass(scene, camera, settings, 0, &mut sum);
+            sum
+        };
+        assert_eq!(v.accumulation.sum(), &pass(v.settings())[..]);
+        let whitted = RenderDesc { integrator: IntegratorKind::Whitted, ..v.settings().clone() };
+        assert_ne!(v.accumulation.sum(), &pass(&whitted)[..]);
         v.handle(Input::Press(Key::PathTracing));
         assert_eq!(v.settings().integrator, IntegratorKind::Whitted);
     }

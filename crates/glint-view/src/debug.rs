@@ -89,7 +89,7 @@ pub fn render(
                 for (x, (px, cost)) in row.iter_mut().zip(cost_row).enumerate() {
                     let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
                     let mut rng = SampleStream::new(settings.seed, (x as u32, y as u32), 0);
-                    let s = debug.sample(scene, &ray, &mut rng);
+                    let s = debug.sample(scene, camera, settings, &ray, &mut rng);
                     *px = s.colour;
                     *cost = s.cost.total();
                     r.rays += s.rays;
@@ -148,7 +148,8 @@ mod tests {
         let d = Debug::new(&scene, &camera, DebugMode::Normals, &Whitted);
         for (x, y) in [(0, 0), (16, 31), (20, 12)] {
             let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
-            let want = d.sample(&scene, &ray, &mut SampleStream::new(0, (x, y), 0)).colour;
+            let mut rng = SampleStream::new(0, (x, y), 0);
+            let want = d.sample(&scene, &camera, &settings, &ray, &mut rng).colour;
             assert_eq!(out[(y * 32 + x) as usize], want);
         }
         let r = render(&scene, &camera, &settings, DebugMode::NanCheck, &pool, &mut out);

@@ -8,6 +8,7 @@ use crate::slice;
 use crate::view2d::View;
 use glam::Vec2;
 use glint::camera::Camera;
+use glint::desc::RenderDesc;
 use glint::scene::Scene;
 use tiny_skia::Pixmap;
 
@@ -100,13 +101,14 @@ impl Panel2d {
     }
 
     /// Lays out and draws it again if it is dirty: the slice at the camera's height, the
-    /// middle row's trees and the display list. Returns whether it did.
-    pub fn redraw(&mut self, scene: &Scene, camera: &Camera) -> bool {
+    /// middle row's trees (traced with `settings`) and the display list. Returns whether
+    /// it did.
+    pub fn redraw(&mut self, scene: &Scene, camera: &Camera, settings: &RenderDesc) -> bool {
         if !self.dirty {
             return false;
         }
         let cut = slice::slice(scene, camera.position.y);
-        self.trees = rays::middle_row(scene, camera, self.every);
+        self.trees = rays::middle_row(scene, camera, settings, self.every);
         self.list =
             scene2d::build(scene, camera, &cut, &self.view, &self.trees, self.picked.as_ref());
         scene2d::rasterise(&self.list, &mut self.pixmap, self.picked.is_some());
@@ -131,29 +133,30 @@ mod tests {
         let scene = Scene::build(&desc).unwrap();
         let camera = Camera::new(&desc.camera, 64, 64);
         let mut p = Panel2d::new(&scene, camera.position, 64).unwrap();
-        assert!(p.redraw(&scene, &camera));
+        assert!(p.redraw(&scene, &camera, &desc.render));
         // 64 columns, every 10th: columns 0, 10, ..., 60.
         assert_eq!(p.trees.len(), 7);
-        assert!(!p.redraw(&scene, &camera), "nothing changed");
+        assert!(!p.redraw(&scene, &camera, &desc.render), "nothing changed");
         for _ in 0..20 {
             p.change_density(true);
         }
         assert_eq!(p.every(), 1);
-        assert!(p.redraw(&scene, &camera));
+        assert!(p.redraw(&scene, &camera, &desc.render));
         assert_eq!(p.trees.len(), 64);
         for _ in 0..100 {
             p.change_density(false);
         }
         assert_eq!(p.every(), 64, "at most one tree per view");
-        let tree = rays::pick(&scene, &camera, 0, 32, 32);
+        let settings = RenderDesc { seed: 0, ..desc.render.clone() };
+        let tree = rays::pick(&scene, &camera, &settings, 32, 32);
         p.set_picked(Some(tree.clone()));
         assert!(p.dirty());
         assert_eq!(p.picked(), Some(&tree));
         // The picked pixel's rays are drawn: pixels differ from the unpicked view.
-        p.redraw(&scene, &camera);
+        p.redraw(&scene, &camera, &desc.render);
         let with: Vec<u8> = p.pixmap.data().to_vec();
         p.set_picked(None);
-        p.redraw(&scene, &camera);
+        p.redraw(&scene, &camera, &desc.render);
         assert_ne!(with, p.pixmap.data());
     }
 }

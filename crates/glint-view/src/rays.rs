@@ -1,10 +1,11 @@
 //! The ray trees the 2D view draws and the inspector lists, traced with the library's
-//! logging integrators (whichever the scene renders with) so they are the rays the image
+//! logging integrators (whichever the settings name) so they are the rays the image
 //! is made of.
 
 use glam::Vec2;
 use glint::camera::Camera;
 use glint::camera_sample::camera_sample;
+use glint::desc::RenderDesc;
 use glint::math::Rgb;
 use glint::ray_log::{RayKind, RayLog, RaySegment};
 use glint::sampling::SampleStream;
@@ -24,7 +25,12 @@ pub struct PixelTree {
 /// The trees of every `every`-th pixel of the image's middle row (columns 0, N, 2N, ...
 /// through their centres). The row is the image's centre line `y = height / 2`, so
 /// with a level camera every ray lies in the slice plane of the 2D view.
-pub fn middle_row(scene: &Scene, camera: &Camera, every: u32) -> Vec<PixelTree> {
+pub fn middle_row(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    every: u32,
+) -> Vec<PixelTree> {
     let every = every.max(1);
     let y = camera.height as f32 * 0.5;
     (0..camera.width)
@@ -34,22 +40,31 @@ pub fn middle_row(scene: &Scene, camera: &Camera, every: u32) -> Vec<PixelTree> 
             // The lens centre: the ray from the camera position itself.
             let ray = camera.ray(x, y, Vec2::splat(0.5));
             let mut log = RayLog::default();
-            let mut rng = SampleStream::new(scene.settings.seed, (px, y as u32), 0);
-            let radiance = glint::integrator::radiance_observed(scene, &ray, &mut rng, &mut log);
+            let mut rng = SampleStream::new(settings.seed, (px, y as u32), 0);
+            let radiance = glint::integrator::radiance_observed(
+                scene, camera, settings, &ray, &mut rng, &mut log,
+            );
             PixelTree { x, y, radiance, log }
         })
         .collect()
 }
 
-/// The tree of sample 0 of pixel `(px, py)` of `camera` under `seed`: the ray the
-/// library's renderer casts for that sample (its jitter and, on a thin lens, its lens
+/// The tree of sample 0 of pixel `(px, py)` of `camera` under `settings.seed`: the ray
+/// the library's renderer casts for that sample (its jitter and, on a thin lens, its lens
 /// point), so the first ray the image shows there.
-pub fn pick(scene: &Scene, camera: &Camera, seed: u64, px: u32, py: u32) -> PixelTree {
-    let sample = camera_sample(camera, seed, px, py, 0);
+pub fn pick(scene: &Scene, camera: &Camera, settings: &RenderDesc, px: u32, py: u32) -> PixelTree {
+    let sample = camera_sample(camera, settings.seed, px, py, 0);
     let mut log = RayLog::default();
-    // The integrator the scene renders with, on the random numbers this sample uses.
+    // The settings' integrator, on the random numbers this sample uses.
     let mut rng = sample.rng;
-    let radiance = glint::integrator::radiance_observed(scene, &sample.ray, &mut rng, &mut log);
+    let radiance = glint::integrator::radiance_observed(
+        scene,
+        camera,
+        settings,
+        &sample.ray,
+        &mut rng,
+        &mut log,
+    );
     PixelTree { x: sample.film.x, y: sample.film.y, radiance, log }
 }
 
@@ -106,9 +121,9 @@ mod tests {
     use super::*;
     use glint::desc::parse_str;
 
-    fn default_scene() -> Scene {
+    fn default_scene() -> (Scene, Camera, RenderDesc) {
         let desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
-        Scene::build(&desc).unwrap()
+        (Scene::build(&desc).unwrap(), Camera::of(&desc), desc.render)
     }
 
     /// The pixel whose centre ray passes closest to `target`.
@@ -124,8 +139,8 @@ mod tests {
 
     #[test]
     fn a_picked_pixel_on_the_glass_sphere_has_the_expected_segments() {
-        let scene = default_scene();
-        let cam = &scene.camera;
+        let (scene, camera, settings) = default_scene();
+        let cam = &camera;
         // The default scene's glass sphere, wherever the scene file puts it.
         let (glass, centre, radius) = scene
             .primitives
@@ -140,7 +155,7 @@ mod tests {
             })
             .expect("the default scene has a glass sphere");
         let (px, py) = pixel_towards(cam, centre);
-        let tree = pick(&scene, cam, scene.settings.seed, px, py);
+        let tree = pick(&scene, cam, &settings, px, py);
         let segs = &tree.log.segments;
         assert_eq!(segs[0].kind, RayKind::Camera);
         assert_eq!(segs[0].parent, None);
@@ -169,11 +184,11 @@ mod tests {
 
     #[test]
     fn a_picked_diffuse_pixel_has_one_shadow_ray_per_light() {
-        let scene = default_scene();
-        let cam = &scene.camera;
+        let (scene, camera, settings) = default_scene();
+        let cam = &camera;
         // objects[1], the red diffuse sphere; aim at its upper half, which both lights see.
         let (px, py) = pixel_towards(cam, glint::math::Vec3::new(-2.1, -0.1, -5.2));
-        let tree = pick(&scene, cam, scene.settings.seed, px, py);
+        let tree = pick(&scene, cam, &settings, px, py);
         let kinds: Vec<_> = tree.log.segments.iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [RayKind::Camera, RayKind::Shadow, RayKind::Shadow]);
         assert_eq!(tree.log.segments[0].hit.unwrap().prim, 1);

@@ -315,16 +315,16 @@ mod tests {
     use glint::desc::parse_str;
     use glint::geometry::Shape;
 
-    fn default_scene() -> Scene {
+    fn default_scene() -> (Scene, Camera, glint::desc::RenderDesc) {
         let desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
-        Scene::build(&desc).unwrap()
+        (Scene::build(&desc).unwrap(), Camera::of(&desc), desc.render)
     }
 
     #[test]
     fn middle_row_directions_lie_on_a_unit_arc_around_the_camera() {
-        let scene = default_scene();
-        let cam = &scene.camera;
-        let trees = middle_row(&scene, cam, 10);
+        let (scene, camera, settings) = default_scene();
+        let cam = &camera;
+        let trees = middle_row(&scene, cam, &settings, 10);
         assert_eq!(trees.len(), 52, "columns 0, 10, ..., 510");
         let mut last_angle = f32::NEG_INFINITY;
         let half_fov_x = (cam.tan_half * cam.aspect).atan();
@@ -345,12 +345,12 @@ mod tests {
 
     #[test]
     fn every_drawn_primary_ray_ends_on_its_spheres_outline_within_a_pixel() {
-        let scene = default_scene();
-        let cam = &scene.camera;
+        let (scene, camera, settings) = default_scene();
+        let cam = &camera;
         let (min, max) = bounds(&scene, cam.position);
         let view = View::fit(min, max, 512.0);
         let cut = slice(&scene, cam.position.y);
-        let trees = middle_row(&scene, cam, 10);
+        let trees = middle_row(&scene, cam, &settings, 10);
         let list = build(&scene, cam, &cut, &view, &trees, None);
         let circles: Vec<(u32, Vec2, f32)> = list
             .items
@@ -395,10 +395,10 @@ mod tests {
 
     #[test]
     fn a_picked_tree_is_drawn_strong_and_escaped_rays_stop_at_the_edge() {
-        let scene = default_scene();
-        let cam = &scene.camera;
+        let (scene, camera, settings) = default_scene();
+        let cam = &camera;
         let view = View::fit(Vec2::new(-3.0, -7.0), Vec2::new(2.0, 0.0), 512.0);
-        let picked = crate::rays::pick(&scene, cam, scene.settings.seed, 256, 100);
+        let picked = crate::rays::pick(&scene, cam, &settings, 256, 100);
         let list = build(&scene, cam, &[], &view, &[], Some(&picked));
         let strong: Vec<_> = list.items.iter().filter(|i| i.strong).collect();
         assert!(!strong.is_empty());

@@ -22,11 +22,13 @@ fn main() {
     }
     let options = glint::RenderOptions { threads, progress: None };
     // Warm-up: page in the film and start the threads.
-    let (_, stats) = glint::render(&scene, &options).unwrap();
+    let (_, stats) =
+        glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
     let mut times: Vec<f64> = (0..runs)
         .map(|_| {
             let t = Instant::now();
-            let (film, _) = glint::render(&scene, &options).unwrap();
+            let (film, _) =
+                glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
             std::hint::black_box(film);
             t.elapsed().as_secs_f64()
         })

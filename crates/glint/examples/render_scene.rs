@@ -9,7 +9,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let desc = glint::desc::parse_file(input.as_ref())?;
     let scene = glint::Scene::build(&desc)?;
-    let (film, stats) = glint::render(&scene, &glint::RenderOptions::default())?;
+    let (film, stats) = glint::render(
+        &scene,
+        &glint::Camera::of(&desc),
+        &desc.render,
+        &glint::RenderOptions::default(),
+    )?;
     glint::output::write_image(output.as_ref(), &film, desc.render.exposure)?;
     println!("{output}: {} rays in {:.3} s", stats.rays, stats.seconds);
     Ok(())

@@ -1,7 +1,7 @@
 //! The camera: pinhole or thin lens, with the scene format's conventions. Pixel (0, 0) is
 //! the top-left; the camera's right is `normalize(cross(forward, up))`; `fov` is vertical.
 
-use crate::desc::CameraDesc;
+use crate::desc::{CameraDesc, SceneDesc};
 use crate::math::{Ray, Vec3};
 use crate::sampling::concentric_disk;
 use glam::Vec2;
@@ -64,6 +64,11 @@ impl Camera {
             pixel_scale: Vec2::new(2.0 / width as f32, 2.0 / height as f32),
             spread: (2.0 * tan_half / height as f32).atan(),
         }
+    }
+
+    /// The camera of a scene file: its `[camera]` at its `[render]` resolution.
+    pub fn of(desc: &SceneDesc) -> Camera {
+        Camera::new(&desc.camera, desc.render.width, desc.render.height)
     }
 
     /// The angle one pixel subtends at the image centre, `atan(2 tan(fov / 2) / height)`:

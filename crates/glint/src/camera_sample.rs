@@ -46,16 +46,17 @@ mod tests {
         for kind in [crate::desc::IntegratorKind::Whitted, crate::desc::IntegratorKind::Path] {
             desc.render.integrator = kind;
             let scene = crate::Scene::build(&desc).unwrap();
+            let (camera, settings) = (Camera::of(&desc), &desc.render);
             for (x, y, s) in [(0, 0, 0), (5, 9, 0), (23, 15, 3), (12, 8, 17)] {
-                let want = sample(&scene, x, y, s, &mut TileStats::default());
-                let mut cs = camera_sample(&scene.camera, scene.settings.seed, x, y, s);
+                let want = sample(&scene, &camera, settings, x, y, s, &mut TileStats::default());
+                let mut cs = camera_sample(&camera, settings.seed, x, y, s);
                 let mut c = Counters::default();
                 let got = match kind {
                     crate::desc::IntegratorKind::Whitted => {
-                        Whitted.radiance(&scene, &cs.ray, &mut cs.rng, &mut c)
+                        Whitted.radiance(&scene, &camera, settings, &cs.ray, &mut cs.rng, &mut c)
                     }
                     crate::desc::IntegratorKind::Path => {
-                        PathTracer.radiance(&scene, &cs.ray, &mut cs.rng, &mut c)
+                        PathTracer.radiance(&scene, &camera, settings, &cs.ray, &mut cs.rng, &mut c)
                     }
                 };
                 assert_eq!(got, want, "{kind:?} pixel ({x}, {y}) sample {s}");

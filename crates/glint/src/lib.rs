@@ -20,7 +20,7 @@
 //! ```no_run
 //! let desc = glint::desc::parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
 //! let scene = glint::Scene::build(&desc).unwrap();
-//! let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+//! let (film, stats) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &glint::RenderOptions::default()).unwrap();
 //! glint::output::write_image("out.png".as_ref(), &film, desc.render.exposure).unwrap();
 //! println!("{} rays", stats.rays);
 //! ```
@@ -57,6 +57,7 @@ mod test_rng;
 pub mod texture;
 pub mod tiles;
 
+pub use camera::Camera;
 pub use desc::{SceneDesc, SceneError};
 pub use film::Film;
 pub use render::{RenderOptions, RenderStats, render};

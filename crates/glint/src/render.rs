@@ -1,8 +1,16 @@
 //! Rendering a scene into a film: 16x16 tiles handed out dynamically over rayon.
 //! Every pixel's random numbers depend only on (seed, pixel, sample), so the image is
 //! bit-identical for any thread count.
+//!
+//! A render takes three things apart: the [`Scene`] (what is there, immutable and shared),
+//! the [`Camera`] (where it is seen from, and the film's size: `camera.width` x
+//! `camera.height`) and the settings ([`RenderDesc`]: integrator, samples, seed, depth,
+//! Whitted's ambient and area lights). The viewer keeps one scene and changes the other
+//! two every frame; `settings.width` and `settings.height` only size the file's camera
+//! ([`Camera::of`]) and are not read here.
 
-use crate::desc::IntegratorKind;
+use crate::camera::Camera;
+use crate::desc::{IntegratorKind, RenderDesc};
 use crate::film::Film;
 use crate::integrator::{Counters, Integrator, PathTracer, Whitted};
 use crate::math::Rgb;
@@ -15,7 +23,7 @@ use std::time::Instant;
 /// Edge length of a tile in pixels.
 pub const TILE: u32 = 16;
 
-/// How to run a render (not what to render: that is in the scene).
+/// How to run a render (not what to render: that is the scene, camera and settings).
 #[derive(Default)]
 pub struct RenderOptions<'a> {
     /// Worker threads; `None` uses every core.
@@ -47,9 +55,15 @@ impl RenderStats {
 #[error("cannot start the render threads: {0}")]
 pub struct RenderError(String);
 
-/// Renders `scene` at its own resolution and sample count.
-pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Film, RenderStats), RenderError> {
-    Ok(Renderer::new(options.threads)?.render(scene, options.progress))
+/// Renders `scene` through `camera` (at the camera's resolution) with `settings`: its
+/// integrator, sample count and seed.
+pub fn render(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    options: &RenderOptions,
+) -> Result<(Film, RenderStats), RenderError> {
+    Ok(Renderer::new(options.threads)?.render(scene, camera, settings, options.progress))
 }
 
 /// A pool of render threads, kept across frames by a viewer.
@@ -71,34 +85,37 @@ impl Renderer {
         self.pool.current_num_threads()
     }
 
-    /// All of the scene's samples per pixel, box-filtered.
+    /// All of `settings.samples` per pixel, box-filtered, at the camera's resolution.
     pub fn render(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
     ) -> (Film, RenderStats) {
         let start = Instant::now();
-        let samples = scene.settings.samples;
-        let mut film = Film::new(scene.settings.width, scene.settings.height);
-        let stats = self.for_each_tile(scene, &mut film.pixels, progress, |x, y, stats| {
-            pixel_mean(scene, x, y, samples, stats)
+        let mut film = Film::new(camera.width, camera.height);
+        let stats = self.for_each_tile(camera, &mut film.pixels, progress, |x, y, stats| {
+            pixel_mean(scene, camera, settings, x, y, stats)
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
 
-    /// Adds sample number `sample` of every pixel to `sum` (row-major, the scene's size).
-    /// After passes 0..n, `sum / n` is bit for bit the image [`Renderer::render`] gives
-    /// with n samples.
+    /// Adds sample number `sample` of every pixel to `sum` (row-major, the camera's
+    /// size). After passes 0..n, `sum / n` is bit for bit the image [`Renderer::render`]
+    /// gives with n samples.
     pub fn add_sample_pass(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         sample_index: u32,
         sum: &mut [Rgb],
     ) -> RenderStats {
         let start = Instant::now();
         let mut pass = vec![Rgb::ZERO; sum.len()];
-        let stats = self.for_each_tile(scene, &mut pass, None, |x, y, stats| {
-            sample(scene, x, y, sample_index, stats)
+        let stats = self.for_each_tile(camera, &mut pass, None, |x, y, stats| {
+            sample(scene, camera, settings, x, y, sample_index, stats)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
             // A running f32 sum of huge samples saturates at f32::MAX instead of
@@ -108,17 +125,17 @@ impl Renderer {
         RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats }
     }
 
-    /// Runs `pixel` for every pixel of the scene's film, tile by tile on the pool, and
+    /// Runs `pixel` for every pixel of the camera's film, tile by tile on the pool, and
     /// stores the results in `out`.
     fn for_each_tile(
         &self,
-        scene: &Scene,
+        camera: &Camera,
         out: &mut [Rgb],
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
         pixel: impl Fn(u32, u32, &mut TileStats) -> Rgb + Sync,
     ) -> RenderStats {
-        let (w, h) = (scene.settings.width, scene.settings.height);
-        assert_eq!(out.len(), w as usize * h as usize, "film size must match the scene");
+        let (w, h) = (camera.width, camera.height);
+        assert_eq!(out.len(), w as usize * h as usize, "film size must match the camera");
         let tiles_x = w.div_ceil(TILE);
         let tiles = tiles_x * h.div_ceil(TILE);
         let done = AtomicU64::new(0);
@@ -169,15 +186,25 @@ pub struct TileStats {
 
 /// The radiance of sample `s` of pixel `(x, y)`; a non-finite value is counted and
 /// replaced by black, so no NaN or infinity ever reaches the film.
+/// The integrator is `settings.integrator`.
 #[inline]
-pub fn sample(scene: &Scene, x: u32, y: u32, s: u32, stats: &mut TileStats) -> Rgb {
-    let mut rng = SampleStream::new(scene.settings.seed, (x, y), s);
+pub fn sample(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    x: u32,
+    y: u32,
+    s: u32,
+    stats: &mut TileStats,
+) -> Rgb {
+    let mut rng = SampleStream::new(settings.seed, (x, y), s);
     let offset = rng.pixel_offset();
-    let lens = if scene.camera.aperture > 0.0 { rng.next2() } else { Default::default() };
-    let ray = scene.camera.ray(x as f32 + offset.x, y as f32 + offset.y, lens);
-    let l = match scene.settings.integrator {
-        IntegratorKind::Whitted => Whitted.radiance(scene, &ray, &mut rng, &mut stats.counters),
-        IntegratorKind::Path => PathTracer.radiance(scene, &ray, &mut rng, &mut stats.counters),
+    let lens = if camera.aperture > 0.0 { rng.next2() } else { Default::default() };
+    let ray = camera.ray(x as f32 + offset.x, y as f32 + offset.y, lens);
+    let c = &mut stats.counters;
+    let l = match settings.integrator {
+        IntegratorKind::Whitted => Whitted.radiance(scene, camera, settings, &ray, &mut rng, c),
+        IntegratorKind::Path => PathTracer.radiance(scene, camera, settings, &ray, &mut rng, c),
     };
     if l.is_finite() {
         l
@@ -187,16 +214,24 @@ pub fn sample(scene: &Scene, x: u32, y: u32, s: u32, stats: &mut TileStats) -> R
     }
 }
 
-/// The value of pixel `(x, y)`: the mean of its `samples` samples, summed in sample order
+/// The value of pixel `(x, y)`: the mean of its `settings.samples` samples, summed in sample order
 /// in `f32`. Finite samples near `f32::MAX` overflow an `f32` sum to infinity; their mean
 /// is at most the largest of them, so the `f64` sum gives it finite. The `f32` sum stays
 /// the answer otherwise: it is what the viewer's sample passes add up to, bit for bit, and
 /// what a farm tile ([`crate::tiles`]) must reproduce, so both call this one function.
 #[inline]
-pub fn pixel_mean(scene: &Scene, x: u32, y: u32, samples: u32, stats: &mut TileStats) -> Rgb {
+pub fn pixel_mean(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    x: u32,
+    y: u32,
+    stats: &mut TileStats,
+) -> Rgb {
     let (mut sum, mut sum64) = (Rgb::ZERO, glam::DVec3::ZERO);
+    let samples = settings.samples;
     for s in 0..samples {
-        let l = sample(scene, x, y, s, stats);
+        let l = sample(scene, camera, settings, x, y, s, stats);
         sum += l;
         sum64 += l.as_dvec3();
     }

@@ -6,8 +6,7 @@
 //! rays), which are kept separate so shadow rays stop at their first blocker.
 
 use crate::accel::{Bvh, SpherePackets};
-use crate::camera::Camera;
-use crate::desc::{RenderDesc, SceneDesc, SceneError};
+use crate::desc::{SceneDesc, SceneError};
 use crate::geometry::{Hit, NO_PART, Plane, Shape, SurfacePoint};
 use crate::light::{Light, SkyLight};
 use crate::material::Material;
@@ -73,8 +72,6 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Index in `lights` of the sky's light, if there is one.
     sky_light: Option<usize>,
-    pub camera: Camera,
-    pub settings: RenderDesc,
     /// `objects[i] (type)` for each primitive, for messages and ray inspection.
     pub labels: Vec<String>,
     /// The spheres, tested four at a time.
@@ -83,8 +80,12 @@ pub struct Scene {
     planes: Vec<(u32, Plane)>,
     /// Indices of every primitive that is neither a sphere nor a plane.
     others: Vec<u32>,
-    /// The environment of `[sky]`; `None` leaves `settings.background`.
+    /// The environment of `[sky]`; `None` leaves `background_color`.
     pub sky: Option<Sky>,
+    /// The radiance of rays that leave a scene without a sky (`[render] background`).
+    /// It is part of the scene, not of the render settings: like an emitter, it decides
+    /// what a ray carries, and the camera or sample count never change it.
+    pub background_color: Rgb,
     /// The BVH over the bounded primitives, when there are more than
     /// [`BVH_MIN_PRIMITIVES`]; `spheres` and `others` are then not used.
     accel: Option<SceneBvh>,
@@ -114,8 +115,6 @@ impl Scene {
         primitives: Vec<Primitive>,
         materials: Vec<Material>,
         mut lights: Vec<Light>,
-        camera: Camera,
-        settings: RenderDesc,
         labels: Vec<String>,
     ) -> Scene {
         for (i, p) in primitives.iter().enumerate() {
@@ -155,20 +154,19 @@ impl Scene {
             materials,
             lights,
             sky_light: None,
-            camera,
-            settings,
             labels,
             spheres,
             planes,
             others,
             sky: None,
+            background_color: Rgb::ZERO,
             accel: None,
         };
         scene.set_bvh(bounded > BVH_MIN_PRIMITIVES);
         scene
     }
 
-    /// Sets the environment (`None`: `settings.background`), and the light that samples it.
+    /// Sets the environment (`None`: `background_color`), and the light that samples it.
     pub fn set_sky(&mut self, sky: Option<Sky>) {
         if let Some(i) = self.sky_light.take() {
             self.lights.remove(i);
@@ -190,12 +188,12 @@ impl Scene {
     }
 
     /// The radiance of a ray that leaves the scene along unit direction `d`: the sky if
-    /// there is one, else `settings.background`.
+    /// there is one, else `background_color`.
     #[inline]
     pub fn background(&self, d: Vec3) -> Rgb {
         match &self.sky {
             Some(sky) => sky.radiance(d),
-            None => self.settings.background,
+            None => self.background_color,
         }
     }
 

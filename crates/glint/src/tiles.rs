@@ -10,6 +10,8 @@
 //! for bit the same rows of a whole-image render: [`render_rows`] computes each pixel
 //! exactly as [`crate::render::Renderer::render`] does (a test holds it to that).
 
+use crate::camera::Camera;
+use crate::desc::RenderDesc;
 use crate::math::Rgb;
 use crate::render::{RenderStats, TileStats, pixel_mean};
 use crate::scene::Scene;
@@ -116,13 +118,15 @@ pub struct TileRenderError(String);
 /// of a narrow image, large enough that scheduling costs nothing next to tracing.
 const CHUNK: usize = 64;
 
-/// Renders the given rows of the scene's image, each whole, in the order given, into
+/// Renders the given rows of the camera's image, each whole, in the order given, into
 /// `rows.len() * width` pixels. Pixel for pixel the same values as a full render.
 ///
 /// `threads`: `None` uses every core. `progress` is called from worker threads with
 /// (pixels done, pixels in all).
 pub fn render_rows(
     scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
     rows: &[u32],
     threads: Option<usize>,
     progress: Option<&(dyn Fn(u64, u64) + Sync)>,
@@ -132,9 +136,8 @@ pub fn render_rows(
         .build()
         .map_err(|e| TileRenderError(e.to_string()))?;
     let start = Instant::now();
-    let width = scene.settings.width as usize;
-    let height = scene.settings.height;
-    let samples = scene.settings.samples;
+    let width = camera.width as usize;
+    let height = camera.height;
     let total = (rows.len() * width) as u64;
     let done = AtomicU64::new(0);
     let mut pixels = vec![Rgb::ZERO; rows.len() * width];
@@ -150,7 +153,7 @@ pub fn render_rows(
                     debug_assert!(y < height, "row {y} outside the image");
                     // `Renderer::render`'s own per-pixel function: that is what makes a part
                     // bit-identical to the whole image.
-                    *p = pixel_mean(scene, x, y, samples, &mut stats);
+                    *p = pixel_mean(scene, camera, settings, x, y, &mut stats);
                 }
                 if let Some(progress) = progress {
                     let n = out.len() as u64;
@@ -240,12 +243,15 @@ mod tests {
         let mut desc = crate::desc::parse_str(text, "cornell_path.toml".as_ref()).unwrap();
         (desc.render.width, desc.render.height, desc.render.samples) = (37, 23, 3);
         let scene = Scene::build(&desc).unwrap();
-        let (film, full) = crate::render(&scene, &Default::default()).unwrap();
+        let camera = Camera::of(&desc);
+        let (film, full) =
+            crate::render(&scene, &camera, &desc.render, &Default::default()).unwrap();
         let mut rays = 0;
         for index in 0..3 {
             let tile = TileSpec { index, count: 3 };
             let rows: Vec<u32> = tile.rows(23).collect();
-            let (pixels, stats) = render_rows(&scene, &rows, Some(2), None).unwrap();
+            let (pixels, stats) =
+                render_rows(&scene, &camera, &desc.render, &rows, Some(2), None).unwrap();
             rays += stats.rays;
             for (j, &y) in rows.iter().enumerate() {
                 let want = &film.pixels[y as usize * 37..][..37];

@@ -441,7 +441,14 @@ fn a_gltf_quad_renders_exactly_like_the_same_obj_quad() {
         std::fs::write(&path, text).unwrap();
         let desc = glint::desc::parse_file(&path).unwrap();
         let scene = glint::Scene::build(&desc).unwrap();
-        glint::render(&scene, &glint::RenderOptions::default()).unwrap().0
+        glint::render(
+            &scene,
+            &glint::Camera::of(&desc),
+            &desc.render,
+            &glint::RenderOptions::default(),
+        )
+        .unwrap()
+        .0
     };
     let from_obj = render(scene("quad.obj", "material = \"red\"\n"));
     // The glTF's own material (metallic 0: diffuse with its base colour).

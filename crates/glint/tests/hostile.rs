@@ -26,7 +26,13 @@ fn parse_error(text: &str) -> String {
 fn render_text(text: &str) -> (Film, glint::RenderStats) {
     let desc = parse_str(text, Path::new("scene.toml")).unwrap();
     let scene = Scene::build(&desc).unwrap();
-    render(&scene, &RenderOptions { threads: Some(2), progress: None }).unwrap()
+    render(
+        &scene,
+        &glint::Camera::of(&desc),
+        &desc.render,
+        &RenderOptions { threads: Some(2), progress: None },
+    )
+    .unwrap()
 }
 
 /// Runs `f` on a thread and fails if it is not done within `limit`: a hang is a failure,
@@ -273,8 +279,13 @@ fn sample_sums_near_f32_max_stay_finite() {
         parse_str("[render]\nwidth = 4\nheight = 4\nsamples = 4\n", Path::new("s.toml")).unwrap();
     desc.render.background = glint::math::Rgb::splat(3e38);
     let scene = Scene::build(&desc).unwrap();
-    let (film, stats) =
-        render(&scene, &RenderOptions { threads: Some(2), progress: None }).unwrap();
+    let (film, stats) = render(
+        &scene,
+        &glint::Camera::of(&desc),
+        &desc.render,
+        &RenderOptions { threads: Some(2), progress: None },
+    )
+    .unwrap();
     assert_eq!(stats.non_finite, 0);
     for p in &film.pixels {
         assert_eq!(p.to_array(), [3e38f32; 3]);

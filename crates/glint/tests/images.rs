@@ -159,7 +159,9 @@ fn the_image_does_not_change_when_the_scene_is_scaled_by_1e3_or_1e_minus_3() {
     let desc = busy_scene(160, 120).desc;
     let render = |d: &SceneDesc| {
         let scene = glint::Scene::build(d).unwrap();
-        glint::render(&scene, &glint::RenderOptions::default()).unwrap().0
+        glint::render(&scene, &glint::Camera::of(d), &d.render, &glint::RenderOptions::default())
+            .unwrap()
+            .0
     };
     let base = render(&desc);
     // Sanity: the scene has lit and shadowed floor, or the comparison proves little.
@@ -179,12 +181,20 @@ fn the_image_is_bit_identical_on_one_and_two_threads() {
     b.desc.render.samples = 3;
     b.desc.camera.aperture = 0.05;
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let one =
-        glint::render(&scene, &glint::RenderOptions { threads: Some(1), ..Default::default() })
-            .unwrap();
-    let two =
-        glint::render(&scene, &glint::RenderOptions { threads: Some(2), ..Default::default() })
-            .unwrap();
+    let one = glint::render(
+        &scene,
+        &glint::Camera::of(&b.desc),
+        &b.desc.render,
+        &glint::RenderOptions { threads: Some(1), ..Default::default() },
+    )
+    .unwrap();
+    let two = glint::render(
+        &scene,
+        &glint::Camera::of(&b.desc),
+        &b.desc.render,
+        &glint::RenderOptions { threads: Some(2), ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(one.0, two.0);
     assert_eq!(one.1.rays, two.1.rays);
 }
@@ -199,7 +209,13 @@ fn non_finite_radiance_is_replaced_and_counted() {
             .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "d")
             .light(LightDesc::Point { position: v(0.0, 0.5, 0.0), intensity: Rgb::splat(3e38) });
         let scene = glint::Scene::build(&b.desc).unwrap();
-        glint::render(&scene, &glint::RenderOptions::default()).unwrap()
+        glint::render(
+            &scene,
+            &glint::Camera::of(&b.desc),
+            &b.desc.render,
+            &glint::RenderOptions::default(),
+        )
+        .unwrap()
     };
     let (film, stats) = film_and_stats;
     assert!(film.pixels.iter().all(|p| p.is_finite()));
@@ -215,7 +231,13 @@ fn ray_counts_add_up_for_a_known_scene() {
         .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "d")
         .light(LightDesc::Point { position: v(0.0, 2.0, 0.0), intensity: Rgb::ONE });
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let (_, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+    let (_, stats) = glint::render(
+        &scene,
+        &glint::Camera::of(&b.desc),
+        &b.desc.render,
+        &glint::RenderOptions::default(),
+    )
+    .unwrap();
     assert_eq!(stats.rays, 128);
 }
 
@@ -252,18 +274,20 @@ fn sample_passes_accumulate_to_exactly_the_batch_image() {
     let mut b = busy_scene(40, 30);
     b.desc.render.samples = 3;
     let scene = glint::Scene::build(&b.desc).unwrap();
+    let camera = glint::Camera::of(&b.desc);
     let renderer = glint::render::Renderer::new(Some(2)).unwrap();
-    let (batch, _) = renderer.render(&scene, None);
+    let (batch, _) = renderer.render(&scene, &camera, &b.desc.render, None);
     let mut sum = vec![Rgb::ZERO; batch.pixels.len()];
     for pass in 0..3 {
-        renderer.add_sample_pass(&scene, pass, &mut sum);
+        renderer.add_sample_pass(&scene, &camera, &b.desc.render, pass, &mut sum);
     }
     let progressive: Vec<Rgb> = sum.iter().map(|s| *s / 3.0).collect();
     assert_eq!(progressive, batch.pixels);
     // And one sample is the pixel centre: the same as a render with samples = 1.
+    // The settings alone change: the same scene renders with one sample.
+    let three = b.desc.render.clone();
     b.desc.render.samples = 1;
-    let one = glint::Scene::build(&b.desc).unwrap();
     let mut first = vec![Rgb::ZERO; batch.pixels.len()];
-    renderer.add_sample_pass(&scene, 0, &mut first);
-    assert_eq!(first, renderer.render(&one, None).0.pixels);
+    renderer.add_sample_pass(&scene, &camera, &three, 0, &mut first);
+    assert_eq!(first, renderer.render(&scene, &camera, &b.desc.render, None).0.pixels);
 }

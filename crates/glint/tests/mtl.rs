@@ -147,9 +147,14 @@ fn an_mtl_quad_renders_like_the_same_quad_with_a_scene_material() {
     };
     let render = |text: String| {
         let desc = glint::desc::parse_str(&text, &d.join("s.toml")).unwrap();
-        glint::render(&glint::Scene::build(&desc).unwrap(), &glint::RenderOptions::default())
-            .unwrap()
-            .0
+        glint::render(
+            &glint::Scene::build(&desc).unwrap(),
+            &glint::Camera::of(&desc),
+            &desc.render,
+            &glint::RenderOptions::default(),
+        )
+        .unwrap()
+        .0
     };
     let own = render(scene(""));
     assert!(own.pixels.iter().any(|p| p.x > 0.0));

@@ -214,7 +214,13 @@ fn whitted_between_two_mirrors_goes_ten_thousand_bounces_deep_without_overflow()
         .object(ShapeDesc::Plane { normal: v(0.0, 0.0, -1.0), offset: 1.0 }, "m");
     b.desc.render.max_depth = 10_000;
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+    let (film, stats) = glint::render(
+        &scene,
+        &glint::Camera::of(&b.desc),
+        &b.desc.render,
+        &glint::RenderOptions::default(),
+    )
+    .unwrap();
     // The camera ray and 10 000 mirrored ones; nothing emits, so the pixel is black.
     assert_eq!(stats.rays, 10_001);
     assert_eq!(film.pixels[0], Rgb::ZERO);

@@ -22,9 +22,10 @@ fn a_mirror_pixel_logs_camera_shadow_and_reflected_rays_with_their_hits() {
         .object(ShapeDesc::Sphere { center: v(1.0, 0.0, 0.0), radius: 0.3 }, "d")
         .light(LightDesc::Point { position: v(2.0, 0.0, -2.0), intensity: Rgb::splat(10.0) });
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let ray = scene.camera.ray(1.5, 1.5, Default::default());
+    let (cam, settings) = (glint::Camera::of(&b.desc), &b.desc.render);
+    let ray = cam.ray(1.5, 1.5, Default::default());
     let mut log = RayLog::default();
-    let logged = Whitted.radiance_logged(&scene, &ray, &mut log);
+    let logged = Whitted.radiance_logged(&scene, &cam, settings, &ray, &mut log);
 
     let kinds: Vec<RayKind> = log.segments.iter().map(|s| s.kind).collect();
     assert_eq!(kinds, [RayKind::Camera, RayKind::Reflected, RayKind::Shadow, RayKind::Shadow]);
@@ -48,7 +49,7 @@ fn a_mirror_pixel_logs_camera_shadow_and_reflected_rays_with_their_hits() {
     // Logging does not change the answer.
     let mut counters = Default::default();
     let mut rng = glint::sampling::SampleStream::new(0, (1, 1), 0);
-    assert_eq!(logged, Whitted.radiance(&scene, &ray, &mut rng, &mut counters));
+    assert_eq!(logged, Whitted.radiance(&scene, &cam, settings, &ray, &mut rng, &mut counters));
 }
 
 #[test]
@@ -64,10 +65,12 @@ fn path_mode_logs_the_path_vertices_and_their_shadow_rays() {
     b.desc.render.integrator = IntegratorKind::Path;
     b.desc.render.max_depth = 3;
     let scene = glint::Scene::build(&b.desc).unwrap();
-    let ray = scene.camera.ray(0.5, 0.5, Default::default());
+    let (camera, settings) = (glint::Camera::of(&b.desc), &b.desc.render);
+    let ray = camera.ray(0.5, 0.5, Default::default());
     let mut log = RayLog::default();
     let mut rng = glint::sampling::SampleStream::new(1, (0, 0), 0);
-    let logged = glint::integrator::radiance_observed(&scene, &ray, &mut rng, &mut log);
+    let logged =
+        glint::integrator::radiance_observed(&scene, &camera, settings, &ray, &mut rng, &mut log);
     let s = &log.segments;
     assert_eq!(s[0].kind, RayKind::Camera);
     let hit = s[0].hit.expect("the camera ray meets the floor");
@@ -81,7 +84,14 @@ fn path_mode_logs_the_path_vertices_and_their_shadow_rays() {
     // Logging does not change the estimate: the render's own sample gives the same.
     let mut rng = glint::sampling::SampleStream::new(1, (0, 0), 0);
     let mut counters = Default::default();
-    let plain = glint::integrator::PathTracer.radiance(&scene, &ray, &mut rng, &mut counters);
+    let plain = glint::integrator::PathTracer.radiance(
+        &scene,
+        &camera,
+        settings,
+        &ray,
+        &mut rng,
+        &mut counters,
+    );
     assert_eq!(logged, plain);
     assert!(logged.x > 0.0);
 }

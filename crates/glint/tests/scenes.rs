@@ -38,7 +38,9 @@ fn every_example_scene_renders_a_finite_non_uniform_image() {
         desc.render.height = 48;
         desc.render.samples = desc.render.samples.min(2);
         let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
-        let (film, stats) = glint::render(&scene, &Default::default()).unwrap();
+        let (film, stats) =
+            glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &Default::default())
+                .unwrap();
         let name = file.display();
         assert_eq!(stats.non_finite, 0, "{name}");
         let lum: Vec<f32> = film.pixels.iter().map(|p| glint::math::luminance(*p)).collect();

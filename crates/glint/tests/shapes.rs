@@ -141,7 +141,13 @@ fn shapes_scene(s: f32) -> SceneDesc {
 fn the_new_shapes_look_the_same_at_1e3_and_1e_minus_3_times_the_size() {
     let render = |d: &SceneDesc| {
         let scene = glint::Scene::build(d).unwrap();
-        let (film, stats) = glint::render(&scene, &glint::RenderOptions::default()).unwrap();
+        let (film, stats) = glint::render(
+            &scene,
+            &glint::Camera::of(d),
+            &d.render,
+            &glint::RenderOptions::default(),
+        )
+        .unwrap();
         assert_eq!(stats.non_finite, 0);
         film
     };
@@ -174,7 +180,9 @@ fn grazing_torus(offset: Vec3) -> SceneDesc {
 fn a_torus_at_grazing_angles_and_far_from_the_origin_has_no_speckles() {
     let render = |d: &SceneDesc| {
         let scene = glint::Scene::build(d).unwrap();
-        glint::render(&scene, &glint::RenderOptions::default()).unwrap().0
+        glint::render(&scene, &glint::Camera::of(d), &d.render, &glint::RenderOptions::default())
+            .unwrap()
+            .0
     };
     let base = render(&grazing_torus(Vec3::ZERO));
     let (w, h) = (base.width, base.height);

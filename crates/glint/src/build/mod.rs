@@ -16,12 +16,13 @@ mod obj_cache;
 mod shapes;
 mod textures;
 
-use crate::camera::Camera;
 use crate::desc::{SceneDesc, SceneError};
 use crate::scene::Scene;
 use std::path::Path;
 
-/// Builds the scene of `desc`; errors name the file, line and field.
+/// Builds the scene of `desc`; errors name the file, line and field. The camera and the
+/// render settings are not part of it: [`crate::Camera::of`] makes the file's camera, and
+/// `desc.render` is the settings [`crate::render()`] takes beside the scene.
 pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
     // Files are read relative to the scene file.
     let dir = desc.file.parent().unwrap_or(Path::new(""));
@@ -30,9 +31,8 @@ pub fn build(desc: &SceneDesc) -> Result<Scene, SceneError> {
     let (primitives, labels) = shapes::build(desc, dir, &mut materials)?;
     let lights = lights::build(desc);
     let sky = lights::sky(desc, dir)?;
-    let settings = desc.render.clone();
-    let camera = Camera::new(&desc.camera, settings.width, settings.height);
-    let mut scene = Scene::assemble(primitives, materials, lights, camera, settings, labels);
+    let mut scene = Scene::assemble(primitives, materials, lights, labels);
+    scene.background_color = desc.render.background;
     scene.set_sky(sky);
     Ok(scene)
 }

@@ -18,6 +18,7 @@
 
 use crate::accel::Bvh;
 use crate::camera::Camera;
+use crate::desc::RenderDesc;
 use crate::geometry::{Hit, RayTri, Shape};
 use crate::integrator::{Counters, Integrator};
 use crate::math::{Ray, Rgb, Vec3};
@@ -185,15 +186,22 @@ impl<'a> Debug<'a> {
         Debug { mode, shade, depth_scale, cost_scale: 64, counter }
     }
 
-    /// The pixel a camera ray shows; `rng` is the sample's stream (the NaN check's
-    /// shading draws from it).
-    pub fn sample(&self, scene: &Scene, ray: &Ray, rng: &mut SampleStream) -> DebugSample {
+    /// The pixel a camera ray of `camera` shows; `rng` is the sample's stream (the NaN
+    /// check's shading draws from it, with `settings`).
+    pub fn sample(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
+        ray: &Ray,
+        rng: &mut SampleStream,
+    ) -> DebugSample {
         let mut out =
             DebugSample { colour: Rgb::ZERO, rays: 1, non_finite: false, cost: Default::default() };
         match self.mode {
             DebugMode::NanCheck => {
                 let mut counters = Counters::default();
-                let l = self.shade.radiance(scene, ray, rng, &mut counters);
+                let l = self.shade.radiance(scene, camera, settings, ray, rng, &mut counters);
                 out.rays = counters.rays;
                 out.non_finite = !l.is_finite();
                 out.colour = if out.non_finite { NAN_COLOUR } else { l };
@@ -230,11 +238,13 @@ impl Integrator for Debug<'_> {
     fn radiance(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         ray: &Ray,
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        let s = self.sample(scene, ray, rng);
+        let s = self.sample(scene, camera, settings, ray, rng);
         counters.rays += s.rays;
         s.colour
     }
@@ -299,7 +309,7 @@ mod tests {
 
     fn pixel(d: &Debug, scene: &Scene, camera: &Camera, x: u32, y: u32) -> DebugSample {
         let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5, Default::default());
-        d.sample(scene, &ray, &mut SampleStream::new(7, (x, y), 0))
+        d.sample(scene, camera, &RenderDesc::default(), &ray, &mut SampleStream::new(7, (x, y), 0))
     }
 
     #[test]
@@ -321,14 +331,23 @@ mod tests {
         assert!(near > far, "the near floor is brighter: {near} vs {far}");
         // At the centre the value is (1 / (1 + 1))^2 by the choice of scale.
         let centre = camera.ray(16.0, 16.0, Default::default());
-        let c = d.sample(&scene, &centre, &mut SampleStream::new(7, (16, 16), 0)).colour.x;
+        let mut rng = SampleStream::new(7, (16, 16), 0);
+        let c = d.sample(&scene, &camera, &RenderDesc::default(), &centre, &mut rng).colour.x;
         assert!((c - 0.25).abs() < 1e-5, "{c}");
     }
 
     /// Radiance that is NaN left of x = 0 and one elsewhere.
     struct HalfNan;
     impl Integrator for HalfNan {
-        fn radiance(&self, _: &Scene, ray: &Ray, _: &mut SampleStream, c: &mut Counters) -> Rgb {
+        fn radiance(
+            &self,
+            _: &Scene,
+            _: &Camera,
+            _: &RenderDesc,
+            ray: &Ray,
+            _: &mut SampleStream,
+            c: &mut Counters,
+        ) -> Rgb {
             c.rays += 3;
             if ray.d.x < 0.0 { Rgb::splat(f32::NAN) } else { Rgb::ONE }
         }
@@ -348,8 +367,9 @@ mod tests {
         let s = pixel(&d, &scene, &camera, 16, 20);
         let ray = camera.ray(16.5, 20.5, Default::default());
         let mut counters = Counters::default();
-        let l =
-            Whitted.radiance(&scene, &ray, &mut SampleStream::new(7, (16, 20), 0), &mut counters);
+        let mut rng = SampleStream::new(7, (16, 20), 0);
+        let settings = RenderDesc::default();
+        let l = Whitted.radiance(&scene, &camera, &settings, &ray, &mut rng, &mut counters);
         assert_eq!((s.colour, s.rays, s.non_finite), (l, counters.rays, false));
     }
 

@@ -13,7 +13,8 @@ mod whitted;
 pub use path::PathTracer;
 pub use whitted::Whitted;
 
-use crate::desc::IntegratorKind;
+use crate::camera::Camera;
+use crate::desc::{IntegratorKind, RenderDesc};
 use crate::math::{Ray, Rgb};
 use crate::ray_log::{Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
@@ -26,29 +27,38 @@ pub struct Counters {
     pub rays: u64,
 }
 
-/// Computes the radiance along a camera ray.
+/// Computes the radiance along a camera ray of `camera` (whose pixel footprint starts the
+/// ray cone of texture filtering), with `settings`' depth, ambient and area lights.
 pub trait Integrator: Sync {
     fn radiance(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         ray: &Ray,
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb;
 }
 
-/// The radiance along `ray` by the scene's own integrator (`settings.integrator`), with
+/// The radiance along `ray` by the settings' integrator (`settings.integrator`), with
 /// every ray it casts told to `log`: Whitted's ray tree, or a path's vertices with their
 /// shadow rays. `rng` gives the random numbers (a pixel sample's stream).
 pub fn radiance_observed<O: Observer>(
     scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
     ray: &Ray,
     rng: &mut SampleStream,
     log: &mut O,
 ) -> Rgb {
-    match scene.settings.integrator {
-        IntegratorKind::Whitted => Whitted.radiance_observed(scene, ray, rng, log),
-        IntegratorKind::Path => PathTracer.radiance_observed(scene, ray, rng, log),
+    match settings.integrator {
+        IntegratorKind::Whitted => {
+            Whitted.radiance_observed(scene, camera, settings, ray, rng, log)
+        }
+        IntegratorKind::Path => {
+            PathTracer.radiance_observed(scene, camera, settings, ray, rng, log)
+        }
     }
 }
 

@@ -9,6 +9,8 @@
 use super::direct::light_candidate;
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
+use crate::camera::Camera;
+use crate::desc::RenderDesc;
 use crate::light::Light;
 use crate::math::{Ray, Rgb, Vec3};
 use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
@@ -50,11 +52,13 @@ impl Integrator for PathTracer {
     fn radiance(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         camera_ray: &Ray,
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        trace(scene, camera_ray, rng, counters, &mut NoLog)
+        trace(scene, camera, settings, camera_ray, rng, counters, &mut NoLog)
     }
 }
 
@@ -64,16 +68,20 @@ impl PathTracer {
     pub fn radiance_observed<O: Observer>(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         ray: &Ray,
         rng: &mut SampleStream,
         log: &mut O,
     ) -> Rgb {
-        trace(scene, ray, rng, &mut Counters::default(), log)
+        trace(scene, camera, settings, ray, rng, &mut Counters::default(), log)
     }
 }
 
 fn trace<O: Observer>(
     scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
     camera_ray: &Ray,
     rng: &mut SampleStream,
     counters: &mut Counters,
@@ -87,8 +95,8 @@ fn trace<O: Observer>(
     let mut arrival = Arrival::Specular;
     let (mut kind, mut parent) = (RayKind::Camera, None);
     // The ray cone, for texture filtering: carried on from every hit with its spread.
-    let mut cone = Cone::camera(&scene.camera);
-    let max_depth = scene.settings.max_depth;
+    let mut cone = Cone::camera(camera);
+    let max_depth = settings.max_depth;
     for events in 0..=max_depth {
         counters.rays += 1;
         let Some(hit) = scene.intersect(&ray, f32::INFINITY, from) else {

@@ -15,6 +15,8 @@
 use super::direct::{Candidate, light_candidate};
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
+use crate::camera::Camera;
+use crate::desc::RenderDesc;
 use crate::light::Light;
 use crate::material::Bsdf;
 use crate::math::{Ray, Rgb};
@@ -23,7 +25,8 @@ use crate::sampling::SampleStream;
 use crate::scene::{Leaving, Scene};
 use crate::texture::Cone;
 
-/// The Whitted integrator. Stateless: everything it needs is in the scene.
+/// The Whitted integrator. Stateless: everything it needs is in the scene, camera and
+/// settings.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Whitted;
 
@@ -31,32 +34,43 @@ impl Integrator for Whitted {
     fn radiance(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         ray: &Ray,
         rng: &mut SampleStream,
         counters: &mut Counters,
     ) -> Rgb {
-        Walk { scene, counters, log: &mut NoLog, rng }.radiance(ray)
+        Walk { scene, camera, settings, counters, log: &mut NoLog, rng }.radiance(ray)
     }
 }
 
 impl Whitted {
     /// The radiance along `ray`, with every ray it casts recorded in `log` (the random
     /// numbers of pixel (0, 0), sample 0).
-    pub fn radiance_logged<O: Observer>(&self, scene: &Scene, ray: &Ray, log: &mut O) -> Rgb {
-        let mut rng = SampleStream::new(scene.settings.seed, (0, 0), 0);
-        self.radiance_observed(scene, ray, &mut rng, log)
+    pub fn radiance_logged<O: Observer>(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
+        ray: &Ray,
+        log: &mut O,
+    ) -> Rgb {
+        let mut rng = SampleStream::new(settings.seed, (0, 0), 0);
+        self.radiance_observed(scene, camera, settings, ray, &mut rng, log)
     }
 
     /// The radiance along `ray` with the given random numbers, every ray cast told to `log`.
     pub fn radiance_observed<O: Observer>(
         &self,
         scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
         ray: &Ray,
         rng: &mut SampleStream,
         log: &mut O,
     ) -> Rgb {
         let mut counters = Counters::default();
-        Walk { scene, counters: &mut counters, log, rng }.radiance(ray)
+        Walk { scene, camera, settings, counters: &mut counters, log, rng }.radiance(ray)
     }
 }
 
@@ -113,6 +127,8 @@ fn attenuate(l: Rgb, attenuation: Option<Rgb>) -> Rgb {
 /// What one sample's walk shares.
 struct Walk<'a, O: Observer> {
     scene: &'a Scene,
+    camera: &'a Camera,
+    settings: &'a RenderDesc,
     counters: &'a mut Counters,
     log: &'a mut O,
     /// Only area lights draw random numbers.
@@ -124,11 +140,11 @@ impl<O: Observer> Walk<'_, O> {
         let mut task = Trace {
             ray: *ray,
             from: Leaving::NOTHING,
-            budget: self.scene.settings.max_depth,
+            budget: self.settings.max_depth,
             medium: None,
             kind: RayKind::Camera,
             parent: None,
-            cone: Cone::camera(&self.scene.camera),
+            cone: Cone::camera(self.camera),
         };
         let mut stack: Vec<Pending> = Vec::new();
         loop {
@@ -193,7 +209,7 @@ impl<O: Observer> Walk<'_, O> {
         };
         if !bsdf.is_delta() {
             let l =
-                self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * scene.settings.ambient;
+                self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient;
             return Visit::Done(attenuate(l, attenuation));
         }
         // Reflected and refracted rays carry the cone on from the hit.
@@ -228,7 +244,7 @@ impl<O: Observer> Walk<'_, O> {
                 Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
                     Default::default()
                 }
-                Light::Area { .. } if scene.settings.area_lights => self.rng.next2(),
+                Light::Area { .. } if self.settings.area_lights => self.rng.next2(),
                 Light::Area { .. } | Light::Sky(_) => continue,
             };
             if let Some(c) = light_candidate(scene, light, s, bsdf, u) {

@@ -230,16 +230,18 @@ mod tests {
     /// A scene of one primitive of diffuse material with an optional normal map.
     fn one_shape_scene(shape: Shape, albedo: Texture, normal_map: Option<Texture>) -> Scene {
         use crate::scene::Primitive;
-        let camera = Camera::new(&CameraDesc::default(), 100, 50);
         let material = crate::material::Material::Diffuse { albedo, normal_map };
         Scene::assemble(
             vec![Primitive { shape, material: 0 }],
             vec![material],
             vec![],
-            camera,
-            crate::desc::RenderDesc::default(),
             vec!["test".into()],
         )
+    }
+
+    /// The camera the tests' cones start from: 50 pixels high, 90 degrees.
+    fn test_camera() -> Camera {
+        Camera::new(&CameraDesc::default(), 100, 50)
     }
 
     fn mesh(obj: &str) -> Shape {
@@ -265,7 +267,7 @@ mod tests {
         let ray = crate::math::Ray::new(Vec3::new(0.1, 4.0, 0.2), Vec3::NEG_Y);
         let hit = scene.intersect(&ray, f32::INFINITY, crate::scene::Leaving::NOTHING).unwrap();
         let it = scene.interaction(&ray, hit);
-        let tc = scene.tex_coord(&it, ray.d, Cone::camera(&scene.camera));
+        let tc = scene.tex_coord(&it, ray.d, Cone::camera(&test_camera()));
         let spread = (2.0f32 / 50.0).atan();
         assert_relative_eq!(tc.width, 2.0 * spread, max_relative = 1e-5);
         let level = tex.mip.level(tc.width * tex.scale * tex.mip.texels_per_unit());

@@ -66,7 +66,14 @@ impl Builder {
 
     pub fn render(&self) -> glint::Film {
         let scene = glint::Scene::build(&self.desc).expect("scene builds");
-        glint::render(&scene, &glint::RenderOptions::default()).expect("renders").0
+        glint::render(
+            &scene,
+            &glint::Camera::of(&self.desc),
+            &self.desc.render,
+            &glint::RenderOptions::default(),
+        )
+        .expect("renders")
+        .0
     }
 }
 

@@ -80,7 +80,8 @@ fn build_and_render(mut desc: glint::SceneDesc) {
     let Ok(scene) = glint::Scene::build(&desc) else { return };
     let start = Instant::now();
     let options = glint::RenderOptions { threads: Some(1), progress: None };
-    let (film, stats) = glint::render(&scene, &options).expect("a one-thread pool");
+    let (film, stats) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options)
+        .expect("a one-thread pool");
     let took = start.elapsed();
     assert!(took < RENDER_TIME_LIMIT, "8x8 render took {took:?}");
     assert!(film.pixels.iter().all(|p| p.is_finite()), "non-finite pixel");
