@@ -497,7 +497,9 @@ fn shadow_scene(d: &Path, path: &str) -> String {
 fn shadow_fraction(scene: &str) -> f64 {
     let desc = glint::desc::parse_file(Path::new(scene)).unwrap();
     let scene = glint::Scene::build(&desc).unwrap();
-    let film = glint::render(&scene, &glint::RenderOptions::default()).unwrap().0;
+    let camera = glint::Camera::of(&desc);
+    let film =
+        glint::render(&scene, &camera, &desc.render, &glint::RenderOptions::default()).unwrap().0;
     let lit = 1.0 / PI;
     let mut dark = 0;
     for p in &film.pixels {

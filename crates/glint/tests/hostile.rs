@@ -579,8 +579,8 @@ fn reflectances_above_one_are_refused_and_texels_above_one_clamped() {
                     intensity = [1, 1, 1]\n[[objects]]\ntype = \"mesh\"\npath = \"q.obj\"\n";
         let desc = parse_str(text, &dir.path("scene.toml")).unwrap();
         let scene = Scene::build(&desc).unwrap();
-        let (film, _) =
-            render(&scene, &RenderOptions { threads: Some(1), progress: None }).unwrap();
+        let options = RenderOptions { threads: Some(1), progress: None };
+        let (film, _) = render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
         film.pixels
     };
     let one = pixels("1");

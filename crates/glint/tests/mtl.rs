@@ -205,10 +205,11 @@ fn map_d_cuts_the_shadow_where_the_map_is_below_one_half() {
              [[objects]]\ntype = \"mesh\"\npath = \"q.obj\"\n{material}"
         );
         let desc = glint::desc::parse_str(&text, &d.join("s.toml")).unwrap();
-        let film =
-            glint::render(&glint::Scene::build(&desc).unwrap(), &glint::RenderOptions::default())
-                .unwrap()
-                .0;
+        let scene = glint::Scene::build(&desc).unwrap();
+        let camera = glint::Camera::of(&desc);
+        let film = glint::render(&scene, &camera, &desc.render, &glint::RenderOptions::default())
+            .unwrap()
+            .0;
         // The image's left half (world -x, with up = -z and the camera looking down) and
         // its right half, each as a fraction of black pixels.
         let (w, mut dark) = (film.width as usize, [0usize; 2]);
