@@ -111,7 +111,7 @@ pub(crate) fn peak_memory() -> Option<u64> {
     parse_vm_hwm(&status)
 }
 
-/// `VmHWM:	  338112 kB` -> bytes.
+/// `VmHWM:     338112 kB` (a tab after the colon) -> bytes.
 fn parse_vm_hwm(status: &str) -> Option<u64> {
     let line = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
     let kib: u64 = line.trim().strip_suffix("kB")?.trim().parse().ok()?;

@@ -107,6 +107,7 @@ fn new_material(name: &str) -> AssetMaterial {
         name: name.to_string(),
         metallic: 0.0,
         roughness: 1.0,
+        from_mtl: true,
         ..AssetMaterial::default()
     }
 }

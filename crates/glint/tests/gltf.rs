@@ -1,7 +1,7 @@
 //! glTF 2.0 files written by the tests themselves, read back through `glint::asset`:
 //! transforms through a node hierarchy, every material field, texture transforms, the
 //! three ways to store buffers, errors with their file and JSON path, and a glTF mesh
-//! that renders exactly like the same geometry as OBJ.
+//! that renders exactly like the same geometry as OBJ under the same material.
 
 use glam::{Vec2, Vec4};
 use glint::asset::{AlphaMode, AssetLight, UvTransform, gltf};
@@ -452,10 +452,17 @@ fn a_gltf_quad_renders_exactly_like_the_same_obj_quad() {
         glint::render(&scene, &glint::RenderOptions::default()).unwrap().0
     };
     let from_obj = render(scene("quad.obj", "material = \"red\"\n"));
-    // The glTF's own material (metallic 0: diffuse with its base colour).
+    // The glTF's own material (metallic 0, roughness 1): appendix B's dielectric, its
+    // diffuse base under a Fresnel-weighted GGX coat (about 4 % at these angles), so the
+    // same pixels lit, each within 10 % of the Lambert quad.
     let from_gltf = render(scene("quad.gltf", ""));
     assert!(from_obj.pixels.iter().any(|p| p.x > 0.0));
-    assert_eq!(from_obj.pixels, from_gltf.pixels);
+    for (o, g) in from_obj.pixels.iter().zip(&from_gltf.pixels) {
+        assert_eq!(o.x > 0.0, g.x > 0.0, "{o} vs {g}");
+        assert!((*g - *o).abs().max_element() <= 0.1 * o.max_element(), "{o} vs {g}");
+        assert!(g.is_finite());
+    }
+    assert_ne!(from_obj.pixels, from_gltf.pixels);
     // And with the scene's material overriding the file's.
     assert_eq!(from_obj.pixels, render(scene("quad.gltf", "material = \"red\"\n")).pixels);
     // An OBJ without materials still needs one.

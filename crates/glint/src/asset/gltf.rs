@@ -623,5 +623,6 @@ fn material(file: &Path, m: &::gltf::Material) -> Result<AssetMaterial, AssetErr
         specular: None,
         specular_texture: None,
         alpha_texture: None,
+        from_mtl: false,
     })
 }

@@ -139,6 +139,9 @@ pub struct AssetMaterial {
     pub specular_texture: Option<TextureRef>,
     /// MTL `map_d`: alpha in its first channel (glTF keeps alpha in the base colour's).
     pub alpha_texture: Option<TextureRef>,
+    /// Read from an MTL file: mapped onto glint's classic materials (Lambert, Phong,
+    /// metal, glass) as MTL means them, not onto glTF's metallic-roughness BRDF.
+    pub from_mtl: bool,
 }
 
 impl Default for AssetMaterial {
@@ -163,6 +166,7 @@ impl Default for AssetMaterial {
             specular: None,
             specular_texture: None,
             alpha_texture: None,
+            from_mtl: false,
         }
     }
 }

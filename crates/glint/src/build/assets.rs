@@ -2,10 +2,12 @@
 //! materials, each material holding its normal map.
 //!
 //! This is the one place that knows both the neutral asset and glint's `Material` enum.
-//! One material per mesh primitive, so an asset mesh is split by material; a material is
-//! one of glint's BSDFs chosen by the glTF parameters (see [`map_material`]); textures
-//! glint cannot yet read per texel (metallic-roughness, emissive, transmission) enter as
-//! their mean (`docs/assets.md` lists what is approximate).
+//! One material per mesh primitive, so an asset mesh is split by material; a glTF
+//! material is `Material::GltfPbr` (appendix B, metallic and roughness per texel) unless
+//! it emits or transmits, an MTL one a classic BSDF (see [`map_material`]); the emissive
+//! and transmission textures, which glint cannot yet read per texel, enter as their mean
+//! (`docs/assets.md` lists what is approximate). MASK materials give their meshes an
+//! alpha cut-out.
 
 use crate::asset::{
     AlphaMode, Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform,
@@ -112,8 +114,42 @@ impl Images {
     }
 }
 
-/// One asset material as one of today's glint materials, following the glTF
-/// specification's appendix B as far as a single BSDF can:
+/// One asset material as a glint material. A glTF material (see [`map_material`]'s
+/// branches for emitters and transmission) becomes [`Material::GltfPbr`], appendix B's
+/// metal/dielectric mix read per texel: the base colour texture times its factor, and
+/// the metallic-roughness texture with `(1, roughnessFactor, metallicFactor)` multiplied
+/// into its (R, G, B). An MTL material keeps the classic mapping of [`map_classic`].
+fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
+    // Emitters and glass are decided as the classic mapping decides them (emission and
+    // transmission still enter as their textures' means).
+    let classic = map_classic(asset, m, images);
+    let emitter_or_glass = matches!(
+        classic,
+        Material::Emissive { .. } | Material::Dielectric { .. } | Material::RoughDielectric { .. }
+    );
+    if m.from_mtl || emitter_or_glass {
+        return classic;
+    }
+    let normal_map =
+        m.normal_texture.as_ref().and_then(|r| images.normal_map(asset, r, m.normal_scale));
+    let base = Rgb::from(m.base_color.truncate());
+    let base_color = m
+        .base_color_texture
+        .as_ref()
+        .and_then(|r| images.texture(asset, r, base, Use::Color))
+        .unwrap_or(Texture::Constant(base));
+    let factors = Rgb::new(1.0, m.roughness, m.metallic);
+    let metallic_roughness = m
+        .metallic_roughness_texture
+        .as_ref()
+        .and_then(|r| images.texture(asset, r, factors, Use::Data))
+        .unwrap_or(Texture::Constant(Rgb::new(0.0, m.roughness, m.metallic)));
+    Material::GltfPbr { base_color, metallic_roughness, ior: m.ior, normal_map }
+}
+
+/// An emitter, a transmissive glTF material or an MTL material as one of glint's
+/// classic materials, following the glTF specification's appendix B as far as a single
+/// BSDF can:
 /// - emissive (any channel of `emissive` > 0): `Emissive` with the emissive factor times
 ///   the mean of the emissive texture; the surface's reflection is dropped;
 /// - `transmission >= 0.5`: `rough_dielectric` (or `dielectric` at roughness 0) with
@@ -127,7 +163,7 @@ impl Images {
 /// `metallic` and `roughness` are the factors times the mean of their texture channels
 /// (B and G). The normal map is kept on the materials that take one (diffuse, phong,
 /// mirror, metal); glass and emitters are shaded without it.
-fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
+fn map_classic(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
     let mr = m.metallic_roughness_texture.as_ref().and_then(|r| asset.images.get(r.image));
     let metallic = m.metallic * mr.map_or(1.0, |i| channel_mean(i, 2, Use::Data));
     let roughness = m.roughness * mr.map_or(1.0, |i| channel_mean(i, 1, Use::Data));
@@ -289,4 +325,67 @@ pub(super) fn to_glint(
         }
     }
     parts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::asset::{AssetImage, AssetMesh};
+    use crate::material::Lobe;
+    use crate::math::Frame;
+    use crate::texture::TexCoord;
+    use glam::Vec4;
+
+    /// A glTF material with a 2 x 1 metallic-roughness texture (left texel: G 0.25,
+    /// B 1; right: G 0.75, B 0) and factors metallic 0.5, roughness 0.8 becomes one
+    /// `GltfPbr` whose lobe, read at each texel's centre, has metallic = B x 0.5 and
+    /// alpha = (G x 0.8)^2: per texel, not the texture's mean. An MTL material stays on
+    /// the classic mapping (Lambert for `Kd` alone).
+    #[test]
+    fn metallic_and_roughness_are_read_per_texel() {
+        let image = AssetImage {
+            name: String::new(),
+            width: 2,
+            height: 1,
+            channels: 4,
+            data: vec![0.0, 0.25, 1.0, 1.0, 0.0, 0.75, 0.0, 1.0],
+        };
+        let texture =
+            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let gltf = AssetMaterial {
+            base_color: Vec4::new(0.5, 0.4, 0.3, 1.0),
+            metallic: 0.5,
+            roughness: 0.8,
+            metallic_roughness_texture: Some(texture),
+            ..AssetMaterial::default()
+        };
+        let mtl = AssetMaterial { metallic: 0.0, from_mtl: true, ..AssetMaterial::default() };
+        let tri = AssetMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            triangles: vec![[0, 1, 2]],
+            materials: vec![0],
+            ..AssetMesh::default()
+        };
+        let asset = Asset {
+            meshes: vec![tri],
+            materials: vec![gltf, mtl],
+            images: vec![image],
+            ..Asset::default()
+        };
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false);
+        let frame = Frame::from_z(Vec3::Z);
+        let lobe_at = |u: f32| {
+            let tc = TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
+            parts.materials[0].bsdf(frame, &tc, true).unwrap().lobe
+        };
+        for (u, metallic, g) in [(0.25, 0.5, 0.25f32), (0.75, 0.0, 0.75)] {
+            let Lobe::GltfPbr(l) = lobe_at(u) else { panic!("{:?}", lobe_at(u)) };
+            assert!((l.metallic - metallic).abs() < 1e-6, "{u}: {}", l.metallic);
+            let alpha = (g * 0.8).powi(2);
+            assert!((l.specular.alpha - alpha).abs() < 1e-6, "{u}: {}", l.specular.alpha);
+            assert_eq!(l.base, Rgb::new(0.5, 0.4, 0.3));
+            assert!((l.f0 - 0.04).abs() < 1e-7);
+        }
+        assert!(matches!(parts.materials[1], Material::Diffuse { .. }));
+    }
 }

@@ -27,6 +27,7 @@
 //! the smooth dielectric. `eta` in the lobe is the ratio of the index on the far side to
 //! the index on `wo`'s side, as [`Lobe::Dielectric`] has it.
 
+use super::gltf_pbr::GltfPbrLobe;
 use super::microfacet::{MetalLobe, RoughDielectricLobe};
 use super::{fresnel_dielectric, reflect, refract};
 use crate::math::{Frame, Rgb, Vec3, luminance};
@@ -54,6 +55,9 @@ pub enum Lobe {
     /// Its `ior` is the `eta` of [`Lobe::Dielectric`]: the index on the far side over the
     /// index on `wo`'s side, so that the lobe's `z > 0` side is always `wo`'s.
     RoughDielectric(RoughDielectricLobe),
+    /// glTF's metallic-roughness BRDF (appendix B): a GGX metal and a Fresnel-weighted GGX
+    /// coat over Lambert, mixed by `metallic` (`material/gltf_pbr.rs`); never a delta.
+    GltfPbr(GltfPbrLobe),
 }
 
 /// A direction sampled in the local frame.
@@ -169,7 +173,8 @@ impl Bsdf {
             | Lobe::Phong { .. }
             | Lobe::Mirror { .. }
             | Lobe::Metal { .. }
-            | Lobe::RoughDielectric(_) => luminance(b.weight),
+            | Lobe::RoughDielectric(_)
+            | Lobe::GltfPbr(_) => luminance(b.weight),
         }
     }
 
@@ -181,7 +186,8 @@ impl Bsdf {
             Lobe::Lambert { .. }
             | Lobe::Phong { .. }
             | Lobe::Metal { .. }
-            | Lobe::RoughDielectric(_) => [None, None],
+            | Lobe::RoughDielectric(_)
+            | Lobe::GltfPbr(_) => [None, None],
             Lobe::Mirror { reflectance } => {
                 let r = (reflectance != Rgb::ZERO).then(|| DeltaBranch {
                     wi: reflect(wo, n),
@@ -222,7 +228,8 @@ impl Bsdf {
             | Lobe::Phong { .. }
             | Lobe::Mirror { .. }
             | Lobe::Dielectric { .. }
-            | Lobe::Metal { .. } => self,
+            | Lobe::Metal { .. }
+            | Lobe::GltfPbr(_) => self,
         }
     }
 
@@ -230,6 +237,8 @@ impl Bsdf {
     pub fn diffuse_albedo(&self) -> Rgb {
         match self.lobe {
             Lobe::Lambert { albedo } | Lobe::Phong { albedo, .. } => albedo,
+            // The dielectric part's diffuse base.
+            Lobe::GltfPbr(l) => l.base * (1.0 - l.metallic),
             // A metal has no albedo for `ambient` to act on (the format's Whitted rule).
             Lobe::Mirror { .. }
             | Lobe::Dielectric { .. }
@@ -243,7 +252,7 @@ impl Lobe {
     /// Whether the lobe scatters into discrete directions only.
     pub fn is_delta(&self) -> bool {
         match self {
-            Lobe::Lambert { .. } | Lobe::Phong { .. } => false,
+            Lobe::Lambert { .. } | Lobe::Phong { .. } | Lobe::GltfPbr(_) => false,
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => true,
             Lobe::Metal { lobe, .. } => lobe.is_delta(),
             Lobe::RoughDielectric(lobe) => lobe.is_delta(),
@@ -270,6 +279,7 @@ impl Lobe {
             }
             Lobe::Metal { reflectance, lobe } => reflectance * lobe.eval(wo, wi),
             Lobe::RoughDielectric(lobe) => Rgb::splat(lobe.eval(wo, wi)),
+            Lobe::GltfPbr(lobe) => lobe.eval(wo, wi),
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => Rgb::ZERO,
         }
     }
@@ -295,6 +305,7 @@ impl Lobe {
             }
             Lobe::Metal { lobe, .. } => lobe.pdf(wo, wi),
             Lobe::RoughDielectric(lobe) => lobe.pdf(wo, wi),
+            Lobe::GltfPbr(lobe) => lobe.pdf(wo, wi),
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => 0.0,
         }
     }
@@ -330,6 +341,11 @@ impl Lobe {
                 let s = lobe.sample(wo, u, uc)?;
                 let (weight, transmitted) = (Rgb::splat(s.weight), s.wi.z < 0.0);
                 return Some(LocalSample { wi: s.wi, weight, pdf: s.pdf, transmitted });
+            }
+            // The mixture of the specular and diffuse lobes; the weight is the whole's.
+            Lobe::GltfPbr(lobe) => {
+                let (wi, weight, pdf) = lobe.sample(wo, uc, u)?;
+                return Some(LocalSample { wi, weight, pdf, transmitted: false });
             }
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => return None,
         };

@@ -7,10 +7,12 @@ pub mod bsdf;
 #[cfg(test)]
 pub(crate) mod chi2;
 mod fresnel;
+pub mod gltf_pbr;
 pub mod microfacet;
 
 pub use bsdf::{Bsdf, BsdfSample, DeltaBranch, Lobe};
 pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use gltf_pbr::GltfPbrLobe;
 pub use microfacet::{MetalLobe, RoughDielectricLobe};
 
 use crate::math::{Frame, Rgb};
@@ -57,6 +59,15 @@ pub enum Material {
     RoughDielectric {
         lobe: RoughDielectricLobe,
     },
+    /// glTF's metallic-roughness material (appendix B, [`GltfPbrLobe`]), read per texel:
+    /// `metallic_roughness` holds roughness in G and metallic in B (the glTF texture's
+    /// channels, its factors multiplied in), `ior` the dielectric's index.
+    GltfPbr {
+        base_color: Texture,
+        metallic_roughness: Texture,
+        ior: f32,
+        normal_map: Option<Texture>,
+    },
 }
 
 impl Material {
@@ -94,6 +105,10 @@ impl Material {
                     Lobe::RoughDielectric(RoughDielectricLobe { alpha: lobe.alpha, ior: eta })
                 }
             }
+            Material::GltfPbr { base_color, metallic_roughness, ior, .. } => {
+                let mr = metallic_roughness.eval_at(tc);
+                Lobe::GltfPbr(GltfPbrLobe::new(base_color.eval_at(tc), mr.z, mr.y, *ior))
+            }
             Material::Emissive { .. } => return None,
         };
         Some(Bsdf::new(frame, lobe))
@@ -111,7 +126,8 @@ impl Material {
             | Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Metal { .. }
-            | Material::RoughDielectric { .. } => None,
+            | Material::RoughDielectric { .. }
+            | Material::GltfPbr { .. } => None,
         }
     }
 
@@ -125,7 +141,8 @@ impl Material {
             | Material::Mirror { .. }
             | Material::Emissive { .. }
             | Material::Metal { .. }
-            | Material::RoughDielectric { .. } => None,
+            | Material::RoughDielectric { .. }
+            | Material::GltfPbr { .. } => None,
         }
     }
 
@@ -135,7 +152,8 @@ impl Material {
             Material::Diffuse { normal_map, .. }
             | Material::Phong { normal_map, .. }
             | Material::Mirror { normal_map, .. }
-            | Material::Metal { normal_map, .. } => normal_map.as_ref(),
+            | Material::Metal { normal_map, .. }
+            | Material::GltfPbr { normal_map, .. } => normal_map.as_ref(),
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => None,
@@ -145,7 +163,9 @@ impl Material {
     /// The diffuse albedo texture of a material that gathers direct light.
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(albedo),
+            Material::Diffuse { albedo, .. }
+            | Material::Phong { albedo, .. }
+            | Material::GltfPbr { base_color: albedo, .. } => Some(albedo),
             Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Emissive { .. }
@@ -163,6 +183,9 @@ impl Material {
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
                 reflectance.needs_footprint()
             }
+            Material::GltfPbr { base_color, metallic_roughness, .. } => {
+                base_color.needs_footprint() || metallic_roughness.needs_footprint()
+            }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => false,
@@ -175,6 +198,9 @@ impl Material {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
                 reflectance.needs_uv()
+            }
+            Material::GltfPbr { base_color, metallic_roughness, .. } => {
+                base_color.needs_uv() || metallic_roughness.needs_uv()
             }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
