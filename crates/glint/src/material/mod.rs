@@ -7,10 +7,12 @@ pub mod bsdf;
 #[cfg(test)]
 pub(crate) mod chi2;
 mod fresnel;
+pub mod gltf_pbr;
 pub mod microfacet;
 
 pub use bsdf::{Bsdf, BsdfSample, DeltaBranch, Lobe};
 pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use gltf_pbr::GltfPbrLobe;
 pub use microfacet::{MetalLobe, RoughDielectricLobe};
 
 use crate::math::{Frame, Rgb};
@@ -56,6 +58,15 @@ pub enum Material {
     /// [`Material::Dielectric`] without absorption (and a delta `lobe` is read as it).
     RoughDielectric {
         lobe: RoughDielectricLobe,
+    },
+    /// glTF's metallic-roughness material (appendix B, [`GltfPbrLobe`]), read per texel:
+    /// `metallic_roughness` holds roughness in G and metallic in B (the glTF texture's
+    /// channels, its factors multiplied in), `ior` the dielectric's index.
+    GltfPbr {
+        base_color: Texture,
+        metallic_roughness: Texture,
+        ior: f32,
+        normal_map: Option<Texture>,
     },
 }
 
@@ -114,6 +125,11 @@ impl Material {
                     Lobe::RoughDielectric(RoughDielectricLobe { alpha: lobe.alpha, ior: eta })
                 }
             }
+            Material::GltfPbr { base_color, metallic_roughness, ior, .. } => {
+                // Metallic and roughness, like the colour, are fractions in [0, 1].
+                let mr = reflectance_at(metallic_roughness, tc);
+                Lobe::GltfPbr(GltfPbrLobe::new(reflectance_at(base_color, tc), mr.z, mr.y, *ior))
+            }
             Material::Emissive { .. } => return None,
         };
         Some(Bsdf::new(frame, lobe))
@@ -131,7 +147,8 @@ impl Material {
             | Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Metal { .. }
-            | Material::RoughDielectric { .. } => None,
+            | Material::RoughDielectric { .. }
+            | Material::GltfPbr { .. } => None,
         }
     }
 
@@ -145,7 +162,8 @@ impl Material {
             | Material::Mirror { .. }
             | Material::Emissive { .. }
             | Material::Metal { .. }
-            | Material::RoughDielectric { .. } => None,
+            | Material::RoughDielectric { .. }
+            | Material::GltfPbr { .. } => None,
         }
     }
 
@@ -155,7 +173,8 @@ impl Material {
             Material::Diffuse { normal_map, .. }
             | Material::Phong { normal_map, .. }
             | Material::Mirror { normal_map, .. }
-            | Material::Metal { normal_map, .. } => normal_map.as_ref(),
+            | Material::Metal { normal_map, .. }
+            | Material::GltfPbr { normal_map, .. } => normal_map.as_ref(),
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => None,
@@ -165,7 +184,9 @@ impl Material {
     /// The diffuse albedo texture of a material that gathers direct light.
     pub fn albedo(&self) -> Option<&Texture> {
         match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(albedo),
+            Material::Diffuse { albedo, .. }
+            | Material::Phong { albedo, .. }
+            | Material::GltfPbr { base_color: albedo, .. } => Some(albedo),
             Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Emissive { .. }
@@ -183,6 +204,9 @@ impl Material {
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
                 reflectance.needs_footprint()
             }
+            Material::GltfPbr { base_color, metallic_roughness, .. } => {
+                base_color.needs_footprint() || metallic_roughness.needs_footprint()
+            }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => false,
@@ -195,6 +219,9 @@ impl Material {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
                 reflectance.needs_uv()
+            }
+            Material::GltfPbr { base_color, metallic_roughness, .. } => {
+                base_color.needs_uv() || metallic_roughness.needs_uv()
             }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
