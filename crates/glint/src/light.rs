@@ -134,6 +134,13 @@ impl Light {
         match self {
             Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
                 let (wi, distance, irradiance) = self.delta_irradiance(p);
+                // A point (or spot) light on the surface itself, or within about 1e-19 of
+                // it, where `1 / distance^2` overflows: the singularity of a delta light,
+                // which lights nothing measurable (found by the fuzzer: a light at the
+                // origin and a plane 1e-37 from it gave infinite samples).
+                if !(irradiance.is_finite() && wi.is_finite()) {
+                    return None;
+                }
                 Some(LightSample { wi, distance, li: irradiance, pdf: 0.0 })
             }
             Light::Area { shape, radiance, two_sided, .. } => {

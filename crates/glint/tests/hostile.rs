@@ -587,3 +587,24 @@ fn reflectances_above_one_are_refused_and_texels_above_one_clamped() {
     assert!(one.iter().any(|p| p.x > 0.0), "the quad is lit");
     assert_eq!(pixels("5"), one);
 }
+
+#[test]
+fn a_point_light_on_a_surface_lights_no_infinite_sample() {
+    // Found by the fuzzer: a point light at the camera, at the origin, and a plane 1e-37
+    // from it (its normal [39, 3.4e38, 39]): camera rays hit the plane right at the light,
+    // where `1 / distance^2` overflowed.
+    for integrator in ["whitted", "path"] {
+        for offset in ["1e-30", "1e-20"] {
+            let text = format!(
+                "[render]\nwidth = 16\nheight = 16\nintegrator = \"{integrator}\"\nsamples = 2\n\
+                 [camera]\nposition = [0, 0, 0]\nlook_at = [0, -1, 0]\nup = [0, 0, -1]\n\
+                 [[lights]]\ntype = \"point\"\nposition = [0, 0, 0]\nintensity = [1, 1, 1]\n\
+                 {MATERIAL}[[objects]]\ntype = \"plane\"\nnormal = [0, 1, 0]\noffset = {offset}\n\
+                 material = \"m\"\n"
+            );
+            let (film, stats) = render_text(&text);
+            assert_eq!(stats.non_finite, 0, "{integrator}, plane at {offset}");
+            assert!(film.pixels.iter().all(|p| p.is_finite()));
+        }
+    }
+}
