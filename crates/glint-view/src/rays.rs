@@ -6,6 +6,7 @@ use glam::Vec2;
 use glint::camera::Camera;
 use glint::camera_sample::camera_sample;
 use glint::desc::RenderDesc;
+use glint::ids::{MaterialId, PrimId};
 use glint::math::Rgb;
 use glint::ray_log::{RayKind, RayLog, RaySegment};
 use glint::sampling::SampleStream;
@@ -82,8 +83,8 @@ pub fn kind_name(kind: RayKind) -> &'static str {
 /// of the 3D view in 8-pixel glyphs). `labels` names primitives, `materials` materials.
 pub fn listing(tree: &PixelTree, labels: &[String], materials: &[String]) -> Vec<String> {
     let v = |p: glint::math::Vec3| format!("({:.2},{:.2},{:.2})", p.x, p.y, p.z);
-    let label = |i: u32| labels.get(i as usize).map_or("?", String::as_str).to_owned();
-    let material = |i: u32| materials.get(i as usize).map_or("?", String::as_str).to_owned();
+    let label = |i: PrimId| labels.get(i.index()).map_or("?", String::as_str).to_owned();
+    let material = |i: MaterialId| materials.get(i.index()).map_or("?", String::as_str).to_owned();
     let mut lines = vec![format!(
         "pixel ({:.1}, {:.1}): {} rays, radiance ({:.3},{:.3},{:.3})",
         tree.x,
@@ -146,11 +147,11 @@ mod tests {
             .primitives
             .iter()
             .enumerate()
-            .find_map(|(i, p)| match (&p.shape, &scene.materials[p.material as usize]) {
+            .find_map(|(i, p)| match (&p.shape, &scene.materials[p.material.index()]) {
                 (
                     glint::geometry::Shape::Sphere(s),
                     glint::material::Material::Dielectric { .. },
-                ) => Some((i as u32, s.center, s.radius)),
+                ) => Some((PrimId(i as u32), s.center, s.radius)),
                 _ => None,
             })
             .expect("the default scene has a glass sphere");
@@ -191,7 +192,7 @@ mod tests {
         let tree = pick(&scene, cam, &settings, px, py);
         let kinds: Vec<_> = tree.log.segments.iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [RayKind::Camera, RayKind::Shadow, RayKind::Shadow]);
-        assert_eq!(tree.log.segments[0].hit.unwrap().prim, 1);
+        assert_eq!(tree.log.segments[0].hit.unwrap().prim, PrimId(1));
         let lights: Vec<_> = tree.log.segments[1..].iter().map(|s| s.light).collect();
         assert_eq!(lights, [Some(0), Some(1)]);
         // Each shadow ray that is not blocked ends at its light.

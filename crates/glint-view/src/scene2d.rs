@@ -12,6 +12,7 @@ use crate::slice::{Outline, SliceItem, flat};
 use crate::view2d::{View, clip, clip_segment};
 use glam::Vec2;
 use glint::camera::Camera;
+use glint::ids::PrimId;
 use glint::light::Light;
 use glint::ray_log::RayKind;
 use glint::scene::Scene;
@@ -75,7 +76,7 @@ pub struct Item {
     /// Drawn wider and opaque (the picked pixel); others are fainter while a pick shows.
     pub strong: bool,
     /// For outlines, the primitive; for rays and hit points, the primitive hit.
-    pub prim: Option<u32>,
+    pub prim: Option<PrimId>,
 }
 
 /// Everything the 2D view shows, in screen pixels of a `view.size` square.
@@ -352,7 +353,7 @@ mod tests {
         let cut = slice(&scene, cam.position.y);
         let trees = middle_row(&scene, cam, &settings, 10);
         let list = build(&scene, cam, &cut, &view, &trees, None);
-        let circles: Vec<(u32, Vec2, f32)> = list
+        let circles: Vec<(PrimId, Vec2, f32)> = list
             .items
             .iter()
             .filter_map(|i| match (i.style, i.geom, i.prim) {
@@ -383,7 +384,7 @@ mod tests {
                 (a - view.to_screen(flat(cam.position))).length() < 1e-3,
                 "starts at the camera"
             );
-            if let Shape::Sphere(_) = scene.primitives[prim as usize].shape {
+            if let Shape::Sphere(_) = scene.primitives[prim.index()].shape {
                 let &(_, c, r) = circles.iter().find(|c| c.0 == prim).unwrap();
                 let off = (b.distance(c) - r).abs();
                 assert!(off < 1.0, "ray to objects[{prim}] ends {off} px off its outline");

@@ -3,6 +3,7 @@
 
 use glam::Vec2;
 use glint::geometry::Shape;
+use glint::ids::PrimId;
 use glint::math::Vec3;
 use glint::scene::Scene;
 
@@ -20,8 +21,8 @@ pub enum Outline {
 /// One outline and the primitive it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SliceItem {
-    /// Index into `Scene::primitives` (and `Scene::labels`).
-    pub prim: u32,
+    /// The entry of `Scene::primitives` (and `Scene::labels`).
+    pub prim: PrimId,
     pub outline: Outline,
 }
 
@@ -37,7 +38,7 @@ pub fn flat(p: Vec3) -> Vec2 {
 pub fn slice(scene: &Scene, h: f32) -> Vec<SliceItem> {
     let mut items = Vec::new();
     for (i, p) in scene.primitives.iter().enumerate() {
-        let prim = i as u32;
+        let prim = PrimId(i as u32);
         let mut push = |outline| items.push(SliceItem { prim, outline });
         match &p.shape {
             Shape::Sphere(s) => {
@@ -207,8 +208,9 @@ mod tests {
              [[objects]]\ntype = \"plane\"\nnormal = [1, 0, 0]\noffset = -3\nmaterial = \"m\"\n",
         );
         let items = slice(&s, 0.0);
-        let of =
-            |p: u32| items.iter().filter(|i| i.prim == p).map(|i| i.outline).collect::<Vec<_>>();
+        let of = |p: u32| {
+            items.iter().filter(|i| i.prim == PrimId(p)).map(|i| i.outline).collect::<Vec<_>>()
+        };
         assert_eq!(of(0).len(), 4, "a box cut through its sides is a rectangle");
         let [Outline::Segment(a, b)] = of(1)[..] else { panic!("{:?}", of(1)) };
         assert_eq!(

@@ -13,6 +13,7 @@
 
 use crate::distribution::Distribution2D;
 use crate::geometry::Shape;
+use crate::ids::PrimId;
 use crate::math::{Rgb, Vec3};
 use crate::texture::Sky;
 use crate::texture::sky::{sky_direction, sky_uv};
@@ -42,7 +43,7 @@ pub enum Light {
     /// The emissive primitive `prim` (its shape copied here so the light samples it
     /// without the scene), shining `radiance` from its front, or both sides.
     Area {
-        prim: u32,
+        prim: PrimId,
         shape: Shape,
         radiance: Rgb,
         two_sided: bool,
@@ -314,7 +315,7 @@ mod tests {
         let quad =
             crate::geometry::Quad::new(Vec3::new(-1.0, 2.0, -1.0), Vec3::Z * 2.0, Vec3::X * 2.0);
         let light = Light::Area {
-            prim: 0,
+            prim: PrimId(0),
             shape: Shape::Quad(quad.unwrap()),
             radiance: Rgb::splat(3.0),
             two_sided: false,

@@ -2,6 +2,7 @@
 //! pixel inspector lists. Recording is a generic parameter of the integrator, so the
 //! render path (with [`NoLog`]) compiles to the same code as if it did not exist.
 
+use crate::ids::{MaterialId, PrimId};
 use crate::math::{Ray, Vec3};
 
 /// What a segment was cast for.
@@ -16,10 +17,10 @@ pub enum RayKind {
 /// Where a segment ended on a surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentHit {
-    /// Index of the primitive (see `Scene::labels`).
-    pub prim: u32,
-    /// Index of its material.
-    pub material: u32,
+    /// The primitive (see `Scene::labels`).
+    pub prim: PrimId,
+    /// Its material.
+    pub material: MaterialId,
     pub p: Vec3,
     /// Unit geometric normal, on the side the ray arrived from.
     pub n: Vec3,

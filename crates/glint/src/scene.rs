@@ -8,6 +8,7 @@
 use crate::accel::{Bvh, SpherePackets};
 use crate::desc::{SceneDesc, SceneError};
 use crate::geometry::{Hit, NO_PART, Plane, Shape, SurfacePoint};
+use crate::ids::{MaterialId, PrimId};
 use crate::light::{Light, SkyLight};
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
@@ -18,11 +19,11 @@ use crate::texture::Sky;
 /// handful of spheres stay on it.
 pub const BVH_MIN_PRIMITIVES: usize = 8;
 
-/// One object: its geometry and the index of its material.
+/// One object: its geometry and its material.
 #[derive(Clone, Debug)]
 pub struct Primitive {
     pub shape: Shape,
-    pub material: u32,
+    pub material: MaterialId,
 }
 
 /// The surface a ray starts from, so the scene can leave it out: a ray cannot hit the flat
@@ -33,8 +34,8 @@ pub struct Primitive {
 /// is many flat triangles: a ray leaving one skips only that triangle ([`Hit::part`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Leaving {
-    /// Index of the primitive, or `u32::MAX` for a camera ray.
-    pub prim: u32,
+    /// The primitive, or [`PrimId::NONE`] for a camera ray.
+    pub prim: PrimId,
     /// Whether the ray goes into the primitive (against its outward normal).
     pub inward: bool,
     /// The part of the primitive the ray leaves: a mesh's triangle slot, else 0.
@@ -43,20 +44,20 @@ pub struct Leaving {
 
 impl Leaving {
     /// A ray that starts on no surface.
-    pub const NOTHING: Leaving = Leaving { prim: u32::MAX, inward: false, part: NO_PART };
+    pub const NOTHING: Leaving = Leaving { prim: PrimId::NONE, inward: false, part: NO_PART };
 }
 
 /// A ray's closest hit: which primitive, and where on it.
 #[derive(Clone, Copy, Debug)]
 pub struct PrimHit {
-    pub prim: u32,
+    pub prim: PrimId,
     pub hit: Hit,
 }
 
 /// Everything about a hit that shading needs, computed once for the winning hit.
 #[derive(Clone, Copy, Debug)]
 pub struct Interaction {
-    pub prim: u32,
+    pub prim: PrimId,
     pub hit: Hit,
     pub surface: SurfacePoint,
 }
@@ -77,9 +78,9 @@ pub struct Scene {
     /// The spheres, tested four at a time.
     spheres: SpherePackets,
     /// The planes, unbounded, apart from the rest so their test is a tight loop.
-    planes: Vec<(u32, Plane)>,
+    planes: Vec<(PrimId, Plane)>,
     /// Indices of every primitive that is neither a sphere nor a plane.
-    others: Vec<u32>,
+    others: Vec<PrimId>,
     /// The environment of `[sky]`; `None` leaves `background_color`.
     pub sky: Option<Sky>,
     /// The radiance of rays that leave a scene without a sky (`[render] background`).
@@ -98,7 +99,7 @@ struct SceneBvh {
     /// Its `order` holds primitive indices, so a leaf slot names a primitive directly.
     bvh: Bvh,
     /// Primitives without bounds (planes), tested one by one before the tree.
-    unbounded: Vec<u32>,
+    unbounded: Vec<PrimId>,
 }
 
 impl Scene {
@@ -119,11 +120,11 @@ impl Scene {
     ) -> Scene {
         for (i, p) in primitives.iter().enumerate() {
             if let Some(Material::Emissive { radiance, two_sided }) =
-                materials.get(p.material as usize)
+                materials.get(p.material.index())
                 && p.shape.is_sampleable()
             {
                 lights.push(Light::Area {
-                    prim: i as u32,
+                    prim: PrimId(i as u32),
                     shape: p.shape.clone(),
                     radiance: *radiance,
                     two_sided: *two_sided,
@@ -139,14 +140,13 @@ impl Scene {
             .iter()
             .enumerate()
             .filter_map(|(i, p)| match &p.shape {
-                Shape::Plane(plane) => Some((i as u32, plane.clone())),
+                Shape::Plane(plane) => Some((PrimId(i as u32), plane.clone())),
                 _ => None,
             })
             .collect();
         let others = (0..primitives.len() as u32)
-            .filter(|&i| {
-                !matches!(primitives[i as usize].shape, Shape::Sphere(_) | Shape::Plane(_))
-            })
+            .map(PrimId)
+            .filter(|&i| !matches!(primitives[i.index()].shape, Shape::Sphere(_) | Shape::Plane(_)))
             .collect();
         let bounded = primitives.iter().filter(|p| p.shape.bounds().is_some()).count();
         let mut scene = Scene {
@@ -210,7 +210,7 @@ impl Scene {
                         bounds.push(b);
                         index.push(i as u32);
                     }
-                    None => unbounded.push(i as u32),
+                    None => unbounded.push(PrimId(i as u32)),
                 }
             }
             let mut bvh = Bvh::build(&bounds);
@@ -230,8 +230,8 @@ impl Scene {
 
     /// Primitive `i`'s hit, leaving out the surface the ray starts from.
     #[inline(always)]
-    fn hit_prim(&self, i: u32, ray: &Ray, t_max: f32, from: Leaving) -> Option<Hit> {
-        let shape = &self.primitives[i as usize].shape;
+    fn hit_prim(&self, i: PrimId, ray: &Ray, t_max: f32, from: Leaving) -> Option<Hit> {
+        let shape = &self.primitives[i.index()].shape;
         if i != from.prim {
             return shape.intersect(ray, t_max);
         }
@@ -243,8 +243,8 @@ impl Scene {
 
     /// Whether primitive `i` blocks the ray, leaving out the surface it starts from.
     #[inline(always)]
-    fn blocks(&self, i: u32, ray: &Ray, t_max: f32, from: Leaving) -> bool {
-        let shape = &self.primitives[i as usize].shape;
+    fn blocks(&self, i: PrimId, ray: &Ray, t_max: f32, from: Leaving) -> bool {
+        let shape = &self.primitives[i.index()].shape;
         let skip = if i == from.prim { from.part } else { NO_PART };
         match shape {
             Shape::Mesh(m) => m.occluded(ray, t_max, skip),
@@ -283,7 +283,7 @@ impl Scene {
         }
         if let Some(bvh) = accel {
             bvh.intersect(ray, t_max, |slot, t_max| {
-                let i = bvh.order[slot as usize];
+                let i = PrimId(bvh.order[slot as usize]);
                 let hit = self.hit_prim(i, ray, t_max, from)?;
                 best = Some(PrimHit { prim: i, hit });
                 Some(hit.t)
@@ -299,7 +299,7 @@ impl Scene {
             Some(a) => {
                 a.unbounded.iter().any(|&i| self.blocks(i, ray, t_max, from))
                     || a.bvh.occluded(ray, t_max, |slot, t_max| {
-                        self.blocks(a.bvh.order[slot as usize], ray, t_max, from)
+                        self.blocks(PrimId(a.bvh.order[slot as usize]), ray, t_max, from)
                     })
             }
             None => {
@@ -319,9 +319,9 @@ impl Scene {
     /// that most hits never use. Elsewhere `uv`, `dpdu` and `dpdv` are zero.
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: PrimHit) -> Interaction {
-        let prim = &self.primitives[hit.prim as usize];
+        let prim = &self.primitives[hit.prim.index()];
         let mut surface = prim.shape.surface_geometry(ray, &hit.hit);
-        let material = self.materials.get(prim.material as usize);
+        let material = self.materials.get(prim.material.index());
         if material.is_some_and(|m| m.needs_uv() || m.normal_map().is_some()) {
             let (uv, dpdu, dpdv) = prim.shape.uv_frame(&surface, &hit.hit);
             surface = surface.with_uv(uv, dpdu, dpdv);

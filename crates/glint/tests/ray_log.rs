@@ -31,11 +31,11 @@ fn a_mirror_pixel_logs_camera_shadow_and_reflected_rays_with_their_hits() {
     assert_eq!(kinds, [RayKind::Camera, RayKind::Reflected, RayKind::Shadow, RayKind::Shadow]);
     let [camera, reflected, lit, blocked] = &log.segments[..] else { unreachable!() };
     assert!((camera.t - 4.0).abs() < 1e-5);
-    assert_eq!(camera.hit.unwrap().prim, 0);
+    assert_eq!(camera.hit.unwrap().prim, glint::ids::PrimId(0));
     assert_eq!(reflected.parent, Some(0));
     // From the mirror at z = -4 to the sphere's near side at z = 2.
     assert!((reflected.t - 6.0).abs() < 1e-4);
-    assert_eq!(reflected.hit.unwrap().prim, 1);
+    assert_eq!(reflected.hit.unwrap().prim, glint::ids::PrimId(1));
     assert!((reflected.hit.unwrap().n - v(0.0, 0.0, -1.0)).length() < 1e-5);
     // The light at z = 1 is in plain view of the sphere's front; the ray to the light at
     // (2, 0, -2) passes through the small sphere at (1, 0, 0).
@@ -45,7 +45,7 @@ fn a_mirror_pixel_logs_camera_shadow_and_reflected_rays_with_their_hits() {
     assert_eq!(blocked.parent, Some(1));
     assert_eq!(blocked.light, Some(1));
     assert!(blocked.blocked());
-    assert_eq!(blocked.hit.unwrap().prim, 2);
+    assert_eq!(blocked.hit.unwrap().prim, glint::ids::PrimId(2));
     // Logging does not change the answer.
     let mut counters = Default::default();
     let mut rng = glint::sampling::SampleStream::new(0, (1, 1), 0);

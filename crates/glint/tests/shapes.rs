@@ -42,7 +42,8 @@ fn a_ray_leaving_the_torus_across_its_hole_meets_its_far_side() {
         .object(torus(v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 2.0, 0.5), "d");
     let scene = glint::Scene::build(&b.desc).unwrap();
     // From the inner equator at x = 1.5, outward (into the hole), toward -x.
-    let from = Leaving { prim: 0, inward: false, part: glint::geometry::NO_PART };
+    let from =
+        Leaving { prim: glint::ids::PrimId(0), inward: false, part: glint::geometry::NO_PART };
     let ray = Ray::new(v(1.5, 0.0, 0.0), v(-1.0, 0.0, 0.0));
     let hit = scene.intersect(&ray, f32::INFINITY, from).expect("the far side");
     assert_rel(hit.hit.t, 3.0, 1e-5);
@@ -52,7 +53,8 @@ fn a_ray_leaving_the_torus_across_its_hole_meets_its_far_side() {
     let ray = Ray::new(v(2.5, 0.0, 0.0), v(1.0, 0.0, 0.0));
     assert!(scene.intersect(&ray, f32::INFINITY, from).is_none());
     // Inward from the outer equator: the exit at the inner one.
-    let into = Leaving { prim: 0, inward: true, part: glint::geometry::NO_PART };
+    let into =
+        Leaving { prim: glint::ids::PrimId(0), inward: true, part: glint::geometry::NO_PART };
     let ray = Ray::new(v(2.5, 0.0, 0.0), v(-1.0, 0.0, 0.0));
     assert_rel(scene.intersect(&ray, f32::INFINITY, into).unwrap().hit.t, 1.0, 1e-5);
 }

@@ -4,6 +4,7 @@
 //! spheres, and this is their hot loop.
 
 use crate::geometry::{Hit, Sphere};
+use crate::ids::PrimId;
 use crate::math::Ray;
 use crate::scene::{Leaving, PrimHit};
 use glam::{BVec4A, Vec4};
@@ -85,7 +86,7 @@ impl SpherePackets {
     /// The packet and lane of the sphere a ray leaves, or `(usize::MAX, 0)`.
     #[inline(always)]
     fn leaving_slot(&self, from: Leaving) -> (usize, usize) {
-        match self.slot_of.get(from.prim as usize) {
+        match self.slot_of.get(from.prim.index()) {
             Some(&slot) if slot != u32::MAX => (slot as usize / LANES, slot as usize % LANES),
             _ => (usize::MAX, 0),
         }
@@ -145,7 +146,7 @@ impl SpherePackets {
             let nearest = candidates.min_element();
             let lane = candidates.cmpeq(Vec4::splat(nearest)).bitmask().trailing_zeros() as usize;
             *t_max = nearest;
-            *best = Some(PrimHit { prim: p.prim[lane], hit: Hit::at(nearest) });
+            *best = Some(PrimHit { prim: PrimId(p.prim[lane]), hit: Hit::at(nearest) });
         }
     }
 
@@ -227,7 +228,7 @@ mod tests {
             match (expected, best) {
                 (None, None) => {}
                 (Some((i, te)), Some(b)) => {
-                    assert_eq!(i, b.prim);
+                    assert_eq!(PrimId(i), b.prim);
                     assert!((te - b.hit.t).abs() <= 1e-5 * te.max(1.0), "{te} vs {}", b.hit.t);
                 }
                 (e, b) => panic!("scalar {e:?}, packet {b:?} for {ray:?}"),
@@ -242,16 +243,30 @@ mod tests {
         let packets = SpherePackets::new([(5, &s)]);
         let out = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::Z);
         let (mut t, mut best) = (f32::INFINITY, None);
-        packets.intersect(&out, &mut t, Leaving { prim: 5, inward: false, part: 0 }, &mut best);
+        packets.intersect(
+            &out,
+            &mut t,
+            Leaving { prim: PrimId(5), inward: false, part: 0 },
+            &mut best,
+        );
         assert!(best.is_none());
         assert!(!packets.occluded(
             &out,
             f32::INFINITY,
-            Leaving { prim: 5, inward: false, part: 0 }
+            Leaving { prim: PrimId(5), inward: false, part: 0 }
         ));
         let into = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::NEG_Z);
-        packets.intersect(&into, &mut t, Leaving { prim: 5, inward: true, part: 0 }, &mut best);
+        packets.intersect(
+            &into,
+            &mut t,
+            Leaving { prim: PrimId(5), inward: true, part: 0 },
+            &mut best,
+        );
         assert!((best.unwrap().hit.t - 2.0).abs() < 1e-6);
-        assert!(packets.occluded(&into, f32::INFINITY, Leaving { prim: 5, inward: true, part: 0 }));
+        assert!(packets.occluded(
+            &into,
+            f32::INFINITY,
+            Leaving { prim: PrimId(5), inward: true, part: 0 }
+        ));
     }
 }

@@ -11,6 +11,7 @@ use crate::desc::{FractalKind, Origin, SceneDesc, SceneError, ShapeDesc};
 use crate::geometry::{
     AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
 };
+use crate::ids::MaterialId;
 use crate::material::Material;
 use crate::obj::ObjFileError;
 use crate::scene::Primitive;
@@ -68,7 +69,7 @@ pub(super) fn build(
                 primitives.push(Primitive {
                     shape: Shape::Mesh(Arc::new(mesh)),
                     // Lazily: an overridden mesh carries u32::MAX.
-                    material: own.unwrap_or_else(|| base + m),
+                    material: MaterialId(own.unwrap_or_else(|| base + m)),
                 });
                 labels.push(format!("objects[{}] (mesh {label})", o.index));
             }
@@ -133,7 +134,7 @@ pub(super) fn build(
             desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
                 at("material", &format!("names no material: \"{}\"", obj.material))
             })?;
-        primitives.push(Primitive { shape, material: material as u32 });
+        primitives.push(Primitive { shape, material: MaterialId(material as u32) });
         labels.push(format!("objects[{}] ({kind})", o.index));
     }
 

@@ -20,6 +20,7 @@ use crate::accel::Bvh;
 use crate::camera::Camera;
 use crate::desc::RenderDesc;
 use crate::geometry::{Hit, RayTri, Shape};
+use crate::ids::PrimId;
 use crate::integrator::{Counters, Integrator};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampling::SampleStream;
@@ -85,22 +86,22 @@ pub struct CostCounter {
     bvh: Option<Bvh>,
     /// The primitives tested one by one: the unbounded ones beside a BVH, all of them
     /// without one.
-    linear: Vec<u32>,
+    linear: Vec<PrimId>,
 }
 
 impl CostCounter {
     /// The counter for `scene`.
     pub fn new(scene: &Scene) -> CostCounter {
-        let all = 0..scene.primitives.len() as u32;
+        let all = (0..scene.primitives.len() as u32).map(PrimId);
         if !scene.has_bvh() {
             return CostCounter { bvh: None, linear: all.collect() };
         }
         let (mut bounds, mut index, mut linear) = (Vec::new(), Vec::new(), Vec::new());
         for i in all {
-            match scene.primitives[i as usize].shape.bounds() {
+            match scene.primitives[i.index()].shape.bounds() {
                 Some(b) => {
                     bounds.push(b);
-                    index.push(i);
+                    index.push(i.0);
                 }
                 None => linear.push(i),
             }
@@ -126,7 +127,7 @@ impl CostCounter {
         }
         if let Some(bvh) = &self.bvh {
             bvh.intersect(ray, t_max, |slot, t_max| {
-                let i = bvh.order[slot as usize];
+                let i = PrimId(bvh.order[slot as usize]);
                 let hit = prim_hit(scene, i, ray, t_max, &mut cost)?;
                 best = Some(PrimHit { prim: i, hit });
                 Some(hit.t)
@@ -137,8 +138,14 @@ impl CostCounter {
 }
 
 /// Primitive `i`'s closest hit within `(0, t_max)`, counting its tests into `cost`.
-fn prim_hit(scene: &Scene, i: u32, ray: &Ray, t_max: f32, cost: &mut TraversalCost) -> Option<Hit> {
-    match &scene.primitives[i as usize].shape {
+fn prim_hit(
+    scene: &Scene,
+    i: PrimId,
+    ray: &Ray,
+    t_max: f32,
+    cost: &mut TraversalCost,
+) -> Option<Hit> {
+    match &scene.primitives[i.index()].shape {
         // The mesh's own query with a counting leaf: `Mesh::intersect` is exactly this
         // loop over its BVH with the watertight test.
         Shape::Mesh(mesh) => {
@@ -404,7 +411,7 @@ mod tests {
         let ray = Ray::new(Vec3::new(-2.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = counter.intersect(&scene, &ray);
         assert_eq!(cost, TraversalCost { prims: 5, nodes: None });
-        assert_eq!(hit.map(|h| h.prim), Some(0));
+        assert_eq!(hit.map(|h| h.prim), Some(PrimId(0)));
         assert!((hit.unwrap().hit.t - 4.6).abs() < 1e-5);
     }
 
@@ -446,7 +453,7 @@ mod tests {
         let scene_tri = scene(&text);
         let tri = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = CostCounter::new(&scene_tri).intersect(&scene_tri, &tri);
-        assert_eq!((hit.map(|h| h.prim), cost.prims), (Some(0), 1));
+        assert_eq!((hit.map(|h| h.prim), cost.prims), (Some(PrimId(0)), 1));
 
         let mesh = crate::geometry::Mesh::from_triangles(&[
             [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)],
@@ -456,7 +463,7 @@ mod tests {
         scene_mesh.primitives[0].shape = Shape::Mesh(std::sync::Arc::new(mesh));
         let counter = CostCounter::new(&scene_mesh);
         let (hit, cost) = counter.intersect(&scene_mesh, &tri);
-        assert_eq!((hit.map(|h| h.prim), cost.prims), (Some(0), 2));
+        assert_eq!((hit.map(|h| h.prim), cost.prims), (Some(PrimId(0)), 2));
         let want = scene_mesh.intersect(&tri, f32::INFINITY, Leaving::NOTHING);
         assert_eq!(hit.map(|h| (h.prim, h.hit)), want.map(|h| (h.prim, h.hit)));
         let miss = Ray::new(Vec3::new(3.0, 0.0, 5.0), Vec3::NEG_Z);

@@ -78,7 +78,7 @@ pub(crate) fn log_shadow<O: Observer>(
         let n = if it.surface.ng.dot(shadow.d) < 0.0 { it.surface.ng } else { -it.surface.ng };
         SegmentHit {
             prim: it.prim,
-            material: scene.primitives[it.prim as usize].material,
+            material: scene.primitives[it.prim.index()].material,
             p: it.surface.p,
             n,
         }

@@ -112,7 +112,7 @@ fn trace<O: Observer>(
         };
         let s = Surface::new(scene, &ray, hit, cone);
         let id = if O::ENABLED {
-            let material = scene.primitives[s.it.prim as usize].material;
+            let material = scene.primitives[s.it.prim.index()].material;
             let seg_hit = SegmentHit { prim: s.it.prim, material, p: s.it.surface.p, n: s.ng };
             Some(log.ray(RaySegment::new(kind, parent, &ray, s.it.hit.t, Some(seg_hit))))
         } else {
@@ -123,7 +123,7 @@ fn trace<O: Observer>(
         }
         let material = s.material(scene);
         if let Some(le) = material.emission(s.front) {
-            let shape = &scene.primitives[s.it.prim as usize].shape;
+            let shape = &scene.primitives[s.it.prim.index()].shape;
             let weight = match arrival {
                 Arrival::Bsdf { p, pdf } if shape.is_sampleable() => {
                     power_heuristic(pdf, shape.pdf(p, s.it.surface.p, s.it.surface.ng))

@@ -47,7 +47,7 @@ impl Surface {
     /// The material of the primitive hit.
     #[inline]
     pub fn material<'a>(&self, scene: &'a Scene) -> &'a Material {
-        &scene.materials[scene.primitives[self.it.prim as usize].material as usize]
+        &scene.materials[scene.primitives[self.it.prim.index()].material.index()]
     }
 
     /// The BSDF here; `None` on an emitter.

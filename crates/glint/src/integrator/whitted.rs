@@ -187,7 +187,7 @@ impl<O: Observer> Walk<'_, O> {
         };
         let s = Surface::new(scene, ray, hit, task.cone);
         let id = if O::ENABLED {
-            let material = scene.primitives[s.it.prim as usize].material;
+            let material = scene.primitives[s.it.prim.index()].material;
             let seg_hit = SegmentHit { prim: s.it.prim, material, p: s.it.surface.p, n: s.ng };
             let seg = RaySegment::new(task.kind, task.parent, ray, s.it.hit.t, Some(seg_hit));
             Some(self.log.ray(seg))

@@ -27,6 +27,7 @@
 use crate::camera::Camera;
 #[cfg(doc)]
 use crate::geometry::SurfacePoint;
+use crate::ids::MaterialId;
 use crate::math::{Frame, Rgb, Vec3};
 use crate::scene::{Interaction, Scene};
 use glam::Vec2;
@@ -105,8 +106,8 @@ impl Scene {
     /// `cone`) for its material's textures, each computed only if one of them needs it.
     #[inline]
     pub fn tex_coord(&self, it: &Interaction, d: Vec3, cone: Cone) -> TexCoord {
-        let prim = &self.primitives[it.prim as usize];
-        let material = &self.materials[prim.material as usize];
+        let prim = &self.primitives[it.prim.index()];
+        let material = &self.materials[prim.material.index()];
         let normal_map = self.normal_map(prim.material);
         if !material.needs_uv() && normal_map.is_none() {
             return TexCoord::default();
@@ -125,8 +126,8 @@ impl Scene {
 
     /// The normal map of material `material`, if it has one.
     #[inline]
-    pub fn normal_map(&self, material: u32) -> Option<&crate::texture::Texture> {
-        self.materials.get(material as usize).and_then(|m| m.normal_map())
+    pub fn normal_map(&self, material: MaterialId) -> Option<&crate::texture::Texture> {
+        self.materials.get(material.index()).and_then(|m| m.normal_map())
     }
 
     /// The shading normal at `it`: `n` (the geometric normal turned toward `wo`), tilted by
@@ -135,7 +136,7 @@ impl Scene {
     /// from behind.
     #[inline]
     pub fn shading_normal(&self, it: &Interaction, tc: &TexCoord, n: Vec3, wo: Vec3) -> Vec3 {
-        let prim = &self.primitives[it.prim as usize];
+        let prim = &self.primitives[it.prim.index()];
         let Some(map) = self.normal_map(prim.material) else {
             return n;
         };
@@ -232,7 +233,7 @@ mod tests {
         use crate::scene::Primitive;
         let material = crate::material::Material::Diffuse { albedo, normal_map };
         Scene::assemble(
-            vec![Primitive { shape, material: 0 }],
+            vec![Primitive { shape, material: MaterialId(0) }],
             vec![material],
             vec![],
             vec!["test".into()],
@@ -317,7 +318,7 @@ mod tests {
             Texture::Constant(Rgb::ONE),
             Some(Texture::Constant(Rgb::new(1.0, 0.5, 1.0))),
         );
-        let it = Interaction { prim: 0, hit: h, surface: sp };
+        let it = Interaction { prim: crate::ids::PrimId(0), hit: h, surface: sp };
         let tc = scene.tex_coord(&it, ray.d, Cone::default());
         let n = scene.shading_normal(&it, &tc, sp.ng, -ray.d);
         assert!((n - expected).length() < 0.02, "{name}: normal {n}, expected {expected}");
