@@ -1,5 +1,5 @@
 //! The ids of the scene's tables: [`PrimId`] names an entry of `Scene::primitives`,
-//! [`MaterialId`] one of `Scene::materials`. Each is a `u32` newtype, `repr(transparent)`
+//! [`MaterialId`] one of `Scene::materials`, [`TextureId`] one of `Scene::textures`. Each is a `u32` newtype, `repr(transparent)`
 //! so a table of them is laid out as a table of `u32` (for GPU buffers), and distinct
 //! types so a material index can no longer be passed where a primitive is meant.
 //!
@@ -39,6 +39,12 @@ id!(
 id!(
     /// An entry of `Scene::materials`.
     MaterialId
+);
+
+id!(
+    /// An entry of `Scene::textures`: every colour a material reads (a constant colour
+    /// included) and every normal map.
+    TextureId
 );
 
 impl PrimId {

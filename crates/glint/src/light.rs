@@ -10,6 +10,15 @@
 //! [`Sky::sampling_table`]) by a piecewise-constant 2D distribution over the
 //! equirectangular (u, v), with the `sin(theta)` factor of the map's area on the sphere
 //! (pbrt-v4's `ImageInfiniteLight`): `pdf(w) = pdf(u, v) / (2 pi^2 sin(theta))`.
+//!
+//! # Adding a light
+//!
+//! 1. A variant of [`Light`] with its parameters; a light that is a primitive names it by
+//!    [`PrimId`] (as [`Light::Area`] does), so the path tracer can weigh a hit on it.
+//! 2. One arm in `sample_li` and `pdf_li` here (the compiler lists them), and in the
+//!    Whitted integrator's choice of which lights it samples.
+//! 3. Its parser entry (`desc/parse.rs`) and build step (`build/lights.rs`), and the
+//!    viewer's drawing of it (`crates/glint-view/src/scene2d.rs`).
 
 use crate::distribution::Distribution2D;
 use crate::geometry::Shape;

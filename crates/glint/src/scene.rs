@@ -12,7 +12,7 @@ use crate::ids::{MaterialId, PrimId};
 use crate::light::{Light, SkyLight};
 use crate::material::Material;
 use crate::math::{Ray, Rgb, Vec3};
-use crate::texture::Sky;
+use crate::texture::{Sky, Texture};
 
 /// Above this many bounded primitives the scene is searched through a BVH; below it a
 /// plain loop (with the spheres four at a time) is faster, and the lecture's scenes of a
@@ -67,6 +67,10 @@ pub struct Interaction {
 pub struct Scene {
     pub primitives: Vec<Primitive>,
     pub materials: Vec<Material>,
+    /// Every texture the materials read, by [`crate::ids::TextureId`]: the file's
+    /// `[[textures]]` first (in file order), then constant colours, normal maps and the
+    /// textures of model files as the materials are built.
+    pub textures: Vec<Texture>,
     /// Every light: the file's point, spot and directional lights in order, then one area
     /// light per emissive primitive that can be sampled (in primitive order), then the sky
     /// (see [`Scene::set_sky`]).
@@ -115,6 +119,7 @@ impl Scene {
     pub fn assemble(
         primitives: Vec<Primitive>,
         materials: Vec<Material>,
+        textures: Vec<Texture>,
         mut lights: Vec<Light>,
         labels: Vec<String>,
     ) -> Scene {
@@ -152,6 +157,7 @@ impl Scene {
         let mut scene = Scene {
             primitives,
             materials,
+            textures,
             lights,
             sky_light: None,
             labels,
@@ -322,7 +328,7 @@ impl Scene {
         let prim = &self.primitives[hit.prim.index()];
         let mut surface = prim.shape.surface_geometry(ray, &hit.hit);
         let material = self.materials.get(prim.material.index());
-        if material.is_some_and(|m| m.needs_uv() || m.normal_map().is_some()) {
+        if material.is_some_and(|m| m.needs_uv(&self.textures) || m.normal_map().is_some()) {
             let (uv, dpdu, dpdv) = prim.shape.uv_frame(&surface, &hit.hit);
             surface = surface.with_uv(uv, dpdu, dpdv);
         }

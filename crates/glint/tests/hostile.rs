@@ -102,8 +102,11 @@ fn textures_naming_one_file_share_one_decoded_image() {
         .materials
         .iter()
         .map(|m| match m {
-            Material::Diffuse { albedo: Texture::Image(t), .. } => t.mip.base(),
-            other => panic!("not an image texture: {other:?}"),
+            Material::Diffuse { albedo, .. } => match &scene.textures[albedo.index()] {
+                Texture::Image(t) => t.mip.base(),
+                other => panic!("not an image texture: {other:?}"),
+            },
+            other => panic!("not diffuse: {other:?}"),
         })
         .collect();
     assert!(images[0].shares_texels_with(images[1]) && images[0].shares_texels_with(images[2]));
@@ -111,7 +114,8 @@ fn textures_naming_one_file_share_one_decoded_image() {
     assert_eq!(images[0].texel_bytes(), 256 * 128 * 12);
     // A second scene naming the file while the first is alive shares it too.
     let again = Scene::build(&desc).unwrap();
-    let Material::Diffuse { albedo: Texture::Image(t), .. } = &again.materials[0] else { panic!() };
+    let Material::Diffuse { albedo, .. } = &again.materials[0] else { panic!() };
+    let Texture::Image(t) = &again.textures[albedo.index()] else { panic!() };
     assert!(t.mip.base().shares_texels_with(images[0]));
 }
 

@@ -7,8 +7,10 @@
 //! glint cannot yet read per texel (metallic-roughness, emissive, transmission) enter as
 //! their mean (`docs/assets.md` lists what is approximate).
 
+use super::materials::add_texture;
 use crate::asset::{Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform};
 use crate::geometry::{Mesh, MeshTransform};
+use crate::ids::TextureId;
 use crate::material::{Material, MetalLobe, RoughDielectricLobe};
 use crate::math::{Rgb, Vec3};
 use crate::obj::{Corner, NONE, ObjMesh};
@@ -124,7 +126,13 @@ impl Images {
 /// `metallic` and `roughness` are the factors times the mean of their texture channels
 /// (B and G). The normal map is kept on the materials that take one (diffuse, phong,
 /// mirror, metal); glass and emitters are shaded without it.
-fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
+/// Its textures are added to `textures`, the scene's texture table.
+fn map_material(
+    asset: &Asset,
+    m: &AssetMaterial,
+    images: &mut Images,
+    textures: &mut Vec<Texture>,
+) -> Material {
     let mr = m.metallic_roughness_texture.as_ref().and_then(|r| asset.images.get(r.image));
     let metallic = m.metallic * mr.map_or(1.0, |i| channel_mean(i, 2, Use::Data));
     let roughness = m.roughness * mr.map_or(1.0, |i| channel_mean(i, 1, Use::Data));
@@ -133,14 +141,19 @@ fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Materi
             .as_ref()
             .and_then(|r| asset.images.get(r.image))
             .map_or(1.0, |i| channel_mean(i, 0, Use::Data));
-    let normal_map =
-        m.normal_texture.as_ref().and_then(|r| images.normal_map(asset, r, m.normal_scale));
+    let normal_map = m
+        .normal_texture
+        .as_ref()
+        .and_then(|r| images.normal_map(asset, r, m.normal_scale))
+        .map(|t| add_texture(textures, t));
     let base = m.base_color.truncate();
-    let mut base_color = || -> Texture {
-        m.base_color_texture
+    let mut base_color = || -> TextureId {
+        let t = m
+            .base_color_texture
             .as_ref()
             .and_then(|r| images.texture(asset, r, Rgb::from(base), Use::Color))
-            .unwrap_or(Texture::Constant(Rgb::from(base)))
+            .unwrap_or(Texture::Constant(Rgb::from(base)));
+        add_texture(textures, t)
     };
     let emissive = match m.emissive_texture.as_ref().and_then(|r| asset.images.get(r.image)) {
         None => m.emissive,
@@ -187,11 +200,13 @@ fn uv_transform(m: Option<&AssetMaterial>) -> UvTransform {
 /// The asset as glint meshes and materials, every vertex then placed by `transform` (the
 /// scene object's own scale, rotate_y and translate). `override_material`: when the
 /// scene object names a material, the asset's materials are not converted and every mesh
-/// gets `u32::MAX` (the caller substitutes its own index).
+/// gets `u32::MAX` (the caller substitutes its own index). The materials' textures are
+/// added to `textures`, the scene's texture table.
 pub(super) fn to_glint(
     asset: &Asset,
     transform: &MeshTransform,
     override_material: bool,
+    textures: &mut Vec<Texture>,
 ) -> GlintParts {
     let mut parts = GlintParts::default();
     let mut images = Images::default();
@@ -199,7 +214,7 @@ pub(super) fn to_glint(
     let uses_default = asset.meshes.iter().any(|m| m.materials.contains(&DEFAULT_MATERIAL));
     if !override_material {
         for m in asset.materials.iter().chain(uses_default.then_some(&default)) {
-            parts.materials.push(map_material(asset, m, &mut images));
+            parts.materials.push(map_material(asset, m, &mut images, textures));
         }
     }
     let default_index = asset.materials.len() as u32;

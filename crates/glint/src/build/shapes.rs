@@ -15,15 +15,17 @@ use crate::ids::MaterialId;
 use crate::material::Material;
 use crate::obj::ObjFileError;
 use crate::scene::Primitive;
+use crate::texture::Texture;
 use std::path::Path;
 use std::sync::Arc;
 
 /// The primitives in file order, and a label for each (`objects[i] (type)`); the materials
-/// of model files are appended to `materials`.
+/// of model files are appended to `materials`, their textures to `textures`.
 pub(super) fn build(
     desc: &SceneDesc,
     dir: &Path,
     materials: &mut Vec<Material>,
+    textures: &mut Vec<Texture>,
 ) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
     let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
     let mut objs = ObjCache::default();
@@ -62,7 +64,7 @@ pub(super) fn build(
                 )? as u32)
             };
             let transform = MeshTransform { scale, rotate_y, translate };
-            let parts = to_glint(&asset, &transform, own.is_some());
+            let parts = to_glint(&asset, &transform, own.is_some(), textures);
             let base = materials.len() as u32;
             materials.extend(parts.materials);
             for (mesh, m, label) in parts.meshes {

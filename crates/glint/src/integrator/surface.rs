@@ -53,7 +53,7 @@ impl Surface {
     /// The BSDF here; `None` on an emitter.
     #[inline]
     pub fn bsdf(&self, scene: &Scene) -> Option<Bsdf> {
-        self.material(scene).bsdf(self.frame, &self.tc, self.front)
+        self.material(scene).bsdf(&scene.textures, self.frame, &self.tc, self.front)
     }
 
     /// The direction to trace for a sampled reflection `wi`: a normal map can tilt the

@@ -17,8 +17,11 @@
 //!    `eval(wo, wi)`, `pdf(wo, wi)` and `sample(wo, ...)`, all in the local frame.
 //! 2. One arm in each of [`Lobe::eval`], [`Lobe::pdf`], [`Lobe::sample_local`] and
 //!    [`Lobe::is_delta`] (the compiler lists them; nothing falls through to Lambert).
-//! 3. Its `Material` variant and the arm of [`super::Material::bsdf`] that reads its
-//!    textures into the lobe; `Material::needs_uv`/`needs_footprint` for its textures.
+//! 3. Its `Material` variant, each texture a [`crate::ids::TextureId`] into the scene's
+//!    one table `Scene::textures` (`build/materials.rs` adds constant colours and normal
+//!    maps to it with `add_texture`; a named `[[textures]]` entry `i` is `TextureId(i)`),
+//!    and the arm of [`super::Material::bsdf`] that reads them through the table into the
+//!    lobe; `Material::colour` (behind `needs_uv`/`needs_footprint`) for its texture.
 //! 4. Tests: `super::chi2::check_lobe` (sampling against the pdf) and
 //!    `super::chi2::furnace` (energy) on a few (wo, parameter) pairs.
 //!

@@ -1,5 +1,6 @@
 //! Materials, and what they do to light at a hit: [`Material::bsdf`] reads a material's
-//! textures at a surface point into a [`Bsdf`] (see `bsdf.rs` for the conventions and
+//! textures (through the scene's texture table, by [`TextureId`]) at a surface point into
+//! a [`Bsdf`] (see `bsdf.rs` for the conventions and
 //! for how a lobe is added); emission and the medium inside a dielectric are asked of the
 //! material directly.
 
@@ -13,26 +14,30 @@ pub use bsdf::{Bsdf, BsdfSample, DeltaBranch, Lobe};
 pub use fresnel::{fresnel_dielectric, reflect, refract};
 pub use microfacet::{MetalLobe, RoughDielectricLobe};
 
+use crate::ids::TextureId;
 use crate::math::{Frame, Rgb};
 use crate::texture::{TexCoord, Texture};
 
+/// A material. Its colours and normal maps are [`TextureId`]s into `Scene::textures`
+/// (one table for all of them, so a GPU port uploads one texture buffer); the methods
+/// that read them take that table.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {
     Diffuse {
-        albedo: Texture,
+        albedo: TextureId,
         /// A tangent-space normal map (see `texture/footprint.rs`), read without sRGB.
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     /// Energy-normalised Phong: `albedo / pi + specular * (n + 2) / (2 pi) * cos(alpha)^n`.
     Phong {
-        albedo: Texture,
+        albedo: TextureId,
         specular: Rgb,
         exponent: f32,
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     Mirror {
-        reflectance: Texture,
-        normal_map: Option<Texture>,
+        reflectance: TextureId,
+        normal_map: Option<TextureId>,
     },
     /// `ior` relative to the outside (vacuum); `absorption` per unit length inside.
     Dielectric {
@@ -47,9 +52,9 @@ pub enum Material {
     /// makes roughness 0 a [`Material::Mirror`]; a delta `lobe` built in code is read as
     /// the mirror too.
     Metal {
-        reflectance: Texture,
+        reflectance: TextureId,
         lobe: MetalLobe,
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     /// `"rough_dielectric"` (1.1): a GGX interface (Walter et al. 2007), `lobe.ior`
     /// relative to the outside, nothing absorbed inside. Roughness 0 is built as
@@ -61,24 +66,30 @@ pub enum Material {
 
 impl Material {
     /// The BSDF at a surface point: `frame` is the shading frame (`z` on the side of `wo`),
-    /// `tc` where the textures are read, `front` whether `wo` is on the geometric front
-    /// (which decides the side a dielectric is entered from). `None` for an emitter, which
-    /// scatters nothing.
-    pub fn bsdf(&self, frame: Frame, tc: &TexCoord, front: bool) -> Option<Bsdf> {
+    /// `tc` where the textures are read (`textures` is the scene's texture table), `front`
+    /// whether `wo` is on the geometric front (which decides the side a dielectric is
+    /// entered from). `None` for an emitter, which scatters nothing.
+    #[inline]
+    pub fn bsdf(
+        &self,
+        textures: &[Texture],
+        frame: Frame,
+        tc: &TexCoord,
+        front: bool,
+    ) -> Option<Bsdf> {
+        let eval = |id: &TextureId| textures[id.index()].eval_at(tc);
         let lobe = match self {
-            Material::Diffuse { albedo, .. } => Lobe::Lambert { albedo: albedo.eval_at(tc) },
+            Material::Diffuse { albedo, .. } => Lobe::Lambert { albedo: eval(albedo) },
             Material::Phong { albedo, specular, exponent, .. } => {
-                Lobe::Phong { albedo: albedo.eval_at(tc), specular: *specular, exponent: *exponent }
+                Lobe::Phong { albedo: eval(albedo), specular: *specular, exponent: *exponent }
             }
-            Material::Mirror { reflectance, .. } => {
-                Lobe::Mirror { reflectance: reflectance.eval_at(tc) }
-            }
+            Material::Mirror { reflectance, .. } => Lobe::Mirror { reflectance: eval(reflectance) },
             // Entering from the front (outside, vacuum) or leaving from the back.
             Material::Dielectric { ior, .. } => {
                 Lobe::Dielectric { eta: if front { *ior } else { 1.0 / *ior } }
             }
             Material::Metal { reflectance, lobe, .. } => {
-                let reflectance = reflectance.eval_at(tc);
+                let reflectance = eval(reflectance);
                 if lobe.is_delta() {
                     Lobe::Mirror { reflectance }
                 } else {
@@ -130,12 +141,12 @@ impl Material {
     }
 
     /// The material's normal map, if it has one.
-    pub fn normal_map(&self) -> Option<&Texture> {
+    pub fn normal_map(&self) -> Option<TextureId> {
         match self {
             Material::Diffuse { normal_map, .. }
             | Material::Phong { normal_map, .. }
             | Material::Mirror { normal_map, .. }
-            | Material::Metal { normal_map, .. } => normal_map.as_ref(),
+            | Material::Metal { normal_map, .. } => *normal_map,
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => None,
@@ -143,9 +154,9 @@ impl Material {
     }
 
     /// The diffuse albedo texture of a material that gathers direct light.
-    pub fn albedo(&self) -> Option<&Texture> {
+    pub fn albedo(&self) -> Option<TextureId> {
         match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(albedo),
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(*albedo),
             Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Emissive { .. }
@@ -154,31 +165,28 @@ impl Material {
         }
     }
 
-    /// Whether any texture of this material needs the ray footprint (a trilinear image).
-    pub fn needs_footprint(&self) -> bool {
+    /// The colour texture the BSDF reads, if any (the normal map aside).
+    fn colour(&self) -> Option<TextureId> {
         match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
-                albedo.needs_footprint()
-            }
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => Some(*albedo),
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                reflectance.needs_footprint()
+                Some(*reflectance)
             }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => false,
+            | Material::RoughDielectric { .. } => None,
         }
     }
 
-    /// Whether any texture of this material reads (u, v).
-    pub fn needs_uv(&self) -> bool {
-        match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
-            Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                reflectance.needs_uv()
-            }
-            Material::Dielectric { .. }
-            | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => false,
-        }
+    /// Whether any colour texture of this material (in `textures`, the scene's table)
+    /// needs the ray footprint (a trilinear image).
+    pub fn needs_footprint(&self, textures: &[Texture]) -> bool {
+        self.colour().and_then(|id| textures.get(id.index())).is_some_and(Texture::needs_footprint)
+    }
+
+    /// Whether any colour texture of this material (in `textures`) reads (u, v).
+    #[inline]
+    pub fn needs_uv(&self, textures: &[Texture]) -> bool {
+        self.colour().and_then(|id| textures.get(id.index())).is_some_and(Texture::needs_uv)
     }
 }

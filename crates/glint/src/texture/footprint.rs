@@ -109,12 +109,12 @@ impl Scene {
         let prim = &self.primitives[it.prim.index()];
         let material = &self.materials[prim.material.index()];
         let normal_map = self.normal_map(prim.material);
-        if !material.needs_uv() && normal_map.is_none() {
+        if !material.needs_uv(&self.textures) && normal_map.is_none() {
             return TexCoord::default();
         }
         let uv = it.surface.uv;
-        let needs_width =
-            material.needs_footprint() || normal_map.is_some_and(|m| m.needs_footprint());
+        let needs_width = material.needs_footprint(&self.textures)
+            || normal_map.is_some_and(|m| m.needs_footprint());
         let width = if needs_width {
             let cos = d.dot(it.surface.ng).abs().max(MIN_COS);
             cone.width_at(it.hit.t) * it.surface.uv_density() / cos
@@ -127,7 +127,10 @@ impl Scene {
     /// The normal map of material `material`, if it has one.
     #[inline]
     pub fn normal_map(&self, material: MaterialId) -> Option<&crate::texture::Texture> {
-        self.materials.get(material.index()).and_then(|m| m.normal_map())
+        self.materials
+            .get(material.index())
+            .and_then(|m| m.normal_map())
+            .and_then(|id| self.textures.get(id.index()))
     }
 
     /// The shading normal at `it`: `n` (the geometric normal turned toward `wo`), tilted by
@@ -230,11 +233,17 @@ mod tests {
 
     /// A scene of one primitive of diffuse material with an optional normal map.
     fn one_shape_scene(shape: Shape, albedo: Texture, normal_map: Option<Texture>) -> Scene {
+        use crate::ids::TextureId;
         use crate::scene::Primitive;
-        let material = crate::material::Material::Diffuse { albedo, normal_map };
+        // The table: the albedo, then the normal map if there is one.
+        let normal_map_id = normal_map.is_some().then_some(TextureId(1));
+        let textures = std::iter::once(albedo).chain(normal_map).collect();
+        let material =
+            crate::material::Material::Diffuse { albedo: TextureId(0), normal_map: normal_map_id };
         Scene::assemble(
             vec![Primitive { shape, material: MaterialId(0) }],
             vec![material],
+            textures,
             vec![],
             vec!["test".into()],
         )
