@@ -14,6 +14,7 @@ use crate::slice;
 use crate::text::Canvas;
 use crate::watch::{FileWatch, POLL};
 use glam::Vec2;
+use glint::build::SceneNames;
 use glint::camera::Camera;
 use glint::desc::{IntegratorKind, RenderDesc, SceneDesc};
 use glint::integrator::debug::DebugMode;
@@ -61,6 +62,8 @@ pub struct Viewer {
     watch: Option<FileWatch>,
     desc: SceneDesc,
     scene: Arc<Scene>,
+    /// The primitives' names, for the inspector (the builder's, beside the scene).
+    names: SceneNames,
     /// Material names by index, for the inspector.
     materials: Vec<String>,
     renderer: Renderer,
@@ -103,7 +106,7 @@ impl Viewer {
     /// on `threads` threads (every core for `None`).
     pub fn new(path: Option<&Path>, threads: Option<usize>) -> Result<Viewer, Error> {
         let desc = read(path)?;
-        let scene = build(&desc)?;
+        let (scene, names) = build(&desc)?;
         let renderer = Renderer::new(threads)?;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(renderer.threads()).build()?;
         let controller = Controller::new(&desc.camera, speed_for(&scene, &desc));
@@ -117,6 +120,7 @@ impl Viewer {
             camera: Camera::new(&desc.camera, LEVELS[0], LEVELS[0]),
             desc,
             scene: Arc::new(scene),
+            names,
             renderer,
             pool,
             controller,
@@ -213,7 +217,7 @@ impl Viewer {
                     let camera = self.full_camera();
                     let tree = rays::pick(&self.scene, &camera, &self.settings, x as u32, y as u32);
                     // The whole listing goes to stdout too: the window shows what fits.
-                    for line in rays::listing(&tree, &self.scene.labels, &self.materials) {
+                    for line in rays::listing(&tree, &self.names, &self.materials) {
                         println!("{line}");
                     }
                     self.panel.set_picked(Some(tree));
@@ -450,7 +454,7 @@ impl Viewer {
         let listing = self
             .panel
             .picked()
-            .map(|tree| rays::listing(tree, &self.scene.labels, &self.materials))
+            .map(|tree| rays::listing(tree, &self.names, &self.materials))
             .unwrap_or_default();
         Overlay {
             stats,
@@ -471,7 +475,7 @@ impl Viewer {
     /// scene stays.
     pub fn reload(&mut self, path: &Path) {
         match read(Some(path)).and_then(|desc| Ok((build(&desc)?, desc))) {
-            Ok((scene, desc)) => {
+            Ok(((scene, names), desc)) => {
                 // A camera edited in the file moves the view there; otherwise the
                 // user's camera stays where it is.
                 if desc.camera != self.desc.camera {
@@ -488,6 +492,7 @@ impl Viewer {
                 self.materials = desc.materials.iter().map(|m| m.name.clone()).collect();
                 self.desc = desc;
                 self.scene = Arc::new(scene);
+                self.names = names;
                 self.error = None;
                 self.panel.set_picked(None);
                 self.restart();
@@ -542,12 +547,12 @@ fn read(path: Option<&Path>) -> Result<SceneDesc, Error> {
 }
 
 /// The scene at the 3D view's 512x512: what `glint render --width 512 --height 512`
-/// renders.
-fn build(desc: &SceneDesc) -> Result<Scene, Error> {
+/// renders, and its primitives' names.
+fn build(desc: &SceneDesc) -> Result<(Scene, SceneNames), Error> {
     let mut desc = desc.clone();
     desc.render.width = PANEL;
     desc.render.height = PANEL;
-    Ok(Scene::build(&desc)?)
+    Ok(glint::build::build_named(&desc)?)
 }
 
 /// Walking speed: a third of the scene's size per second.

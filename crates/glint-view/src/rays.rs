@@ -3,6 +3,7 @@
 //! is made of.
 
 use glam::Vec2;
+use glint::build::SceneNames;
 use glint::camera::Camera;
 use glint::camera_sample::camera_sample;
 use glint::desc::RenderDesc;
@@ -80,10 +81,10 @@ pub fn kind_name(kind: RayKind) -> &'static str {
 }
 
 /// The text listing of a tree: two lines per ray, each at most 64 characters (the width
-/// of the 3D view in 8-pixel glyphs). `labels` names primitives, `materials` materials.
-pub fn listing(tree: &PixelTree, labels: &[String], materials: &[String]) -> Vec<String> {
+/// of the 3D view in 8-pixel glyphs). `names` names primitives, `materials` materials.
+pub fn listing(tree: &PixelTree, names: &SceneNames, materials: &[String]) -> Vec<String> {
     let v = |p: glint::math::Vec3| format!("({:.2},{:.2},{:.2})", p.x, p.y, p.z);
-    let label = |i: PrimId| labels.get(i.index()).map_or("?", String::as_str).to_owned();
+    let label = |i: PrimId| names.prim(i).to_owned();
     let material = |i: MaterialId| materials.get(i.index()).map_or("?", String::as_str).to_owned();
     let mut lines = vec![format!(
         "pixel ({:.1}, {:.1}): {} rays, radiance ({:.3},{:.3},{:.3})",
@@ -176,7 +177,9 @@ mod tests {
             assert!(s.parent.is_none_or(|p| p < i));
             assert!((s.dir.length() - 1.0).abs() < 1e-5);
         }
-        let lines = listing(&tree, &scene.labels, &[]);
+        let desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
+        let (_, names) = glint::build::build_named(&desc).unwrap();
+        let lines = listing(&tree, &names, &[]);
         assert_eq!(lines.len(), 1 + 2 * segs.len());
         let label = format!("hit objects[{glass}] (sphere)");
         assert!(lines[2].contains(&label), "{lines:?}");

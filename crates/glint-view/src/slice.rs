@@ -21,7 +21,7 @@ pub enum Outline {
 /// One outline and the primitive it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SliceItem {
-    /// The entry of `Scene::primitives` (and `Scene::labels`).
+    /// The entry of `Scene::primitives` (and of the builder's `SceneNames`).
     pub prim: PrimId,
     pub outline: Outline,
 }

@@ -17,7 +17,7 @@ pub enum RayKind {
 /// Where a segment ended on a surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentHit {
-    /// The primitive (see `Scene::labels`).
+    /// The primitive (its name: `glint::build::SceneNames::prim`).
     pub prim: PrimId,
     /// Its material.
     pub material: MaterialId,

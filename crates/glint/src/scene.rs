@@ -77,8 +77,6 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Index in `lights` of the sky's light, if there is one.
     sky_light: Option<usize>,
-    /// `objects[i] (type)` for each primitive, for messages and ray inspection.
-    pub labels: Vec<String>,
     /// The spheres, tested four at a time.
     spheres: SpherePackets,
     /// The planes, unbounded, apart from the rest so their test is a tight loop.
@@ -121,7 +119,6 @@ impl Scene {
         materials: Vec<Material>,
         textures: Vec<Texture>,
         mut lights: Vec<Light>,
-        labels: Vec<String>,
     ) -> Scene {
         for (i, p) in primitives.iter().enumerate() {
             if let Some(Material::Emissive { radiance, two_sided }) =
@@ -160,7 +157,6 @@ impl Scene {
             textures,
             lights,
             sky_light: None,
-            labels,
             spheres,
             planes,
             others,

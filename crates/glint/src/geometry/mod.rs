@@ -24,8 +24,8 @@
 //! 3. One entry in the parser's shape table (`desc/parse.rs`, with its [`crate::desc`]
 //!    `ShapeDesc` variant) and its build step in the scene builder (`build/shapes.rs`:
 //!    a `Primitive { shape, material }` with the object's [`crate::ids::MaterialId`]; its
-//!    place in `Scene::primitives` is its [`crate::ids::PrimId`], and its label goes in
-//!    the same place of `Scene::labels`).
+//!    place in `Scene::primitives` is its [`crate::ids::PrimId`], and its name goes in
+//!    the same place of the builder's `SceneNames`).
 //! 4. The viewer's slice of it (`crates/glint-view/src/slice.rs`), so the 2D view draws it.
 
 mod aabox;

@@ -245,7 +245,6 @@ mod tests {
             vec![material],
             textures,
             vec![],
-            vec!["test".into()],
         )
     }
 
