@@ -3,9 +3,11 @@
 //! is made of.
 
 use glam::Vec2;
+use glint::build::SceneNames;
 use glint::camera::Camera;
 use glint::camera_sample::camera_sample;
 use glint::desc::RenderDesc;
+use glint::ids::{MaterialId, PrimId};
 use glint::math::Rgb;
 use glint::ray_log::{RayKind, RayLog, RaySegment};
 use glint::sampling::SampleStream;
@@ -79,11 +81,11 @@ pub fn kind_name(kind: RayKind) -> &'static str {
 }
 
 /// The text listing of a tree: two lines per ray, each at most 64 characters (the width
-/// of the 3D view in 8-pixel glyphs). `labels` names primitives, `materials` materials.
-pub fn listing(tree: &PixelTree, labels: &[String], materials: &[String]) -> Vec<String> {
+/// of the 3D view in 8-pixel glyphs). `names` names primitives, `materials` materials.
+pub fn listing(tree: &PixelTree, names: &SceneNames, materials: &[String]) -> Vec<String> {
     let v = |p: glint::math::Vec3| format!("({:.2},{:.2},{:.2})", p.x, p.y, p.z);
-    let label = |i: u32| labels.get(i as usize).map_or("?", String::as_str).to_owned();
-    let material = |i: u32| materials.get(i as usize).map_or("?", String::as_str).to_owned();
+    let label = |i: PrimId| names.prim(i).to_owned();
+    let material = |i: MaterialId| materials.get(i.index()).map_or("?", String::as_str).to_owned();
     let mut lines = vec![format!(
         "pixel ({:.1}, {:.1}): {} rays, radiance ({:.3},{:.3},{:.3})",
         tree.x,
@@ -146,11 +148,11 @@ mod tests {
             .primitives
             .iter()
             .enumerate()
-            .find_map(|(i, p)| match (&p.shape, &scene.materials[p.material as usize]) {
+            .find_map(|(i, p)| match (&p.shape, &scene.materials[p.material.index()]) {
                 (
                     glint::geometry::Shape::Sphere(s),
                     glint::material::Material::Dielectric { .. },
-                ) => Some((i as u32, s.center, s.radius)),
+                ) => Some((PrimId(i as u32), s.center, s.radius)),
                 _ => None,
             })
             .expect("the default scene has a glass sphere");
@@ -175,7 +177,9 @@ mod tests {
             assert!(s.parent.is_none_or(|p| p < i));
             assert!((s.dir.length() - 1.0).abs() < 1e-5);
         }
-        let lines = listing(&tree, &scene.labels, &[]);
+        let desc = parse_str(glint::DEFAULT_SCENE, "default.toml".as_ref()).unwrap();
+        let (_, names) = glint::build::build_named(&desc).unwrap();
+        let lines = listing(&tree, &names, &[]);
         assert_eq!(lines.len(), 1 + 2 * segs.len());
         let label = format!("hit objects[{glass}] (sphere)");
         assert!(lines[2].contains(&label), "{lines:?}");
@@ -191,7 +195,7 @@ mod tests {
         let tree = pick(&scene, cam, &settings, px, py);
         let kinds: Vec<_> = tree.log.segments.iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [RayKind::Camera, RayKind::Shadow, RayKind::Shadow]);
-        assert_eq!(tree.log.segments[0].hit.unwrap().prim, 1);
+        assert_eq!(tree.log.segments[0].hit.unwrap().prim, PrimId(1));
         let lights: Vec<_> = tree.log.segments[1..].iter().map(|s| s.light).collect();
         assert_eq!(lights, [Some(0), Some(1)]);
         // Each shadow ray that is not blocked ends at its light.

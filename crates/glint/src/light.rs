@@ -10,9 +10,19 @@
 //! [`Sky::sampling_table`]) by a piecewise-constant 2D distribution over the
 //! equirectangular (u, v), with the `sin(theta)` factor of the map's area on the sphere
 //! (pbrt-v4's `ImageInfiniteLight`): `pdf(w) = pdf(u, v) / (2 pi^2 sin(theta))`.
+//!
+//! # Adding a light
+//!
+//! 1. A variant of [`Light`] with its parameters; a light that is a primitive names it by
+//!    [`PrimId`] (as [`Light::Area`] does), so the path tracer can weigh a hit on it.
+//! 2. One arm in `sample_li` and `pdf_li` here (the compiler lists them), and in the
+//!    Whitted integrator's choice of which lights it samples.
+//! 3. Its parser entry (`desc/parse.rs`) and build step (`build/lights.rs`), and the
+//!    viewer's drawing of it (`crates/glint-view/src/scene2d.rs`).
 
 use crate::distribution::Distribution2D;
 use crate::geometry::Shape;
+use crate::ids::PrimId;
 use crate::math::{Rgb, Vec3};
 use crate::texture::Sky;
 use crate::texture::sky::{sky_direction, sky_uv};
@@ -42,7 +52,7 @@ pub enum Light {
     /// The emissive primitive `prim` (its shape copied here so the light samples it
     /// without the scene), shining `radiance` from its front, or both sides.
     Area {
-        prim: u32,
+        prim: PrimId,
         shape: Shape,
         radiance: Rgb,
         two_sided: bool,
@@ -321,7 +331,7 @@ mod tests {
         let quad =
             crate::geometry::Quad::new(Vec3::new(-1.0, 2.0, -1.0), Vec3::Z * 2.0, Vec3::X * 2.0);
         let light = Light::Area {
-            prim: 0,
+            prim: PrimId(0),
             shape: Shape::Quad(quad.unwrap()),
             radiance: Rgb::splat(3.0),
             two_sided: false,

@@ -201,13 +201,13 @@ fn the_image_is_bit_identical_on_one_and_two_threads() {
 
 #[test]
 fn non_finite_radiance_is_replaced_and_counted() {
-    // A finite but enormous intensity overflows to infinity at the surface.
+    // The parser refuses what could overflow, but a description built in code can still
+    // carry an infinite radiance, which every camera ray here sees.
     let film_and_stats = {
         let b = Builder::new(4, 4)
             .camera(v(0.0, 1.0, 0.0), v(0.0, 0.0, 0.0), v(0.0, 0.0, -1.0), 30.0)
-            .diffuse("d", Rgb::splat(0.5))
-            .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "d")
-            .light(LightDesc::Point { position: v(0.0, 0.5, 0.0), intensity: Rgb::splat(3e38) });
+            .emissive("e", Rgb::splat(f32::INFINITY))
+            .object(ShapeDesc::Plane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }, "e");
         let scene = glint::Scene::build(&b.desc).unwrap();
         glint::render(
             &scene,

@@ -9,10 +9,12 @@
 //! (`docs/assets.md` lists what is approximate). MASK materials give their meshes an
 //! alpha cut-out.
 
+use super::materials::add_texture;
 use crate::asset::{
     AlphaMode, Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform,
 };
 use crate::geometry::{AlphaMask, Mesh, MeshTransform};
+use crate::ids::TextureId;
 use crate::material::{Material, MetalLobe, RoughDielectricLobe};
 use crate::math::{Rgb, Vec3};
 use crate::obj::{Corner, NONE, ObjMesh};
@@ -119,19 +121,23 @@ impl Images {
 /// metal/dielectric mix read per texel: the base colour texture times its factor, and
 /// the metallic-roughness texture with `(1, roughnessFactor, metallicFactor)` multiplied
 /// into its (R, G, B). An MTL material keeps the classic mapping of [`map_classic`].
-fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
+/// Its textures are added to `textures`, the scene's texture table.
+fn map_material(
+    asset: &Asset,
+    m: &AssetMaterial,
+    images: &mut Images,
+    textures: &mut Vec<Texture>,
+) -> Material {
     // Emitters and glass are decided as the classic mapping decides them (emission and
     // transmission still enter as their textures' means).
-    let classic = map_classic(asset, m, images);
-    let emitter_or_glass = matches!(
-        classic,
-        Material::Emissive { .. } | Material::Dielectric { .. } | Material::RoughDielectric { .. }
-    );
-    if m.from_mtl || emitter_or_glass {
-        return classic;
+    if m.from_mtl || emission(asset, m).max_element() > 0.0 || transmission(asset, m) >= 0.5 {
+        return map_classic(asset, m, images, textures);
     }
-    let normal_map =
-        m.normal_texture.as_ref().and_then(|r| images.normal_map(asset, r, m.normal_scale));
+    let normal_map = m
+        .normal_texture
+        .as_ref()
+        .and_then(|r| images.normal_map(asset, r, m.normal_scale))
+        .map(|t| add_texture(textures, t));
     let base = Rgb::from(m.base_color.truncate());
     let base_color = m
         .base_color_texture
@@ -144,7 +150,36 @@ fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Materi
         .as_ref()
         .and_then(|r| images.texture(asset, r, factors, Use::Data))
         .unwrap_or(Texture::Constant(Rgb::new(0.0, m.roughness, m.metallic)));
-    Material::GltfPbr { base_color, metallic_roughness, ior: m.ior, normal_map }
+    Material::GltfPbr {
+        base_color: add_texture(textures, base_color),
+        metallic_roughness: add_texture(textures, metallic_roughness),
+        ior: m.ior,
+        normal_map,
+    }
+}
+
+/// The emitted radiance: the emissive factor times the mean of the emissive texture.
+fn emission(asset: &Asset, m: &AssetMaterial) -> Rgb {
+    match m.emissive_texture.as_ref().and_then(|r| asset.images.get(r.image)) {
+        None => m.emissive,
+        Some(img) => {
+            m.emissive
+                * Rgb::new(
+                    channel_mean(img, 0, Use::Color),
+                    channel_mean(img, 1, Use::Color),
+                    channel_mean(img, 2, Use::Color),
+                )
+        }
+    }
+}
+
+/// The transmission factor times the mean of the transmission texture.
+fn transmission(asset: &Asset, m: &AssetMaterial) -> f32 {
+    m.transmission
+        * m.transmission_texture
+            .as_ref()
+            .and_then(|r| asset.images.get(r.image))
+            .map_or(1.0, |i| channel_mean(i, 0, Use::Data))
 }
 
 /// An emitter, a transmissive glTF material or an MTL material as one of glint's
@@ -162,45 +197,45 @@ fn map_material(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Materi
 ///
 /// `metallic` and `roughness` are the factors times the mean of their texture channels
 /// (B and G). The normal map is kept on the materials that take one (diffuse, phong,
-/// mirror, metal); glass and emitters are shaded without it.
-fn map_classic(asset: &Asset, m: &AssetMaterial, images: &mut Images) -> Material {
+/// mirror, metal); glass and emitters are shaded without it. Its textures are added to
+/// `textures`, the scene's texture table.
+fn map_classic(
+    asset: &Asset,
+    m: &AssetMaterial,
+    images: &mut Images,
+    textures: &mut Vec<Texture>,
+) -> Material {
     let mr = m.metallic_roughness_texture.as_ref().and_then(|r| asset.images.get(r.image));
     let metallic = m.metallic * mr.map_or(1.0, |i| channel_mean(i, 2, Use::Data));
     let roughness = m.roughness * mr.map_or(1.0, |i| channel_mean(i, 1, Use::Data));
-    let transmission = m.transmission
-        * m.transmission_texture
-            .as_ref()
-            .and_then(|r| asset.images.get(r.image))
-            .map_or(1.0, |i| channel_mean(i, 0, Use::Data));
-    let normal_map =
-        m.normal_texture.as_ref().and_then(|r| images.normal_map(asset, r, m.normal_scale));
-    let base = m.base_color.truncate();
-    let mut base_color = || -> Texture {
-        m.base_color_texture
-            .as_ref()
-            .and_then(|r| images.texture(asset, r, Rgb::from(base), Use::Color))
-            .unwrap_or(Texture::Constant(Rgb::from(base)))
-    };
-    let emissive = match m.emissive_texture.as_ref().and_then(|r| asset.images.get(r.image)) {
-        None => m.emissive,
-        Some(img) => {
-            m.emissive
-                * Rgb::new(
-                    channel_mean(img, 0, Use::Color),
-                    channel_mean(img, 1, Use::Color),
-                    channel_mean(img, 2, Use::Color),
-                )
-        }
-    };
+    let transmission = transmission(asset, m);
+    let emissive = emission(asset, m);
     if emissive.max_element() > 0.0 {
-        Material::Emissive { radiance: emissive, two_sided: m.double_sided }
-    } else if transmission >= 0.5 {
-        if roughness == 0.0 {
+        return Material::Emissive { radiance: emissive, two_sided: m.double_sided };
+    }
+    if transmission >= 0.5 {
+        return if roughness == 0.0 {
             Material::Dielectric { ior: m.ior, absorption: Rgb::ZERO }
         } else {
             Material::RoughDielectric { lobe: RoughDielectricLobe::new(m.ior, roughness) }
-        }
-    } else if metallic >= 0.5 {
+        };
+    }
+    // Only the materials that reflect take their textures into the table.
+    let normal_map = m
+        .normal_texture
+        .as_ref()
+        .and_then(|r| images.normal_map(asset, r, m.normal_scale))
+        .map(|t| add_texture(textures, t));
+    let base = m.base_color.truncate();
+    let mut base_color = || -> TextureId {
+        let t = m
+            .base_color_texture
+            .as_ref()
+            .and_then(|r| images.texture(asset, r, Rgb::from(base), Use::Color))
+            .unwrap_or(Texture::Constant(Rgb::from(base)));
+        add_texture(textures, t)
+    };
+    if metallic >= 0.5 {
         let reflectance = base_color();
         if roughness == 0.0 {
             Material::Mirror { reflectance, normal_map }
@@ -258,11 +293,13 @@ fn uv_transform(m: Option<&AssetMaterial>) -> UvTransform {
 /// The asset as glint meshes and materials, every vertex then placed by `transform` (the
 /// scene object's own scale, rotate_y and translate). `override_material`: when the
 /// scene object names a material, the asset's materials are not converted and every mesh
-/// gets `u32::MAX` (the caller substitutes its own index).
+/// gets `u32::MAX` (the caller substitutes its own index). The materials' textures are
+/// added to `textures`, the scene's texture table.
 pub(super) fn to_glint(
     asset: &Asset,
     transform: &MeshTransform,
     override_material: bool,
+    textures: &mut Vec<Texture>,
 ) -> GlintParts {
     let mut parts = GlintParts::default();
     let mut images = Images::default();
@@ -273,7 +310,7 @@ pub(super) fn to_glint(
     let mut masks = Vec::new();
     if !override_material {
         for m in asset.materials.iter().chain(uses_default.then_some(&default)) {
-            parts.materials.push(map_material(asset, m, &mut images));
+            parts.materials.push(map_material(asset, m, &mut images, textures));
             masks.push(alpha_mask(asset, m));
         }
     }
@@ -372,11 +409,12 @@ mod tests {
             images: vec![image],
             ..Asset::default()
         };
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false);
+        let mut textures = Vec::new();
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
         let frame = Frame::from_z(Vec3::Z);
         let lobe_at = |u: f32| {
             let tc = TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
-            parts.materials[0].bsdf(frame, &tc, true).unwrap().lobe
+            parts.materials[0].bsdf(&textures, frame, &tc, true).unwrap().lobe
         };
         for (u, metallic, g) in [(0.25, 0.5, 0.25f32), (0.75, 0.0, 0.75)] {
             let Lobe::GltfPbr(l) = lobe_at(u) else { panic!("{:?}", lobe_at(u)) };

@@ -12,20 +12,23 @@ use crate::desc::{FractalKind, Origin, SceneDesc, SceneError, ShapeDesc};
 use crate::geometry::{
     AaBox, Cylinder, Fractal, Mesh, MeshTransform, Plane, Quad, Shape, Sphere, Torus, Triangle,
 };
+use crate::ids::MaterialId;
 use crate::limits::MeshBudget;
 use crate::material::Material;
 use crate::obj::{ObjFileError, ObjMesh};
 use crate::scene::Primitive;
+use crate::texture::Texture;
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
 
 /// The primitives in file order, and a label for each (`objects[i] (type)`); the materials
-/// of model files are appended to `materials`.
+/// of model files are appended to `materials`, their textures to `textures`.
 pub(super) fn build(
     desc: &SceneDesc,
     dir: &Path,
     materials: &mut Vec<Material>,
+    textures: &mut Vec<Texture>,
 ) -> Result<(Vec<Primitive>, Vec<String>), SceneError> {
     let err = |line: u32, message: String| SceneError::new(&desc.file, line, message);
     let mut objs = ObjCache::default();
@@ -65,14 +68,14 @@ pub(super) fn build(
                 )? as u32)
             };
             let transform = MeshTransform { scale, rotate_y, translate };
-            let parts = to_glint(&asset, &transform, own.is_some());
+            let parts = to_glint(&asset, &transform, own.is_some(), textures);
             let base = materials.len() as u32;
             materials.extend(parts.materials);
             for (mesh, m, label) in parts.meshes {
                 primitives.push(Primitive {
                     shape: Shape::Mesh(Arc::new(mesh)),
                     // Lazily: an overridden mesh carries u32::MAX.
-                    material: own.unwrap_or_else(|| base + m),
+                    material: MaterialId(own.unwrap_or_else(|| base + m)),
                 });
                 labels.push(format!("objects[{}] (mesh {label})", o.index));
             }
@@ -137,7 +140,7 @@ pub(super) fn build(
             desc.materials.iter().position(|m| m.name == obj.material).ok_or_else(|| {
                 at("material", &format!("names no material: \"{}\"", obj.material))
             })?;
-        primitives.push(Primitive { shape, material: material as u32 });
+        primitives.push(Primitive { shape, material: MaterialId(material as u32) });
         labels.push(format!("objects[{}] ({kind})", o.index));
     }
 

@@ -47,13 +47,13 @@ impl Surface {
     /// The material of the primitive hit.
     #[inline]
     pub fn material<'a>(&self, scene: &'a Scene) -> &'a Material {
-        &scene.materials[scene.primitives[self.it.prim as usize].material as usize]
+        &scene.materials[scene.primitives[self.it.prim.index()].material.index()]
     }
 
     /// The BSDF here; `None` on an emitter.
     #[inline]
     pub fn bsdf(&self, scene: &Scene) -> Option<Bsdf> {
-        self.material(scene).bsdf(self.frame, &self.tc, self.front)
+        self.material(scene).bsdf(&scene.textures, self.frame, &self.tc, self.front)
     }
 
     /// The direction to trace for a sampled reflection `wi`: a normal map can tilt the

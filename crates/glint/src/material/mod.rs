@@ -1,5 +1,6 @@
 //! Materials, and what they do to light at a hit: [`Material::bsdf`] reads a material's
-//! textures at a surface point into a [`Bsdf`] (see `bsdf.rs` for the conventions and
+//! textures (through the scene's texture table, by [`TextureId`]) at a surface point into
+//! a [`Bsdf`] (see `bsdf.rs` for the conventions and
 //! for how a lobe is added); emission and the medium inside a dielectric are asked of the
 //! material directly.
 
@@ -15,26 +16,30 @@ pub use fresnel::{fresnel_dielectric, reflect, refract};
 pub use gltf_pbr::GltfPbrLobe;
 pub use microfacet::{MetalLobe, RoughDielectricLobe};
 
+use crate::ids::TextureId;
 use crate::math::{Frame, Rgb};
 use crate::texture::{TexCoord, Texture};
 
+/// A material. Its colours and normal maps are [`TextureId`]s into `Scene::textures`
+/// (one table for all of them, so a GPU port uploads one texture buffer); the methods
+/// that read them take that table.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {
     Diffuse {
-        albedo: Texture,
+        albedo: TextureId,
         /// A tangent-space normal map (see `texture/footprint.rs`), read without sRGB.
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     /// Energy-normalised Phong: `albedo / pi + specular * (n + 2) / (2 pi) * cos(alpha)^n`.
     Phong {
-        albedo: Texture,
+        albedo: TextureId,
         specular: Rgb,
         exponent: f32,
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     Mirror {
-        reflectance: Texture,
-        normal_map: Option<Texture>,
+        reflectance: TextureId,
+        normal_map: Option<TextureId>,
     },
     /// `ior` relative to the outside (vacuum); `absorption` per unit length inside.
     Dielectric {
@@ -49,9 +54,9 @@ pub enum Material {
     /// makes roughness 0 a [`Material::Mirror`]; a delta `lobe` built in code is read as
     /// the mirror too.
     Metal {
-        reflectance: Texture,
+        reflectance: TextureId,
         lobe: MetalLobe,
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
     /// `"rough_dielectric"` (1.1): a GGX interface (Walter et al. 2007), `lobe.ior`
     /// relative to the outside, nothing absorbed inside. Roughness 0 is built as
@@ -63,22 +68,11 @@ pub enum Material {
     /// `metallic_roughness` holds roughness in G and metallic in B (the glTF texture's
     /// channels, its factors multiplied in), `ior` the dielectric's index.
     GltfPbr {
-        base_color: Texture,
-        metallic_roughness: Texture,
+        base_color: TextureId,
+        metallic_roughness: TextureId,
         ior: f32,
-        normal_map: Option<Texture>,
+        normal_map: Option<TextureId>,
     },
-}
-
-/// A reflectance read from its texture, within [0, 1] as pbrt-v4's materials clamp it.
-/// A scene file's constant reflectances are refused above 1 by the parser; what reaches
-/// this from elsewhere (an HDR image texel, an MTL `Kd` or glTF factor above 1) would
-/// make a surface that returns more light than it receives, and a path between two such
-/// surfaces grows without bound until it overflows `f32` (the fuzzer found it: albedo
-/// 1e18 in the path tracer gave infinite samples).
-#[inline]
-fn reflectance_at(t: &Texture, tc: &TexCoord) -> Rgb {
-    unit_clamped(t.eval_at(tc))
 }
 
 #[inline]
@@ -88,28 +82,38 @@ fn unit_clamped(c: Rgb) -> Rgb {
 
 impl Material {
     /// The BSDF at a surface point: `frame` is the shading frame (`z` on the side of `wo`),
-    /// `tc` where the textures are read, `front` whether `wo` is on the geometric front
-    /// (which decides the side a dielectric is entered from). `None` for an emitter, which
-    /// scatters nothing.
-    pub fn bsdf(&self, frame: Frame, tc: &TexCoord, front: bool) -> Option<Bsdf> {
+    /// `tc` where the textures are read (`textures` is the scene's texture table), `front`
+    /// whether `wo` is on the geometric front (which decides the side a dielectric is
+    /// entered from). `None` for an emitter, which scatters nothing.
+    #[inline]
+    pub fn bsdf(
+        &self,
+        textures: &[Texture],
+        frame: Frame,
+        tc: &TexCoord,
+        front: bool,
+    ) -> Option<Bsdf> {
+        // A reflectance read from its texture, within [0, 1] as pbrt-v4's materials clamp
+        // it. A scene file's constant reflectances are refused above 1 by the parser; what
+        // reaches this from elsewhere (an HDR image texel, an MTL `Kd` or glTF factor
+        // above 1) would make a surface that returns more light than it receives, and a
+        // path between two such surfaces grows until it overflows `f32` (the fuzzer found
+        // it: albedo 1e18 in the path tracer gave infinite samples).
+        let eval = |id: &TextureId| unit_clamped(textures[id.index()].eval_at(tc));
         let lobe = match self {
-            Material::Diffuse { albedo, .. } => {
-                Lobe::Lambert { albedo: reflectance_at(albedo, tc) }
-            }
+            Material::Diffuse { albedo, .. } => Lobe::Lambert { albedo: eval(albedo) },
             Material::Phong { albedo, specular, exponent, .. } => Lobe::Phong {
-                albedo: reflectance_at(albedo, tc),
+                albedo: eval(albedo),
                 specular: unit_clamped(*specular),
                 exponent: *exponent,
             },
-            Material::Mirror { reflectance, .. } => {
-                Lobe::Mirror { reflectance: reflectance_at(reflectance, tc) }
-            }
+            Material::Mirror { reflectance, .. } => Lobe::Mirror { reflectance: eval(reflectance) },
             // Entering from the front (outside, vacuum) or leaving from the back.
             Material::Dielectric { ior, .. } => {
                 Lobe::Dielectric { eta: if front { *ior } else { 1.0 / *ior } }
             }
             Material::Metal { reflectance, lobe, .. } => {
-                let reflectance = reflectance_at(reflectance, tc);
+                let reflectance = eval(reflectance);
                 if lobe.is_delta() {
                     Lobe::Mirror { reflectance }
                 } else {
@@ -127,8 +131,8 @@ impl Material {
             }
             Material::GltfPbr { base_color, metallic_roughness, ior, .. } => {
                 // Metallic and roughness, like the colour, are fractions in [0, 1].
-                let mr = reflectance_at(metallic_roughness, tc);
-                Lobe::GltfPbr(GltfPbrLobe::new(reflectance_at(base_color, tc), mr.z, mr.y, *ior))
+                let mr = eval(metallic_roughness);
+                Lobe::GltfPbr(GltfPbrLobe::new(eval(base_color), mr.z, mr.y, *ior))
             }
             Material::Emissive { .. } => return None,
         };
@@ -168,13 +172,13 @@ impl Material {
     }
 
     /// The material's normal map, if it has one.
-    pub fn normal_map(&self) -> Option<&Texture> {
+    pub fn normal_map(&self) -> Option<TextureId> {
         match self {
             Material::Diffuse { normal_map, .. }
             | Material::Phong { normal_map, .. }
             | Material::Mirror { normal_map, .. }
             | Material::Metal { normal_map, .. }
-            | Material::GltfPbr { normal_map, .. } => normal_map.as_ref(),
+            | Material::GltfPbr { normal_map, .. } => *normal_map,
             Material::Dielectric { .. }
             | Material::Emissive { .. }
             | Material::RoughDielectric { .. } => None,
@@ -182,11 +186,11 @@ impl Material {
     }
 
     /// The diffuse albedo texture of a material that gathers direct light.
-    pub fn albedo(&self) -> Option<&Texture> {
+    pub fn albedo(&self) -> Option<TextureId> {
         match self {
             Material::Diffuse { albedo, .. }
             | Material::Phong { albedo, .. }
-            | Material::GltfPbr { base_color: albedo, .. } => Some(albedo),
+            | Material::GltfPbr { base_color: albedo, .. } => Some(*albedo),
             Material::Mirror { .. }
             | Material::Dielectric { .. }
             | Material::Emissive { .. }
@@ -195,37 +199,41 @@ impl Material {
         }
     }
 
-    /// Whether any texture of this material needs the ray footprint (a trilinear image).
-    pub fn needs_footprint(&self) -> bool {
+    /// The textures the BSDF reads (the normal map aside): at most two, the glTF
+    /// material's colour and metallic-roughness.
+    fn colours(&self) -> [Option<TextureId>; 2] {
         match self {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
-                albedo.needs_footprint()
+                [Some(*albedo), None]
             }
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                reflectance.needs_footprint()
+                [Some(*reflectance), None]
             }
             Material::GltfPbr { base_color, metallic_roughness, .. } => {
-                base_color.needs_footprint() || metallic_roughness.needs_footprint()
+                [Some(*base_color), Some(*metallic_roughness)]
             }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => false,
+            | Material::RoughDielectric { .. } => [None, None],
         }
     }
 
-    /// Whether any texture of this material reads (u, v).
-    pub fn needs_uv(&self) -> bool {
-        match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => albedo.needs_uv(),
-            Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                reflectance.needs_uv()
-            }
-            Material::GltfPbr { base_color, metallic_roughness, .. } => {
-                base_color.needs_uv() || metallic_roughness.needs_uv()
-            }
-            Material::Dielectric { .. }
-            | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => false,
-        }
+    /// Whether a texture the BSDF of this material reads (in `textures`, the scene's
+    /// table) passes `test`.
+    #[inline]
+    fn any_colour(&self, textures: &[Texture], test: impl Fn(&Texture) -> bool) -> bool {
+        self.colours().into_iter().flatten().any(|id| textures.get(id.index()).is_some_and(&test))
+    }
+
+    /// Whether any colour texture of this material (in `textures`, the scene's table)
+    /// needs the ray footprint (a trilinear image).
+    pub fn needs_footprint(&self, textures: &[Texture]) -> bool {
+        self.any_colour(textures, Texture::needs_footprint)
+    }
+
+    /// Whether any colour texture of this material (in `textures`) reads (u, v).
+    #[inline]
+    pub fn needs_uv(&self, textures: &[Texture]) -> bool {
+        self.any_colour(textures, Texture::needs_uv)
     }
 }
