@@ -445,11 +445,7 @@ impl Viewer {
         stats.push((format!("2D view {:.2} ms   H: help", t.view2d * 1e3), GREY));
         let cost = (self.mode == Mode::Debug(DebugMode::Cost)).then_some(CostScale {
             max: self.debug.cost_max,
-            counted: if self.debug.cost_has_nodes {
-                "BVH node visits + primitive tests"
-            } else {
-                "primitive tests (BVH nodes not counted yet)"
-            },
+            counted: "BVH node visits + primitive tests",
         });
         let listing = self
             .panel

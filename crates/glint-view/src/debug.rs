@@ -51,10 +51,9 @@ pub struct DebugReport {
     pub rays: u64,
     /// Pixels the NaN check found not finite.
     pub non_finite: u64,
-    /// The cost at the top of the heat map's scale: the most any pixel cost (at least 1).
+    /// The cost at the top of the heat map's scale: the most any pixel cost (at least 1),
+    /// in BVH node visits plus primitive tests.
     pub cost_max: u32,
-    /// Whether the cost includes BVH node visits (the traversal does not report them yet).
-    pub cost_has_nodes: bool,
 }
 
 /// The integrator a setting names.
@@ -94,7 +93,6 @@ pub fn render(
                     *cost = s.cost.total();
                     r.rays += s.rays;
                     r.non_finite += u64::from(s.non_finite);
-                    r.cost_has_nodes |= s.cost.nodes.is_some();
                 }
                 r
             })
@@ -102,7 +100,6 @@ pub fn render(
                 rays: a.rays + b.rays,
                 non_finite: a.non_finite + b.non_finite,
                 cost_max: 0,
-                cost_has_nodes: a.cost_has_nodes | b.cost_has_nodes,
             })
     });
     let cost_max = costs.iter().copied().max().unwrap_or(0).max(1);
@@ -162,11 +159,11 @@ mod tests {
         let (scene, camera, settings, pool) = setup();
         let mut out = vec![Rgb::ZERO; 32 * 32];
         let r = render(&scene, &camera, &settings, DebugMode::Cost, &pool, &mut out);
-        // The default scene is below the BVH threshold: every camera ray tests every
-        // primitive, so the map is one colour, the top of the scale.
+        // The default scene is below the BVH threshold and has no mesh: every camera ray
+        // tests every primitive and visits no node, so the map is one colour, the top of
+        // the scale.
         assert!(!scene.has_bvh());
         assert_eq!(r.cost_max, scene.primitives.len() as u32);
-        assert!(!r.cost_has_nodes);
         assert!(out.iter().all(|&p| p == Rgb::ONE));
     }
 }

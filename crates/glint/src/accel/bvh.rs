@@ -12,6 +12,7 @@
 //! queries ([`Bvh::intersect`], [`Bvh::occluded`]); the ray's inverse direction is
 //! computed once per query.
 
+use super::wide::Observer;
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use glam::{BVec4A, Vec4};
 
@@ -137,8 +138,22 @@ impl Bvh {
     pub fn intersect(
         &self,
         ray: &Ray,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> f32 {
+        self.intersect_observed(ray, t_max, leaf, &mut ())
+    }
+
+    /// [`Bvh::intersect`], telling `obs` of every node it visits: each node whose box the
+    /// ray entered closer than the hit so far, and whose children or items it then tested
+    /// (a ray that misses the root visits none). `()` compiles to `intersect`.
+    #[inline]
+    pub fn intersect_observed<O: Observer>(
+        &self,
+        ray: &Ray,
         mut t_max: f32,
         mut leaf: impl FnMut(u32, f32) -> Option<f32>,
+        obs: &mut O,
     ) -> f32 {
         let Some(root) = self.nodes.first() else { return t_max };
         let (o, inv_d) = lanes(ray);
@@ -149,6 +164,7 @@ impl Bvh {
         let mut sp = 0;
         let mut node = root;
         loop {
+            obs.node();
             if node.count() > 0 {
                 for slot in node.first()..node.first() + node.count() {
                     if let Some(t) = leaf(slot, t_max) {
@@ -476,5 +492,29 @@ mod tests {
             assert_eq!(n.first() % 2, 0);
         }
         assert!(bvh.depth() <= MAX_DEPTH + 1);
+    }
+
+    #[test]
+    fn node_visits_are_counted_as_the_traversal_makes_them() {
+        use crate::accel::TraversalStats;
+        // Two unit boxes on the x axis, [0, 1] and [3, 4]: a root and two leaves.
+        let boxes = [0.0f32, 3.0]
+            .map(|x| Aabb { min: Vec3::new(x, 0.0, 0.0), max: Vec3::new(x + 1.0, 1.0, 1.0) });
+        let bvh = Bvh::build(&boxes);
+        assert_eq!(bvh.nodes.iter().filter(|n| n.count() > 0).count(), 2);
+        let visits = |o: Vec3, d: Vec3, leaf_t: Option<f32>| {
+            let mut stats = TraversalStats::default();
+            bvh.intersect_observed(&Ray::new(o, d), f32::INFINITY, |_, _| leaf_t, &mut stats);
+            stats.nodes
+        };
+        let along_x = |y: f32| Vec3::new(-1.0, y, 0.5);
+        // Through both boxes, nothing hit in them: the root and both leaves.
+        assert_eq!(visits(along_x(0.5), Vec3::X, None), 3);
+        // A hit at t = 1.5 in the near box: the far box (entered at t = 4) is skipped.
+        assert_eq!(visits(along_x(0.5), Vec3::X, Some(1.5)), 2);
+        // Up through the near box only: the root and that leaf.
+        assert_eq!(visits(Vec3::new(0.5, -1.0, 0.5), Vec3::Y, None), 2);
+        // Above both: the root's box is missed, nothing is visited.
+        assert_eq!(visits(along_x(2.0), Vec3::X, None), 0);
     }
 }

@@ -5,21 +5,21 @@
 //!
 //! # Cost
 //!
-//! The cost of a ray is what its closest-hit query did: primitive tests (a mesh counts
-//! its triangle tests) and, once traversal reports them, BVH node visits. The
+//! The cost of a ray is what its closest-hit query did: BVH node visits and primitive
+//! tests, a mesh counting the nodes of its own tree and its triangle tests. The
 //! [`CostCounter`] runs the same closest-hit query as [`Scene::intersect`] (the tests
 //! check it finds the same hit) over the library's public pieces: the scene's
-//! primitives, a copy of the scene's BVH built the way the scene builds its own, and
-//! each mesh's BVH with a counting leaf closure. Node visits are not visible through
-//! [`Bvh::intersect`]'s interface, so [`TraversalCost::nodes`] stays `None` until the
-//! closest-hit query takes a statistics out-parameter (`TraversalStats { nodes, prims }`
-//! added to by `Bvh::intersect`, the mesh query and the scene query); then
-//! [`CostCounter`] becomes a call of that query.
+//! primitives, a copy of the scene's BVH built the way the scene builds its own,
+//! traversed by [`Bvh::intersect_observed`], and each mesh's own query,
+//! [`Mesh::intersect_observed`](crate::geometry::Mesh::intersect_observed), whose
+//! traversal (wide or binary, on the CPU's instruction set) reports to a
+//! [`TraversalStats`]. The scene's query itself stays free of counting: its sphere
+//! packets and plane loop are the fast path the cost map is about.
 
-use crate::accel::Bvh;
+use crate::accel::{Bvh, TraversalStats};
 use crate::camera::Camera;
 use crate::desc::RenderDesc;
-use crate::geometry::{Hit, RayTri, Shape};
+use crate::geometry::{Hit, NO_PART, Shape};
 use crate::ids::PrimId;
 use crate::integrator::{Counters, Integrator};
 use crate::math::{Ray, Rgb, Vec3};
@@ -52,15 +52,14 @@ pub struct TraversalCost {
     /// Intersection tests of shapes; a mesh adds one per triangle it tests, not one for
     /// itself.
     pub prims: u32,
-    /// BVH nodes visited, `None` while traversal does not report them (see the module
-    /// docs).
-    pub nodes: Option<u32>,
+    /// BVH nodes visited: the scene's tree, then each mesh's.
+    pub nodes: u32,
 }
 
 impl TraversalCost {
     /// What the heat map shows: node visits plus primitive tests.
     pub fn total(&self) -> u32 {
-        self.prims + self.nodes.unwrap_or(0)
+        self.prims + self.nodes
     }
 }
 
@@ -126,12 +125,19 @@ impl CostCounter {
             }
         }
         if let Some(bvh) = &self.bvh {
-            bvh.intersect(ray, t_max, |slot, t_max| {
-                let i = PrimId(bvh.order[slot as usize]);
-                let hit = prim_hit(scene, i, ray, t_max, &mut cost)?;
-                best = Some(PrimHit { prim: i, hit });
-                Some(hit.t)
-            });
+            let mut nodes = TraversalStats::default();
+            bvh.intersect_observed(
+                ray,
+                t_max,
+                |slot, t_max| {
+                    let i = PrimId(bvh.order[slot as usize]);
+                    let hit = prim_hit(scene, i, ray, t_max, &mut cost)?;
+                    best = Some(PrimHit { prim: i, hit });
+                    Some(hit.t)
+                },
+                &mut nodes,
+            );
+            cost.nodes += nodes.nodes as u32;
         }
         (best, cost)
     }
@@ -146,18 +152,13 @@ fn prim_hit(
     cost: &mut TraversalCost,
 ) -> Option<Hit> {
     match &scene.primitives[i.index()].shape {
-        // The mesh's own query with a counting leaf: `Mesh::intersect` is exactly this
-        // loop over its BVH with the watertight test.
+        // The mesh's own query, the one `Scene::intersect` calls, counting as it goes.
         Shape::Mesh(mesh) => {
-            let rt = RayTri::new(ray);
-            let mut best = None;
-            mesh.bvh().intersect(ray, t_max, |slot, t_max| {
-                cost.prims += 1;
-                let hit = rt.intersect(mesh.triangle(slot)?, t_max, slot)?;
-                best = Some(hit);
-                Some(hit.t)
-            });
-            best
+            let mut stats = TraversalStats::default();
+            let hit = mesh.intersect_observed(ray, t_max, NO_PART, &mut stats);
+            cost.nodes += stats.nodes as u32;
+            cost.prims += stats.prims as u32;
+            hit
         }
         shape => {
             cost.prims += 1;
@@ -410,7 +411,7 @@ mod tests {
         let counter = CostCounter::new(&scene);
         let ray = Ray::new(Vec3::new(-2.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = counter.intersect(&scene, &ray);
-        assert_eq!(cost, TraversalCost { prims: 5, nodes: None });
+        assert_eq!(cost, TraversalCost { prims: 5, nodes: 0 });
         assert_eq!(hit.map(|h| h.prim), Some(PrimId(0)));
         assert!((hit.unwrap().hit.t - 4.6).abs() < 1e-5);
     }
@@ -463,13 +464,18 @@ mod tests {
         scene_mesh.primitives[0].shape = Shape::Mesh(std::sync::Arc::new(mesh));
         let counter = CostCounter::new(&scene_mesh);
         let (hit, cost) = counter.intersect(&scene_mesh, &tri);
-        assert_eq!((hit.map(|h| h.prim), cost.prims), (Some(PrimId(0)), 2));
+        // The mesh's tree is its root holding one leaf of both triangles: one node whose
+        // child boxes are tested, then both triangles.
+        assert_eq!(hit.map(|h| h.prim), Some(PrimId(0)));
+        assert_eq!(cost, TraversalCost { prims: 2, nodes: 1 });
         let want = scene_mesh.intersect(&tri, f32::INFINITY, Leaving::NOTHING);
         assert_eq!(hit.map(|h| (h.prim, h.hit)), want.map(|h| (h.prim, h.hit)));
         let miss = Ray::new(Vec3::new(3.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = counter.intersect(&scene_mesh, &miss);
         assert!(hit.is_none());
-        assert_eq!(cost, TraversalCost::default());
+        // The root is still visited (the miss is found testing its child's box); no
+        // triangle is tested.
+        assert_eq!(cost, TraversalCost { prims: 0, nodes: 1 });
     }
 
     #[test]
