@@ -112,27 +112,15 @@ impl Scene {
         crate::build::build(desc)
     }
 
-    /// A scene from built parts: adds an area light for every emissive primitive that can
-    /// be sampled, and packs the spheres.
-    pub fn assemble(
+    /// The scene of these tables (stage 2 makes them, [`crate::build`]), with what the
+    /// queries derive from them: the sphere packets, the plane list and the BVH. The
+    /// lights are taken as they are, area lights included.
+    pub fn new(
         primitives: Vec<Primitive>,
         materials: Vec<Material>,
         textures: Vec<Texture>,
-        mut lights: Vec<Light>,
+        lights: Vec<Light>,
     ) -> Scene {
-        for (i, p) in primitives.iter().enumerate() {
-            if let Some(Material::Emissive { radiance, two_sided }) =
-                materials.get(p.material.index())
-                && p.shape.is_sampleable()
-            {
-                lights.push(Light::Area {
-                    prim: PrimId(i as u32),
-                    shape: p.shape.clone(),
-                    radiance: *radiance,
-                    two_sided: *two_sided,
-                });
-            }
-        }
         let spheres =
             SpherePackets::new(primitives.iter().enumerate().filter_map(|(i, p)| match &p.shape {
                 Shape::Sphere(s) => Some((i as u32, s)),

@@ -1,10 +1,13 @@
-//! Stage 2, lights: the file's point, spot and directional lights, and the sky (its image
-//! read from disk). Area lights are added for emissive primitives by
-//! [`crate::scene::Scene::assemble`], the sky's light by [`crate::scene::Scene::set_sky`].
+//! Stage 2, lights: the file's point, spot and directional lights, an area light for
+//! every emissive primitive that can be sampled, and the sky (its image read from disk;
+//! its light is added by [`crate::scene::Scene::set_sky`]).
 
 use super::textures::load_error;
 use crate::desc::{LightDesc, SceneDesc, SceneError, SkyKind};
+use crate::ids::PrimId;
 use crate::light::Light;
+use crate::material::Material;
+use crate::scene::Primitive;
 use crate::texture::Sky;
 use std::path::Path;
 use std::sync::Arc;
@@ -29,6 +32,25 @@ pub(super) fn build(desc: &SceneDesc) -> Vec<Light> {
             }
         })
         .collect()
+}
+
+/// An area light for every primitive of an emissive material whose shape can be
+/// sampled, in primitive order.
+pub(super) fn area(primitives: &[Primitive], materials: &[Material]) -> Vec<Light> {
+    let mut lights = Vec::new();
+    for (i, p) in primitives.iter().enumerate() {
+        if let Some(Material::Emissive { radiance, two_sided }) = materials.get(p.material.index())
+            && p.shape.is_sampleable()
+        {
+            lights.push(Light::Area {
+                prim: PrimId(i as u32),
+                shape: p.shape.clone(),
+                radiance: *radiance,
+                two_sided: *two_sided,
+            });
+        }
+    }
+    lights
 }
 
 /// The `[sky]`, if the file has one.

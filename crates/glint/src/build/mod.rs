@@ -8,8 +8,8 @@
 //!    `TextureId`s (constant colours and normal maps added to the table);
 //! 3. `shapes.rs`: primitives, meshes read through `obj_cache.rs`, materials by index;
 //!    model files (glTF, OBJ with MTL) through `assets.rs`, their materials appended;
-//! 4. `lights.rs`: the file's lights and the sky;
-//! 5. [`Scene::assemble`]: area lights for the emitters, the acceleration structures.
+//! 4. `lights.rs`: the file's lights, an area light per sampleable emitter, and the sky;
+//! 5. [`Scene::new`]: the tables, and the acceleration structures derived from them.
 
 mod assets;
 mod lights;
@@ -67,9 +67,10 @@ pub fn build_named(desc: &SceneDesc) -> Result<(Scene, SceneNames), SceneError> 
     let mut textures = textures::build(desc, dir)?;
     let mut materials = materials::build(desc, dir, &mut textures)?;
     let (primitives, prims) = shapes::build(desc, dir, &mut materials, &mut textures)?;
-    let lights = lights::build(desc);
+    let mut lights = lights::build(desc);
+    lights.extend(lights::area(&primitives, &materials));
     let sky = lights::sky(desc, dir)?;
-    let mut scene = Scene::assemble(primitives, materials, textures, lights);
+    let mut scene = Scene::new(primitives, materials, textures, lights);
     scene.background_color = desc.render.background;
     scene.set_sky(sky);
     Ok((scene, SceneNames { prims }))

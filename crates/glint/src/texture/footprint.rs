@@ -240,7 +240,7 @@ mod tests {
         let textures = std::iter::once(albedo).chain(normal_map).collect();
         let material =
             crate::material::Material::Diffuse { albedo: TextureId(0), normal_map: normal_map_id };
-        Scene::assemble(
+        Scene::new(
             vec![Primitive { shape, material: MaterialId(0) }],
             vec![material],
             textures,
