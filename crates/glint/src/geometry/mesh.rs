@@ -579,11 +579,15 @@ impl Mesh {
     ) -> Option<Hit> {
         let rt = RayTri::new(ray);
         let mut best = None;
-        self.bvh.intersect(ray, t_max, |slot, t_max| {
+        // The tree reports its node visits to `obs` itself; the triangle tests are summed
+        // here and reported after, since the leaf closure cannot borrow `obs` as well
+        // (with `()` the sum is dead code).
+        let mut tests = 0;
+        let leaf = |slot: u32, t_max: f32| {
             if slot == skip {
                 return None;
             }
-            obs.prims(1);
+            tests += 1;
             let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
             // Another leaf's copy of the skipped triangle: checked only on a hit, where
             // it costs nothing on the rays that miss.
@@ -592,7 +596,9 @@ impl Mesh {
             }
             best = Some(hit);
             Some(hit.t)
-        });
+        };
+        self.bvh.intersect_observed(ray, t_max, leaf, obs);
+        obs.prims(tests);
         best
     }
 
@@ -985,5 +991,24 @@ mod tests {
         // A bogus hit does not panic.
         let _ = mesh.surface(&ray, &Hit::with_part(1.0, 0.0, 0.0, 99));
         let _ = mesh.uv(&Hit::with_part(1.0, 0.0, 0.0, 99));
+    }
+
+    #[test]
+    fn the_binary_traversal_reports_its_node_visits() {
+        use crate::accel::TraversalStats;
+        // Two triangles make one leaf: a ray into its box visits that one node and tests
+        // both triangles; a ray beside the box visits nothing.
+        let mesh = Mesh::from_triangles(&[
+            [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)],
+            [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
+        ]);
+        let count = |x: f32| {
+            let mut stats = TraversalStats::default();
+            let ray = Ray::new(Vec3::new(x, 0.2, 5.0), Vec3::NEG_Z);
+            let hit = mesh.intersect_binary(&ray, f32::INFINITY, NO_PART, &mut stats);
+            (hit.is_some(), stats.nodes, stats.prims)
+        };
+        assert_eq!(count(0.3), (true, 1, 2));
+        assert_eq!(count(3.0), (false, 0, 0));
     }
 }
