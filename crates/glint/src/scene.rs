@@ -309,11 +309,22 @@ impl Scene {
     /// that most hits never use. Elsewhere `uv`, `dpdu` and `dpdv` are zero.
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: PrimHit) -> Interaction {
-        let prim = &self.primitives[hit.prim.index()];
-        let mut surface = prim.shape.surface_geometry(ray, &hit.hit);
-        let material = self.materials.get(prim.material.index());
-        if material.is_some_and(|m| m.needs_uv(&self.textures) || m.normal_map().is_some()) {
-            let (uv, dpdu, dpdv) = prim.shape.uv_frame(&surface, &hit.hit);
+        let reads = self.material_reads(self.primitives[hit.prim.index()].material);
+        self.interaction_reading(ray, hit, &reads)
+    }
+
+    /// [`Scene::interaction`] with what the material reads already known.
+    #[inline]
+    pub fn interaction_reading(
+        &self,
+        ray: &Ray,
+        hit: PrimHit,
+        reads: &crate::texture::MaterialReads,
+    ) -> Interaction {
+        let shape = &self.primitives[hit.prim.index()].shape;
+        let mut surface = shape.surface_geometry(ray, &hit.hit);
+        if reads.any() {
+            let (uv, dpdu, dpdv) = shape.uv_frame(&surface, &hit.hit);
             surface = surface.with_uv(uv, dpdu, dpdv);
         }
         Interaction { prim: hit.prim, hit: hit.hit, surface }

@@ -6,7 +6,7 @@
 use crate::material::{Bsdf, Material, reflect};
 use crate::math::{Frame, Ray, Vec3};
 use crate::scene::{Interaction, Leaving, PrimHit, Scene};
-use crate::texture::{Cone, TexCoord};
+use crate::texture::{Cone, TexCoord, shading_normal_reading, tex_coord_reading};
 
 /// A hit prepared for shading.
 #[derive(Clone, Copy, Debug)]
@@ -32,15 +32,18 @@ impl Surface {
     /// The surface of `hit`, reached along `ray` (unit direction) with footprint `cone`.
     #[inline]
     pub fn new(scene: &Scene, ray: &Ray, hit: PrimHit, cone: Cone) -> Surface {
-        let it = scene.interaction(ray, hit);
+        // The material is looked up once for the surface record, the lookup point and
+        // the normal map.
+        let reads = scene.material_reads(scene.primitives[hit.prim.index()].material);
+        let it = scene.interaction_reading(ray, hit, &reads);
         let wo = -ray.d;
         let sp = &it.surface;
         let front = sp.ng.dot(wo) > 0.0;
         let ng = if front { sp.ng } else { -sp.ng };
         let ns = if front { sp.ns } else { -sp.ns };
         let n = if ns.dot(wo) > 0.0 { ns } else { ng };
-        let tc = scene.tex_coord(&it, ray.d, cone);
-        let shading = scene.shading_normal(&it, &tc, n, wo);
+        let tc = tex_coord_reading(&it, ray.d, cone, &reads);
+        let shading = shading_normal_reading(&it, &tc, n, wo, reads.normal_map);
         Surface { it, wo, front, ng, n, frame: Frame::from_z(shading), tc }
     }
 

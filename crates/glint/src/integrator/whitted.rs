@@ -22,8 +22,9 @@ use crate::material::Bsdf;
 use crate::math::{Ray, Rgb};
 use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
-use crate::scene::{Leaving, Scene};
+use crate::scene::{Leaving, PrimHit, Scene};
 use crate::texture::Cone;
+use smallvec::SmallVec;
 
 /// The Whitted integrator. Stateless: everything it needs is in the scene, camera and
 /// settings.
@@ -136,8 +137,9 @@ struct Walk<'a, O: Observer> {
 }
 
 impl<O: Observer> Walk<'_, O> {
-    fn radiance(&mut self, ray: &Ray) -> Rgb {
-        let mut task = Trace {
+    /// The task of a camera ray.
+    fn camera_task(&self, ray: &Ray) -> Trace {
+        Trace {
             ray: *ray,
             from: Leaving::NOTHING,
             budget: self.settings.max_depth,
@@ -145,10 +147,26 @@ impl<O: Observer> Walk<'_, O> {
             kind: RayKind::Camera,
             parent: None,
             cone: Cone::camera(self.camera),
-        };
-        let mut stack: Vec<Pending> = Vec::new();
+        }
+    }
+
+    fn radiance(&mut self, ray: &Ray) -> Rgb {
+        let task = self.camera_task(ray);
+        self.run(task, None)
+    }
+
+    /// Walks the ray tree from `task` to the radiance it carries; `first` is the task's
+    /// visit where it is already made (the packet path traces camera rays together).
+    fn run(&mut self, mut task: Trace, mut first: Option<Visit>) -> Rgb {
+        // Eight levels inline: deeper trees (glass in glass, facing mirrors) spill to the heap.
+        let mut stack: SmallVec<[Pending; 8]> = SmallVec::new();
         loop {
-            let mut value = match self.visit(&task) {
+            // One call site, so the visit is inlined once.
+            let visit = match first.take() {
+                Some(v) => v,
+                None => self.visit(&task),
+            };
+            let mut value = match visit {
                 Visit::Done(v) => v,
                 Visit::Branches(pending, first) => {
                     stack.push(pending);
@@ -172,11 +190,30 @@ impl<O: Observer> Walk<'_, O> {
     }
 
     /// Traces one ray and shades its hit, or returns the branches the hit needs.
+    #[inline]
     fn visit(&mut self, task: &Trace) -> Visit {
+        self.counters.rays += 1;
+        let hit = self.scene.intersect(&task.ray, f32::INFINITY, task.from);
+        self.shade(task, hit, |walk, s, bsdf, id| {
+            walk.direct_light(s, bsdf, id) + bsdf.diffuse_albedo() * walk.settings.ambient
+        })
+    }
+
+    /// What the ray of `task` brings back from `hit` (its closest hit, already found and
+    /// counted): its radiance or the branches to trace. At a smooth surface `lit` gives the
+    /// light it reflects (before the medium's attenuation): the direct light of every
+    /// light plus the ambient term. It is a parameter so that the packet path can gather
+    /// the shadow rays of many hits before it answers, and the one-ray path copies nothing.
+    #[inline(always)]
+    fn shade(
+        &mut self,
+        task: &Trace,
+        hit: Option<PrimHit>,
+        lit: impl FnOnce(&mut Self, &Surface, &Bsdf, Option<usize>) -> Rgb,
+    ) -> Visit {
         let scene = self.scene;
         let ray = &task.ray;
-        self.counters.rays += 1;
-        let Some(hit) = scene.intersect(ray, f32::INFINITY, task.from) else {
+        let Some(hit) = hit else {
             if O::ENABLED {
                 let seg = RaySegment::new(task.kind, task.parent, ray, f32::INFINITY, None);
                 self.log.ray(seg);
@@ -208,8 +245,7 @@ impl<O: Observer> Walk<'_, O> {
             return Visit::Done(Rgb::ZERO);
         };
         if !bsdf.is_delta() {
-            let l =
-                self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient;
+            let l = lit(self, &s, &bsdf, id);
             return Visit::Done(attenuate(l, attenuation));
         }
         // Reflected and refracted rays carry the cone on from the hit.

@@ -101,27 +101,48 @@ pub fn perturb_normal(n: Vec3, tangents: Option<(Vec3, Vec3)>, rgb: Rgb) -> Vec3
     if len > 1e-6 && p.dot(n) > 0.0 && len.is_finite() { p / len } else { n }
 }
 
+/// What the material of a hit reads besides its constant colours, found once per hit so
+/// that the surface record, the texture lookup point and the shading normal do not each
+/// look the material and its textures up again.
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialReads<'a> {
+    /// A colour texture reads (u, v).
+    pub uv: bool,
+    /// A colour texture needs the ray footprint (a trilinear image).
+    pub footprint: bool,
+    /// The material's normal map.
+    pub normal_map: Option<&'a crate::texture::Texture>,
+}
+
+impl MaterialReads<'_> {
+    /// Whether the hit needs its (u, v) frame at all.
+    #[inline]
+    pub fn any(&self) -> bool {
+        self.uv || self.normal_map.is_some()
+    }
+}
+
 impl Scene {
+    /// What material `material` reads at a hit (nothing for an id out of range).
+    #[inline]
+    pub fn material_reads(&self, material: MaterialId) -> MaterialReads<'_> {
+        let Some(m) = self.materials.get(material.index()) else {
+            return MaterialReads { uv: false, footprint: false, normal_map: None };
+        };
+        let normal_map = m.normal_map().and_then(|id| self.textures.get(id.index()));
+        if !m.needs_uv(&self.textures) {
+            // A constant colour has no footprint to need.
+            return MaterialReads { uv: false, footprint: false, normal_map };
+        }
+        MaterialReads { uv: true, footprint: m.needs_footprint(&self.textures), normal_map }
+    }
+
     /// Texture coordinates and footprint of hit `it` (reached along unit direction `d` by
     /// `cone`) for its material's textures, each computed only if one of them needs it.
     #[inline]
     pub fn tex_coord(&self, it: &Interaction, d: Vec3, cone: Cone) -> TexCoord {
-        let prim = &self.primitives[it.prim.index()];
-        let material = &self.materials[prim.material.index()];
-        let normal_map = self.normal_map(prim.material);
-        if !material.needs_uv(&self.textures) && normal_map.is_none() {
-            return TexCoord::default();
-        }
-        let uv = it.surface.uv;
-        let needs_width = material.needs_footprint(&self.textures)
-            || normal_map.is_some_and(|m| m.needs_footprint());
-        let width = if needs_width {
-            let cos = d.dot(it.surface.ng).abs().max(MIN_COS);
-            cone.width_at(it.hit.t) * it.surface.uv_density() / cos
-        } else {
-            0.0
-        };
-        TexCoord { uv, width }
+        let reads = self.material_reads(self.primitives[it.prim.index()].material);
+        tex_coord_reading(it, d, cone, &reads)
     }
 
     /// The normal map of material `material`, if it has one.
@@ -139,15 +160,44 @@ impl Scene {
     /// from behind.
     #[inline]
     pub fn shading_normal(&self, it: &Interaction, tc: &TexCoord, n: Vec3, wo: Vec3) -> Vec3 {
-        let prim = &self.primitives[it.prim.index()];
-        let Some(map) = self.normal_map(prim.material) else {
-            return n;
-        };
-        let ng = it.surface.ng;
-        let tilted = perturb_normal(ng, it.surface.uv_tangents(), map.eval_at(tc));
-        let ns = if n.dot(ng) >= 0.0 { tilted } else { -tilted };
-        if ns.dot(wo) > 0.0 { ns } else { n }
+        let map = self.normal_map(self.primitives[it.prim.index()].material);
+        shading_normal_reading(it, tc, n, wo, map)
     }
+}
+
+/// [`Scene::tex_coord`] with the material's reads already known.
+#[inline]
+pub fn tex_coord_reading(it: &Interaction, d: Vec3, cone: Cone, reads: &MaterialReads) -> TexCoord {
+    if !reads.any() {
+        return TexCoord::default();
+    }
+    let uv = it.surface.uv;
+    let needs_width = reads.footprint || reads.normal_map.is_some_and(|m| m.needs_footprint());
+    let width = if needs_width {
+        let cos = d.dot(it.surface.ng).abs().max(MIN_COS);
+        cone.width_at(it.hit.t) * it.surface.uv_density() / cos
+    } else {
+        0.0
+    };
+    TexCoord { uv, width }
+}
+
+/// [`Scene::shading_normal`] with the material's normal map already found.
+#[inline]
+pub fn shading_normal_reading(
+    it: &Interaction,
+    tc: &TexCoord,
+    n: Vec3,
+    wo: Vec3,
+    map: Option<&crate::texture::Texture>,
+) -> Vec3 {
+    let Some(map) = map else {
+        return n;
+    };
+    let ng = it.surface.ng;
+    let tilted = perturb_normal(ng, it.surface.uv_tangents(), map.eval_at(tc));
+    let ns = if n.dot(ng) >= 0.0 { tilted } else { -tilted };
+    if ns.dot(wo) > 0.0 { ns } else { n }
 }
 
 #[cfg(test)]
