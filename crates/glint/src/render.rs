@@ -23,6 +23,13 @@ use std::time::Instant;
 /// Edge length of a tile in pixels.
 pub const TILE: u32 = 16;
 
+/// Pixels traced together as one packet: a 4x4 block of a tile, whose camera rays are
+/// coherent. The same as the packet limit of the acceleration structures.
+pub const PACKET_PIXELS: usize = crate::accel::MAX_PACKET_RAYS;
+
+/// Edge of the square blocks of [`PACKET_PIXELS`] pixels a tile is traced in.
+const BLOCK: u32 = 4;
+
 /// How to run a render (not what to render: that is the scene, camera and settings).
 #[derive(Default)]
 pub struct RenderOptions<'a> {
@@ -95,8 +102,8 @@ impl Renderer {
     ) -> (Film, RenderStats) {
         let start = Instant::now();
         let mut film = Film::new(camera.width, camera.height);
-        let stats = self.for_each_tile(camera, &mut film.pixels, progress, |x, y, stats| {
-            pixel_mean(scene, camera, settings, x, y, stats)
+        let stats = self.for_each_tile(camera, &mut film.pixels, progress, |pixels, stats, out| {
+            pixel_mean_packet(scene, camera, settings, pixels, stats, out)
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
@@ -114,8 +121,8 @@ impl Renderer {
     ) -> RenderStats {
         let start = Instant::now();
         let mut pass = vec![Rgb::ZERO; sum.len()];
-        let stats = self.for_each_tile(camera, &mut pass, None, |x, y, stats| {
-            sample(scene, camera, settings, x, y, sample_index, stats)
+        let stats = self.for_each_tile(camera, &mut pass, None, |pixels, stats, out| {
+            sample_packet(scene, camera, settings, pixels, sample_index, stats, out)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
             // A running f32 sum of huge samples saturates at f32::MAX instead of
@@ -132,7 +139,7 @@ impl Renderer {
         camera: &Camera,
         out: &mut [Rgb],
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
-        pixel: impl Fn(u32, u32, &mut TileStats) -> Rgb + Sync,
+        block: impl Fn(&[(u32, u32)], &mut TileStats, &mut [Rgb]) + Sync,
     ) -> RenderStats {
         let (w, h) = (camera.width, camera.height);
         assert_eq!(out.len(), w as usize * h as usize, "film size must match the camera");
@@ -147,11 +154,25 @@ impl Renderer {
                 .map(|tile| {
                     let (x0, y0) = ((tile % tiles_x) * TILE, (tile / tiles_x) * TILE);
                     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-                    let mut pixels = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+                    let tw = x1 - x0;
+                    let mut pixels = vec![Rgb::ZERO; (tw * (y1 - y0)) as usize];
                     let mut stats = TileStats::default();
-                    for y in y0..y1 {
-                        for x in x0..x1 {
-                            pixels.push(pixel(x, y, &mut stats));
+                    // 4x4 blocks, each one packet, the tile's pixels stored row by row.
+                    let mut coords = [(0, 0); PACKET_PIXELS];
+                    let mut values = [Rgb::ZERO; PACKET_PIXELS];
+                    for by in (y0..y1).step_by(BLOCK as usize) {
+                        for bx in (x0..x1).step_by(BLOCK as usize) {
+                            let mut n = 0;
+                            for y in by..(by + BLOCK).min(y1) {
+                                for x in bx..(bx + BLOCK).min(x1) {
+                                    coords[n] = (x, y);
+                                    n += 1;
+                                }
+                            }
+                            block(&coords[..n], &mut stats, &mut values[..n]);
+                            for (&(x, y), v) in coords[..n].iter().zip(&values[..n]) {
+                                pixels[((y - y0) * tw + (x - x0)) as usize] = *v;
+                            }
                         }
                     }
                     if let Some(progress) = progress {
@@ -184,6 +205,34 @@ pub struct TileStats {
     pub non_finite: u64,
 }
 
+/// The camera ray of sample `s` of pixel `(x, y)`, and the stream of random numbers the
+/// sample goes on drawing from.
+#[inline]
+fn camera_ray(
+    camera: &Camera,
+    settings: &RenderDesc,
+    x: u32,
+    y: u32,
+    s: u32,
+) -> (crate::math::Ray, SampleStream) {
+    let mut rng = SampleStream::new(settings.seed, (x, y), s);
+    let offset = rng.pixel_offset();
+    let lens = if camera.aperture > 0.0 { rng.next2() } else { Default::default() };
+    (camera.ray(x as f32 + offset.x, y as f32 + offset.y, lens), rng)
+}
+
+/// A sample's radiance as the film takes it: a non-finite value is counted and replaced
+/// by black, so no NaN or infinity ever reaches the film.
+#[inline]
+fn finite_or_counted(l: Rgb, stats: &mut TileStats) -> Rgb {
+    if l.is_finite() {
+        l
+    } else {
+        stats.non_finite += 1;
+        Rgb::ZERO
+    }
+}
+
 /// The radiance of sample `s` of pixel `(x, y)`; a non-finite value is counted and
 /// replaced by black, so no NaN or infinity ever reaches the film.
 /// The integrator is `settings.integrator`.
@@ -197,20 +246,45 @@ pub fn sample(
     s: u32,
     stats: &mut TileStats,
 ) -> Rgb {
-    let mut rng = SampleStream::new(settings.seed, (x, y), s);
-    let offset = rng.pixel_offset();
-    let lens = if camera.aperture > 0.0 { rng.next2() } else { Default::default() };
-    let ray = camera.ray(x as f32 + offset.x, y as f32 + offset.y, lens);
+    let (ray, mut rng) = camera_ray(camera, settings, x, y, s);
     let c = &mut stats.counters;
     let l = match settings.integrator {
         IntegratorKind::Whitted => Whitted.radiance(scene, camera, settings, &ray, &mut rng, c),
         IntegratorKind::Path => PathTracer.radiance(scene, camera, settings, &ray, &mut rng, c),
     };
-    if l.is_finite() {
-        l
-    } else {
-        stats.non_finite += 1;
-        Rgb::ZERO
+    finite_or_counted(l, stats)
+}
+
+/// [`sample`] for up to [`PACKET_PIXELS`] pixels at once, into `out[k]` for `pixels[k]`,
+/// bit for bit the same values: Whitted traces their camera rays, and the shadow rays
+/// from where they land, as packets ([`Whitted::radiance_packet`]); the path tracer,
+/// whose paths part at the first bounce, traces them one by one.
+pub fn sample_packet(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    pixels: &[(u32, u32)],
+    s: u32,
+    stats: &mut TileStats,
+    out: &mut [Rgb],
+) {
+    let n = pixels.len();
+    assert!(n <= PACKET_PIXELS && out.len() == n, "one result for each of at most 16 pixels");
+    if settings.integrator != IntegratorKind::Whitted {
+        for (o, &(x, y)) in out.iter_mut().zip(pixels) {
+            *o = sample(scene, camera, settings, x, y, s, stats);
+        }
+        return;
+    }
+    let mut rays = [crate::math::Ray::new(glam::Vec3A::ZERO, glam::Vec3A::Z); PACKET_PIXELS];
+    let mut rngs = [SampleStream::new(0, (0, 0), 0); PACKET_PIXELS];
+    for (k, &(x, y)) in pixels.iter().enumerate() {
+        (rays[k], rngs[k]) = camera_ray(camera, settings, x, y, s);
+    }
+    let c = &mut stats.counters;
+    Whitted.radiance_packet(scene, camera, settings, &rays[..n], &mut rngs[..n], c, out);
+    for o in out.iter_mut() {
+        *o = finite_or_counted(*o, stats);
     }
 }
 
@@ -218,7 +292,8 @@ pub fn sample(
 /// in `f32`. Finite samples near `f32::MAX` overflow an `f32` sum to infinity; their mean
 /// is at most the largest of them, so the `f64` sum gives it finite. The `f32` sum stays
 /// the answer otherwise: it is what the viewer's sample passes add up to, bit for bit, and
-/// what a farm tile ([`crate::tiles`]) must reproduce, so both call this one function.
+/// what a farm tile ([`crate::tiles`]) must reproduce, so both call this one function
+/// (or [`pixel_mean_packet`], which gives the same values).
 #[inline]
 pub fn pixel_mean(
     scene: &Scene,
@@ -235,5 +310,38 @@ pub fn pixel_mean(
         sum += l;
         sum64 += l.as_dvec3();
     }
+    mean(sum, sum64, samples)
+}
+
+#[inline]
+fn mean(sum: Rgb, sum64: glam::DVec3, samples: u32) -> Rgb {
     if sum.is_finite() { sum / samples as f32 } else { (sum64 / f64::from(samples)).as_vec3a() }
+}
+
+/// [`pixel_mean`] of up to [`PACKET_PIXELS`] pixels, into `out[k]` for `pixels[k]`, bit for
+/// bit the same values, each sample of them all traced as one packet ([`sample_packet`]).
+pub fn pixel_mean_packet(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &RenderDesc,
+    pixels: &[(u32, u32)],
+    stats: &mut TileStats,
+    out: &mut [Rgb],
+) {
+    let n = pixels.len();
+    assert!(n <= PACKET_PIXELS && out.len() == n, "one result for each of at most 16 pixels");
+    let mut sum = [Rgb::ZERO; PACKET_PIXELS];
+    let mut sum64 = [glam::DVec3::ZERO; PACKET_PIXELS];
+    let mut l = [Rgb::ZERO; PACKET_PIXELS];
+    let samples = settings.samples;
+    for s in 0..samples {
+        sample_packet(scene, camera, settings, pixels, s, stats, &mut l[..n]);
+        for k in 0..n {
+            sum[k] += l[k];
+            sum64[k] += l[k].as_dvec3();
+        }
+    }
+    for k in 0..n {
+        out[k] = mean(sum[k], sum64[k], samples);
+    }
 }

@@ -303,6 +303,35 @@ impl Scene {
         }
     }
 
+    /// The closest hits of up to [`crate::accel::MAX_PACKET_RAYS`] rays that all leave
+    /// `from` (camera rays leave nothing): `hits[k]` is exactly what
+    /// [`Scene::intersect`] gives `rays[k]`.
+    pub fn intersect_packet(
+        &self,
+        rays: &[Ray],
+        t_max: f32,
+        from: Leaving,
+        hits: &mut [Option<PrimHit>],
+    ) {
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.intersect(ray, t_max, from);
+        }
+    }
+
+    /// Whether each of up to [`crate::accel::MAX_PACKET_RAYS`] rays is blocked before its
+    /// `t_max[k]`, leaving `from[k]`: `blocked[k]` is exactly [`Scene::occluded`]'s answer.
+    pub fn occluded_packet(
+        &self,
+        rays: &[Ray],
+        t_max: &[f32],
+        from: &[Leaving],
+        blocked: &mut [bool],
+    ) {
+        for (k, b) in blocked.iter_mut().enumerate().take(rays.len()) {
+            *b = self.occluded(&rays[k], t_max[k], from[k]);
+        }
+    }
+
     /// The surface record of a hit: position, error bound and normals always; the uv
     /// frame (texture coordinates and their tangents) only where the material reads it
     /// through a texture or a normal map, since on curved shapes it costs trigonometry

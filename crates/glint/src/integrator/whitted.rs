@@ -15,11 +15,12 @@
 use super::direct::{Candidate, light_candidate};
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
+use crate::accel::MAX_PACKET_RAYS;
 use crate::camera::Camera;
 use crate::desc::RenderDesc;
 use crate::light::Light;
 use crate::material::Bsdf;
-use crate::math::{Ray, Rgb};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
 use crate::scene::{Leaving, PrimHit, Scene};
@@ -46,6 +47,90 @@ impl Integrator for Whitted {
 }
 
 impl Whitted {
+    /// The radiance along each of `rays` (camera rays of `camera`, at most
+    /// [`MAX_PACKET_RAYS`]), each with its own random numbers `rngs[k]`, into `out[k]`:
+    /// bit for bit what [`Integrator::radiance`] gives ray by ray. The camera rays are
+    /// traced as one packet, and so are the shadow rays of each light from the smooth
+    /// surfaces they hit; a ray that meets a mirror or glass walks its tree alone.
+    #[allow(clippy::too_many_arguments)]
+    pub fn radiance_packet(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &RenderDesc,
+        rays: &[Ray],
+        rngs: &mut [SampleStream],
+        counters: &mut Counters,
+        out: &mut [Rgb],
+    ) {
+        let n = rays.len();
+        assert!(n <= MAX_PACKET_RAYS, "at most {MAX_PACKET_RAYS} rays in a packet");
+        assert!(rngs.len() == n && out.len() == n, "one stream and one result per ray");
+        let mut hits = [None; MAX_PACKET_RAYS];
+        scene.intersect_packet(rays, f32::INFINITY, Leaving::NOTHING, &mut hits[..n]);
+        counters.rays += n as u64;
+        // The lanes whose camera ray found a smooth surface, waiting for its direct light.
+        let mut lit: SmallVec<[(usize, Surface, Bsdf); MAX_PACKET_RAYS]> = SmallVec::new();
+        for k in 0..n {
+            let mut walk =
+                Walk { scene, camera, settings, counters, log: &mut NoLog, rng: &mut rngs[k] };
+            let task = walk.camera_task(&rays[k]);
+            let mut waits = false;
+            let visit = walk.shade(&task, hits[k], |_, s, bsdf, _| {
+                lit.push((k, *s, *bsdf));
+                waits = true;
+                Rgb::ZERO
+            });
+            if !waits {
+                out[k] = match visit {
+                    Visit::Done(v) => v,
+                    branches => walk.run(branches),
+                };
+            }
+        }
+        if lit.is_empty() {
+            return;
+        }
+        // Direct light, light by light as `Walk::direct_light` sums it, each light's shadow
+        // rays in one packet. Camera rays cross no medium, so nothing is attenuated.
+        let mut sums = [Rgb::ZERO; MAX_PACKET_RAYS];
+        for light in &scene.lights {
+            let mut waiting: SmallVec<[(usize, Candidate); MAX_PACKET_RAYS]> = SmallVec::new();
+            for (j, (k, s, bsdf)) in lit.iter().enumerate() {
+                let u = match light {
+                    Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
+                        Default::default()
+                    }
+                    Light::Area { .. } if settings.area_lights => rngs[*k].next2(),
+                    Light::Area { .. } | Light::Sky(_) => continue,
+                };
+                if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
+                    waiting.push((j, c));
+                }
+            }
+            if waiting.is_empty() {
+                continue;
+            }
+            let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); MAX_PACKET_RAYS];
+            let mut t_max = [0.0; MAX_PACKET_RAYS];
+            let mut from = [Leaving::NOTHING; MAX_PACKET_RAYS];
+            for (i, (_, c)) in waiting.iter().enumerate() {
+                (shadows[i], t_max[i], from[i]) = (c.shadow, c.t_max, c.from);
+            }
+            let m = waiting.len();
+            let mut blocked = [false; MAX_PACKET_RAYS];
+            scene.occluded_packet(&shadows[..m], &t_max[..m], &from[..m], &mut blocked[..m]);
+            counters.rays += m as u64;
+            for (i, (j, c)) in waiting.iter().enumerate() {
+                let (_, s, bsdf) = &lit[*j];
+                sums[*j] += if blocked[i] { Rgb::ZERO } else { c.contribution(bsdf, s) };
+            }
+        }
+        for (j, (k, _, bsdf)) in lit.iter().enumerate() {
+            out[*k] = sums[j] + bsdf.diffuse_albedo() * settings.ambient;
+        }
+    }
+
     /// The radiance along `ray`, with every ray it casts recorded in `log` (the random
     /// numbers of pixel (0, 0), sample 0).
     pub fn radiance_logged<O: Observer>(
@@ -152,40 +237,34 @@ impl<O: Observer> Walk<'_, O> {
 
     fn radiance(&mut self, ray: &Ray) -> Rgb {
         let task = self.camera_task(ray);
-        self.run(task, None)
+        let first = self.visit(&task);
+        self.run(first)
     }
 
-    /// Walks the ray tree from `task` to the radiance it carries; `first` is the task's
-    /// visit where it is already made (the packet path traces camera rays together).
-    fn run(&mut self, mut task: Trace, mut first: Option<Visit>) -> Rgb {
+    /// Walks the ray tree on from the first ray's visit to the radiance it carries.
+    fn run(&mut self, mut visit: Visit) -> Rgb {
         // Eight levels inline: deeper trees (glass in glass, facing mirrors) spill to the heap.
         let mut stack: SmallVec<[Pending; 8]> = SmallVec::new();
         loop {
-            // One call site, so the visit is inlined once.
-            let visit = match first.take() {
-                Some(v) => v,
-                None => self.visit(&task),
-            };
-            let mut value = match visit {
-                Visit::Done(v) => v,
+            let task = match visit {
                 Visit::Branches(pending, first) => {
                     stack.push(pending);
-                    task = first;
-                    continue;
+                    first
                 }
+                // Hand the value up until a hit has a branch left to trace.
+                Visit::Done(mut value) => loop {
+                    let Some(top) = stack.last_mut() else { return value };
+                    top.sum += top.weight * value;
+                    if let Some((next, weight)) = top.next.take() {
+                        top.weight = weight;
+                        break next;
+                    }
+                    value = top.finish();
+                    stack.pop();
+                },
             };
-            // Hand the value up until a hit has a branch left to trace.
-            loop {
-                let Some(top) = stack.last_mut() else { return value };
-                top.sum += top.weight * value;
-                if let Some((next, weight)) = top.next.take() {
-                    top.weight = weight;
-                    task = next;
-                    break;
-                }
-                value = top.finish();
-                stack.pop();
-            }
+            // One call site in the loop, so the visit is inlined once.
+            visit = self.visit(&task);
         }
     }
 
