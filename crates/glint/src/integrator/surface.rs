@@ -30,7 +30,7 @@ pub struct Surface {
 
 impl Surface {
     /// The surface of `hit`, reached along `ray` (unit direction) with footprint `cone`.
-    #[inline]
+    #[inline(always)]
     pub fn new(scene: &Scene, ray: &Ray, hit: PrimHit, cone: Cone) -> Surface {
         // The material is looked up once for the surface record, the lookup point and
         // the normal map.
