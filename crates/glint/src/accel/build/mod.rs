@@ -283,10 +283,12 @@ struct Bins<const N: usize> {
 }
 
 impl<const N: usize> Bins<N> {
+    #[inline(always)]
     fn empty() -> Self {
         Bins { bounds: [[Aabb::EMPTY; N]; 3], counts: [[0; N]; 3] }
     }
 
+    #[inline(always)]
     fn add(&mut self, items: &[Prim], binning: &Binning) {
         for p in items {
             let b = p.bounds();
@@ -309,7 +311,10 @@ impl<const N: usize> Bins<N> {
         self
     }
 
-    /// The bins of `items`, in parallel chunks for many.
+    /// The bins of `items`, in parallel chunks for many. Always inlined: the bins are
+    /// up to 1.6 KiB, and returning them from a call copied them (a memcpy per node was
+    /// a tenth of a build's instructions).
+    #[inline(always)]
     fn of(items: &[Prim], binning: &Binning) -> Self {
         use rayon::prelude::*;
         if !parallel(items.len()) {
@@ -374,10 +379,22 @@ impl<const N: usize> Bins<N> {
 /// so the split, and the tree, are the same as with the full array.
 fn best_split<const N: usize>(items: &[Prim], binning: &Binning) -> Option<ObjectSplit> {
     match binning.n {
-        n if n <= 4 => Bins::<4>::of(items, binning).best(binning),
-        n if n <= 8 => Bins::<8>::of(items, binning).best(binning),
-        _ => Bins::<N>::of(items, binning).best(binning),
+        n if n <= 4 => best_split_in::<4>(items, binning),
+        n if n <= 8 => best_split_in::<8>(items, binning),
+        _ => best_split_in::<N>(items, binning),
     }
+}
+
+/// [`best_split`] with `M` bins, filled where they lie: a node's bins are never moved
+/// or returned (each move was a memcpy of up to 1.6 KiB, per node).
+#[inline(always)]
+fn best_split_in<const M: usize>(items: &[Prim], binning: &Binning) -> Option<ObjectSplit> {
+    if parallel(items.len()) {
+        return Bins::<M>::of(items, binning).best(binning);
+    }
+    let mut bins = Bins::<M>::empty();
+    bins.add(items, binning);
+    bins.best(binning)
 }
 
 /// A split of the items by centroid bin.

@@ -20,13 +20,19 @@ pub(super) fn build<const N: usize>(mut items: Vec<Prim>) -> Bvh {
         return Bvh::default();
     }
     let (b, cb) = bounds_of(&items);
-    // About one node per item for SAH trees; more grow the vector.
-    let mut nodes = Vec::with_capacity(items.len() + items.len() / 4 + 2);
+    let mut nodes = Vec::with_capacity(node_capacity(items.len()));
     nodes.extend([Node::default(); 2]);
     let root = node::<N>(&mut items, 0, b, cb, 0, &mut nodes);
     nodes[0] = root;
     let order = items.iter().map(Prim::index).collect();
     Bvh { nodes, order }
+}
+
+/// Room for the nodes of a tree over `count` items: about one node per item for SAH
+/// trees (leaves of two on average, each with its sibling); more grow the vector, which
+/// copies it.
+fn node_capacity(count: usize) -> usize {
+    count + count / 4 + 2
 }
 
 /// Builds the subtree over `items` (slots `first..`, box `bounds`, centroid box `cb`) and
@@ -75,11 +81,11 @@ fn node<const N: usize>(
         // whichever thread built which side.
         let ((l, lnodes), (r, rnodes)) = rayon::join(
             || {
-                let mut v = Vec::new();
+                let mut v = Vec::with_capacity(node_capacity(l_items.len()));
                 (node::<N>(l_items, first, lb, lcb, depth + 1, &mut v), v)
             },
             || {
-                let mut v = Vec::new();
+                let mut v = Vec::with_capacity(node_capacity(r_items.len()));
                 (node::<N>(r_items, right_first, rb, rcb, depth + 1, &mut v), v)
             },
         );
