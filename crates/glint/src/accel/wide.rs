@@ -505,6 +505,46 @@ mod x86 {
         };
     }
 
+    /// The packet traversals, compiled for an instruction set like [`paths`]: the box
+    /// tests across the packet's rays are plain loops over 16 lanes, which the compiler
+    /// turns into that set's widest vectors.
+    macro_rules! packet_paths {
+        ($closest:ident, $any:ident, $kernels:ty, $features:literal) => {
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $closest<const N: usize, F: HitFilter>(
+                bvh: &WideBvh<N>,
+                rays: &PacketRays,
+                t_max: f32,
+                skip: u32,
+                filter: &F,
+                hits: &mut [Option<Hit>],
+            ) {
+                closest_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, hits)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $any<const N: usize, F: HitFilter>(
+                bvh: &WideBvh<N>,
+                rays: &PacketRays,
+                t_max: &[f32],
+                skip: u32,
+                filter: &F,
+                blocked: &mut [bool],
+            ) {
+                any_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, blocked)
+            }
+        };
+    }
+
+    packet_paths!(closest_packet_sse41, any_packet_sse41, Sse, "sse4.1");
+    packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma");
+    packet_paths!(
+        closest_packet_avx512,
+        any_packet_avx512,
+        Avx,
+        "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"
+    );
+
     paths!(closest_sse41, any_sse41, Sse, "sse4.1");
     paths!(closest_avx2, any_avx2, Avx, "avx2,fma");
     paths!(closest_avx512, any_avx512, Avx, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
@@ -769,6 +809,7 @@ impl Kernels for Portable {
 }
 
 /// What a traversal needs of its ray, computed once.
+#[derive(Clone, Copy)]
 struct Prep {
     o: [f32; 3],
     inv_d: [f32; 3],
@@ -1065,129 +1106,205 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
 /// Most rays in one packet of [`WideBvh::intersect_packet`] / [`WideBvh::occluded_packet`].
 pub const MAX_PACKET_RAYS: usize = 16;
 
-/// A packet's rays as intervals: per axis the least and greatest origin coordinate and
-/// inverse direction. Built only when every ray's inverse direction has one sign per axis
-/// and is finite, so that the corner products below bound every ray's slab distances.
-struct Interval {
-    o_lo: [f32; 3],
-    o_hi: [f32; 3],
-    inv_lo: [f32; 3],
-    inv_hi: [f32; 3],
+/// A packet's rays as structure of arrays, lane `k` ray `k`, for box tests across the
+/// rays. Made only when every ray's inverse direction is finite and has the first ray's
+/// sign on every axis (camera rays of a small block, shadow rays toward one light): the
+/// near and far planes of a box are then the same for all of them.
+pub(super) struct PacketRays {
+    preps: [Prep; MAX_PACKET_RAYS],
+    n: usize,
+    o: [[f32; MAX_PACKET_RAYS]; 3],
+    inv: [[f32; MAX_PACKET_RAYS]; 3],
     neg: [bool; 3],
 }
 
-impl Interval {
-    fn new(preps: &[Prep]) -> Option<Interval> {
-        let first = preps.first()?;
-        let mut iv = Interval {
-            o_lo: first.o,
-            o_hi: first.o,
-            inv_lo: first.inv_d,
-            inv_hi: first.inv_d,
+impl PacketRays {
+    fn new(rays: &[Ray]) -> Option<PacketRays> {
+        let first = Prep::new(rays.first()?);
+        let mut p = PacketRays {
+            preps: [first; MAX_PACKET_RAYS],
+            n: rays.len(),
+            // Unused lanes: finite, and never active.
+            o: [[0.0; MAX_PACKET_RAYS]; 3],
+            inv: [[1.0; MAX_PACKET_RAYS]; 3],
             neg: first.neg,
         };
-        for p in preps {
+        for (k, ray) in rays.iter().enumerate() {
+            let prep = Prep::new(ray);
             for a in 0..3 {
-                if p.neg[a] != iv.neg[a] || !p.inv_d[a].is_finite() || !p.o[a].is_finite() {
+                if prep.neg[a] != p.neg[a] || !prep.inv_d[a].is_finite() || !prep.o[a].is_finite() {
                     return None;
                 }
-                iv.o_lo[a] = iv.o_lo[a].min(p.o[a]);
-                iv.o_hi[a] = iv.o_hi[a].max(p.o[a]);
-                iv.inv_lo[a] = iv.inv_lo[a].min(p.inv_d[a]);
-                iv.inv_hi[a] = iv.inv_hi[a].max(p.inv_d[a]);
+                p.o[a][k] = prep.o[a];
+                p.inv[a][k] = prep.inv_d[a];
             }
+            p.preps[k] = prep;
         }
-        Some(iv)
+        Some(p)
     }
-}
 
-/// The slab test of all children for a whole packet: bit `i` set unless no ray of the
-/// packet can enter child `i` before `t_max` (the packet's greatest). Exact bounds, no
-/// slack: a ray's `plane - o` lies between `plane - o_hi` and `plane - o_lo` (rounding is
-/// monotonic), its product with its inverse direction between the least and greatest of
-/// the four corner products, so its entry distance is at least the interval's and its
-/// exit distance (rounded up alike) at most the interval's.
-#[inline(always)]
-fn boxes_interval<const N: usize>(
-    node: &WideNode<N>,
-    iv: &Interval,
-    t_max: f32,
-    near: &mut [f32; N],
-) -> u32 {
-    let mut tn = [0.0f32; N];
-    let mut tf = [f32::INFINITY; N];
-    for axis in 0..3 {
-        let (np, fp) = if iv.neg[axis] {
-            (&node.hi[axis], &node.lo[axis])
-        } else {
-            (&node.lo[axis], &node.hi[axis])
+    /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
+    /// `k`), with their entry distances in `near`: for each ray exactly the test of
+    /// [`boxes`] (so a packet culls nothing the ray alone would visit), 16 rays at once.
+    #[inline(always)]
+    fn enter<const N: usize>(
+        &self,
+        node: &WideNode<N>,
+        i: usize,
+        t: &[f32; MAX_PACKET_RAYS],
+        near: &mut [f32; MAX_PACKET_RAYS],
+    ) -> u32 {
+        let plane = |axis: usize, far: bool| {
+            if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
         };
-        let (olo, ohi, ilo, ihi) = (iv.o_lo[axis], iv.o_hi[axis], iv.inv_lo[axis], iv.inv_hi[axis]);
-        for i in 0..N {
-            let (q0, q1) = (np[i] - ohi, np[i] - olo);
-            let lo = min(min(q0 * ilo, q0 * ihi), min(q1 * ilo, q1 * ihi));
-            let (r0, r1) = (fp[i] - ohi, fp[i] - olo);
-            let hi = max(max(r0 * ilo, r0 * ihi), max(r1 * ilo, r1 * ihi));
-            tn[i] = max(tn[i], lo);
-            tf[i] = min(tf[i], hi);
+        let (n0, n1, n2) = (plane(0, false), plane(1, false), plane(2, false));
+        let (f0, f1, f2) = (plane(0, true), plane(1, true), plane(2, true));
+        let mut ok = [0u32; MAX_PACKET_RAYS];
+        for k in 0..MAX_PACKET_RAYS {
+            let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
+            let tn = max(max(s(n0, 0), s(n1, 1)), max(s(n2, 2), 0.0));
+            let tf = min(min(s(f0, 0), s(f1, 1)), s(f2, 2)) * ROUND_UP;
+            near[k] = tn;
+            ok[k] = u32::from(tn <= tf && tn < t[k]);
         }
+        ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k)
     }
-    let mut mask = 0;
-    for i in 0..N {
-        let far = tf[i] * ROUND_UP;
-        near[i] = tn[i];
-        mask |= u32::from(tn[i] <= far && tn[i] < t_max) << i;
-    }
-    mask
 }
 
-/// The leaves a packet reaches, nearest first by the packet's entry distance, with
-/// `leaf(parent, lane)` testing the packet's rays against the leaf in that lane of that
-/// node and returning the packet's new greatest `t_max` (negative once every ray is done).
+/// The rays of `mask`, one index at a time.
 #[inline(always)]
-fn packet_traverse<const N: usize>(
+fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let k = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            k
+        })
+    })
+}
+
+/// The closest hits of a packet. The packet descends the tree together, each node's
+/// children tested against all its rays at once, each child entered with the rays that
+/// reach it (nearest child first by its nearest ray's entry); each ray tests the
+/// triangles of the leaves it reaches with its own bound, on the kernels `K`.
+#[inline(always)]
+fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     bvh: &WideBvh<N>,
-    iv: &Interval,
-    mut t_max: f32,
-    ordered: bool,
-    mut leaf: impl FnMut(&WideNode<N>, usize) -> f32,
+    rays: &PacketRays,
+    t_max: f32,
+    skip: u32,
+    filter: &F,
+    hits: &mut [Option<Hit>],
 ) {
-    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
+    t[..rays.n].fill(t_max);
+    let mut stack = [(0u32, 0u32, 0.0f32); STACK];
     let mut sp = 0usize;
-    let mut code = 0u32;
-    let mut near = [0.0f32; N];
+    let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
+    let mut near = [0.0f32; MAX_PACKET_RAYS];
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
-            let mut mask = boxes_interval(node, iv, t_max, &mut near);
-            if mask != 0 {
-                let base = sp;
-                while mask != 0 {
-                    let i = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    // A leaf goes by its parent and lane, so that each ray can test
-                    // the leaf's box before its triangles.
-                    let c = node.child[i];
-                    let c = if c & LEAF != 0 { LEAF | (code << 3) | i as u32 } else { c };
-                    let kv = key(near[i], c);
-                    let mut j = sp;
-                    // SAFETY: slots base..sp were written above.
-                    while ordered && j > base && unsafe { stack[j - 1].assume_init() } < kv {
-                        stack[j] = stack[j - 1];
-                        j -= 1;
-                    }
-                    stack[j] = MaybeUninit::new(kv);
-                    sp += 1;
+            let base = sp;
+            for i in 0..N {
+                if node.child[i] == EMPTY {
+                    continue;
                 }
-                sp -= 1;
-                // SAFETY: written just above.
-                code = unsafe { stack[sp].assume_init() } as u32;
-                continue;
+                let m = rays.enter(node, i, &t, &mut near) & mask;
+                if m == 0 {
+                    continue;
+                }
+                let d = rays_of(m).fold(f32::INFINITY, |d, k| min(d, near[k]));
+                // Sorted descending by distance above `base`, so the nearest is on top.
+                let mut j = sp;
+                while j > base && stack[j - 1].2 < d {
+                    stack[j] = stack[j - 1];
+                    j -= 1;
+                }
+                stack[j] = (node.child[i], m, d);
+                sp += 1;
             }
         } else {
-            let (parent, lane) = (((code & !LEAF) >> 3) as usize, (code & 7) as usize);
-            t_max = leaf(&bvh.nodes[parent], lane);
-            if t_max < 0.0 {
+            for k in rays_of(mask) {
+                for pk in &bvh.packets[leaf_packets(code)] {
+                    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+                    let (m, tt, a, b) = unsafe { K::packet(pk, &rays.preps[k], t[k], skip) };
+                    let m = if m != 0 { filter.lanes(m, &pk.slot, &a, &b) } else { 0 };
+                    if m != 0 {
+                        // The nearest lane; the first of equals, as in `closest`.
+                        let lane = rays_of(m).fold(m.trailing_zeros() as usize, |l, x| {
+                            if tt[x] < tt[l] { x } else { l }
+                        });
+                        t[k] = tt[lane];
+                        hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
+                    }
+                }
+            }
+        }
+        // The next entry with a ray whose bound is still beyond the entry: a ray whose
+        // bound is not cannot find anything closer in it.
+        loop {
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            let (c, m, d) = stack[sp];
+            let live = rays_of(m).fold(0, |l, k| l | u32::from(d < t[k]) << k);
+            if live != 0 {
+                (code, mask) = (c, live);
+                break;
+            }
+        }
+    }
+}
+
+/// Whether each ray of a packet is blocked before its bound `t_max[k]`, the packet
+/// descending the tree together as in [`closest_packet`]; a blocked ray leaves the
+/// packet, and the traversal ends when none is left.
+#[inline(always)]
+fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
+    bvh: &WideBvh<N>,
+    rays: &PacketRays,
+    t_max: &[f32],
+    skip: u32,
+    filter: &F,
+    blocked: &mut [bool],
+) {
+    let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
+    t[..rays.n].copy_from_slice(&t_max[..rays.n]);
+    let mut alive = (1u32 << rays.n) - 1;
+    let mut stack = [(0u32, 0u32); STACK];
+    let mut sp = 0usize;
+    let (mut code, mut mask) = (0u32, alive);
+    let mut near = [0.0f32; MAX_PACKET_RAYS];
+    loop {
+        if code & LEAF == 0 {
+            let node = &bvh.nodes[code as usize];
+            for i in 0..N {
+                if node.child[i] == EMPTY {
+                    continue;
+                }
+                let m = rays.enter(node, i, &t, &mut near) & mask;
+                if m != 0 {
+                    stack[sp] = (node.child[i], m);
+                    sp += 1;
+                }
+            }
+        } else {
+            for k in rays_of(mask & alive) {
+                for pk in &bvh.packets[leaf_packets(code)] {
+                    // SAFETY: as in `closest_packet`.
+                    let (m, _, a, b) = unsafe { K::packet(pk, &rays.preps[k], t[k], skip) };
+                    if m != 0 && filter.lanes(m, &pk.slot, &a, &b) != 0 {
+                        blocked[k] = true;
+                        alive &= !(1 << k);
+                        // Blocked rays enter no box again.
+                        t[k] = f32::NEG_INFINITY;
+                        break;
+                    }
+                }
+            }
+            if alive == 0 {
                 return;
             }
         }
@@ -1196,10 +1313,9 @@ fn packet_traverse<const N: usize>(
                 return;
             }
             sp -= 1;
-            // SAFETY: every slot below sp has been written.
-            let kv = unsafe { stack[sp].assume_init() };
-            if f32::from_bits((kv >> 32) as u32) < t_max {
-                code = kv as u32;
+            let (c, m) = stack[sp];
+            if m & alive != 0 {
+                (code, mask) = (c, m & alive);
                 break;
             }
         }
@@ -1209,12 +1325,12 @@ fn packet_traverse<const N: usize>(
 impl<const N: usize> WideBvh<N> {
     /// The closest hits of up to [`MAX_PACKET_RAYS`] rays at once (`hits[k]` for
     /// `rays[k]`, each within `(0, t_max)`, `skip` left out): the packet descends the tree
-    /// together, one interval box test per node for all its rays (exact bounds, so no
-    /// node a ray needs is culled), and each ray tests the triangles of the leaves reached
-    /// with its own distance bound. The hits are those [`WideBvh::intersect`] finds, but
-    /// for exact ties in distance. Packets whose rays point to both sides of an axis (or
-    /// along one) are traced ray by ray. Best for coherent rays: camera rays of a small
-    /// tile, shadow rays toward one light.
+    /// together, each node's child boxes tested against all its rays at once (for each ray
+    /// exactly its own box test, so no node a ray needs is culled), and each ray tests the
+    /// triangles of the leaves it reaches with its own distance bound. The hits are those
+    /// [`WideBvh::intersect`] finds, but for exact ties in distance. Packets whose rays
+    /// point to both sides of an axis (or along one) are traced ray by ray. Best for
+    /// coherent rays: camera rays of a small tile, shadow rays toward one light.
     pub fn intersect_packet(
         &self,
         isa: Isa,
@@ -1237,49 +1353,40 @@ impl<const N: usize> WideBvh<N> {
         hits: &mut [Option<Hit>],
     ) {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
-        for h in hits[..n].iter_mut() {
-            *h = None;
-        }
-        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
-        let iv = match Interval::new(&preps) {
-            Some(iv) if !self.nodes.is_empty() => iv,
+        let (rays, hits) = (&rays[..n], &mut hits[..n]);
+        hits.fill(None);
+        let packet = match PacketRays::new(rays) {
+            Some(p) if !self.nodes.is_empty() => p,
             _ => {
-                for (h, r) in hits[..n].iter_mut().zip(rays) {
+                for (h, r) in hits.iter_mut().zip(rays) {
                     *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
                 }
                 return;
             }
         };
-        let mut t = [t_max; MAX_PACKET_RAYS];
-        packet_traverse(self, &iv, t_max, true, |node, lane| {
-            let code = node.child[lane];
-            let mut greatest = 0.0f32;
-            for (k, p) in preps.iter().enumerate() {
-                if !enters(node, lane, p, t[k]) {
-                    greatest = greatest.max(t[k]);
-                    continue;
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: each path runs only where `Isa::supported` found its features.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe {
+                        x86::closest_packet_avx512(self, &packet, t_max, skip, filter, hits)
+                    };
                 }
-                for pk in &self.packets[leaf_packets(code)] {
-                    let (mask, tt, a, b) = leaf_test(isa, pk, p, t[k], skip);
-                    let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
-                    if mask != 0 {
-                        let mut lane = mask.trailing_zeros() as usize;
-                        let mut rest = mask & (mask - 1);
-                        while rest != 0 {
-                            let l = rest.trailing_zeros() as usize;
-                            rest &= rest - 1;
-                            if tt[l] < tt[lane] {
-                                lane = l;
-                            }
-                        }
-                        t[k] = tt[lane];
-                        hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
-                    }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe {
+                        x86::closest_packet_avx2(self, &packet, t_max, skip, filter, hits)
+                    };
                 }
-                greatest = greatest.max(t[k]);
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe {
+                        x86::closest_packet_sse41(self, &packet, t_max, skip, filter, hits)
+                    };
+                }
+                _ => {}
             }
-            greatest
-        });
+        }
+        closest_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, hits);
     }
 
     /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
@@ -1307,9 +1414,10 @@ impl<const N: usize> WideBvh<N> {
         blocked: &mut [bool],
     ) {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
-        let preps: Vec<Prep> = rays[..n].iter().map(Prep::new).collect();
-        let iv = match Interval::new(&preps) {
-            Some(iv) if !self.nodes.is_empty() => iv,
+        let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
+        blocked.fill(false);
+        let packet = match PacketRays::new(rays) {
+            Some(p) if !self.nodes.is_empty() => p,
             _ => {
                 for k in 0..n {
                     blocked[k] =
@@ -1318,60 +1426,30 @@ impl<const N: usize> WideBvh<N> {
                 return;
             }
         };
-        for b in blocked[..n].iter_mut() {
-            *b = false;
-        }
-        let greatest = t_max[..n].iter().fold(0.0f32, |a, &b| a.max(b));
-        let mut left = n;
-        packet_traverse(self, &iv, greatest, false, |node, lane| {
-            let code = node.child[lane];
-            for (k, p) in preps.iter().enumerate() {
-                if blocked[k] || !enters(node, lane, p, t_max[k]) {
-                    continue;
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: as in `intersect_packet_filtered`.
+            match isa {
+                Isa::Avx512 if isa.supported() => {
+                    return unsafe {
+                        x86::any_packet_avx512(self, &packet, t_max, skip, filter, blocked)
+                    };
                 }
-                for pk in &self.packets[leaf_packets(code)] {
-                    let (mask, _, a, b) = leaf_test(isa, pk, p, t_max[k], skip);
-                    if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
-                        blocked[k] = true;
-                        left -= 1;
-                        break;
-                    }
+                Isa::Avx2 if isa.supported() => {
+                    return unsafe {
+                        x86::any_packet_avx2(self, &packet, t_max, skip, filter, blocked)
+                    };
                 }
+                Isa::Sse41 if isa.supported() => {
+                    return unsafe {
+                        x86::any_packet_sse41(self, &packet, t_max, skip, filter, blocked)
+                    };
+                }
+                _ => {}
             }
-            if left == 0 { -1.0 } else { greatest }
-        });
+        }
+        any_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, blocked);
     }
-}
-
-/// Whether the ray enters the box of child `lane` before `t_max`: [`boxes`] for one lane.
-#[inline(always)]
-fn enters<const N: usize>(node: &WideNode<N>, lane: usize, p: &Prep, t_max: f32) -> bool {
-    let side = |axis: usize, far: bool| {
-        let v = if p.neg[axis] != far { node.hi[axis][lane] } else { node.lo[axis][lane] };
-        (v - p.o[axis]) * p.inv_d[axis]
-    };
-    let tn = max(max(side(0, false), side(1, false)), max(side(2, false), 0.0));
-    let tf = min(min(side(0, true), side(1, true)), side(2, true)) * ROUND_UP;
-    tn <= tf && tn < t_max
-}
-
-/// One packet test on the best kernels `isa` allows.
-#[inline(always)]
-fn leaf_test(
-    isa: Isa,
-    pk: &TriPacket,
-    p: &Prep,
-    t_max: f32,
-    skip: u32,
-) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    if isa >= Isa::Sse41 && isa.supported() {
-        // SAFETY: the SSE kernel needs SSE2 at most, present on every x86_64 CPU and
-        // implied by SSE4.1 on x86.
-        return unsafe { <x86::Sse as Kernels>::packet(pk, p, t_max, skip) };
-    }
-    let _ = isa;
-    packet(pk, p, t_max, skip)
 }
 
 #[cfg(test)]
