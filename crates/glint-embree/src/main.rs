@@ -258,19 +258,25 @@ fn run(o: &Options) -> Result<(), String> {
             .collect();
         n / median(times) / 1e6
     };
-    let mut table = vec![vec![vec![]; 3]; 3];
+    // Per kind: glint single rays, Embree single rays, Embree 8-wide, glint packets.
+    let mut table = vec![vec![vec![]; 4]; 3];
     for run in 0..runs {
         for (k, kind) in KINDS.into_iter().enumerate() {
             let g = frames(&|f, r| cast(&mesh, &s, kind, &g_hits, f, r), rays(kind, &g_hits));
             let e = frames(&|f, r| cast(&scene, &s, kind, &e_hits, f, r), rays(kind, &e_hits));
-            let e8 = if kind == Kind::Diffuse {
-                0.0
+            let (g16, e8) = if kind == Kind::Diffuse {
+                (0.0, 0.0)
             } else {
-                frames(&|_, r| cast8(&scene, &s, kind, &e_hits, r), rays(kind, &e_hits))
+                let g16 = |f, r| glint::bench::cast_packets(kind, &mesh, &s.setup, &g_hits, f, r);
+                (
+                    frames(&g16, rays(kind, &g_hits)),
+                    frames(&|_, r| cast8(&scene, &s, kind, &e_hits, r), rays(kind, &e_hits)),
+                )
             };
             table[k][0].push(g);
             table[k][1].push(e);
             table[k][2].push(e8);
+            table[k][3].push(g16);
         }
         eprint!("\rrun {}/{runs}", run + 1);
     }
@@ -300,14 +306,16 @@ fn run(o: &Options) -> Result<(), String> {
         mesh.bvh().memory() as f64 / (1 << 20) as f64,
         quality(o.embree_quality)
     );
-    println!("Mrays/s    glint   Embree  glint/Embree   Embree 8-wide  glint/Embree8");
+    println!(
+        "Mrays/s    glint   Embree  glint/Embree   Embree 8-wide  glint/Embree8   glint 16-ray packets  packets/Embree8"
+    );
     for (k, kind) in KINDS.into_iter().enumerate() {
-        let (g, e, e8) =
-            (median(table[k][0].clone()), median(table[k][1].clone()), median(table[k][2].clone()));
+        let m = |i: usize| median(table[k][i].clone());
+        let (g, e, e8, g16) = (m(0), m(1), m(2), m(3));
         let packets = if kind == Kind::Diffuse {
-            "             -              -".to_string()
+            format!("{:>14} {:>14} {:>22} {:>16}", "-", "-", "-", "-")
         } else {
-            format!("{e8:14.2} {:14.2}", g / e8)
+            format!("{e8:14.2} {:14.2} {g16:22.2} {:16.2}", g / e8, g16 / e8)
         };
         println!(
             "{:<9} {g:7.2} {e:8.2} {:13.2}{packets}",
