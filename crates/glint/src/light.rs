@@ -24,8 +24,8 @@ use crate::distribution::Distribution2D;
 use crate::geometry::Shape;
 use crate::ids::PrimId;
 use crate::math::{Rgb, Vec3};
-use crate::texture::Sky;
 use crate::texture::sky::{sky_direction, sky_uv};
+use crate::texture::{Sky, Texture};
 use glam::Vec2;
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -50,11 +50,13 @@ pub enum Light {
         irradiance: Rgb,
     },
     /// The emissive primitive `prim` (its shape copied here so the light samples it
-    /// without the scene), shining `radiance` from its front, or both sides.
+    /// without the scene), shining `radiance` from its front, or both sides: a constant
+    /// for the scene file's `emissive`, or a texture over the shape's (u, v) (a glTF
+    /// material's emission), read at the sampled point's texture coordinate.
     Area {
         prim: PrimId,
         shape: Shape,
-        radiance: Rgb,
+        radiance: Texture,
         two_sided: bool,
     },
     /// The environment of `[sky]`, importance-sampled.
@@ -159,7 +161,15 @@ impl Light {
                 if s.pdf <= 0.0 || !(*two_sided || s.n.dot(s.wi) < 0.0) {
                     return None;
                 }
-                Some(LightSample { wi: s.wi, distance: s.distance, li: *radiance, pdf: s.pdf })
+                // The point is chosen by area whatever the texture holds, so the density
+                // (and the MIS weight of a hit on the emitter) is the untextured one; the
+                // radiance is read where the point landed, at the finest texture level
+                // (a point has no footprint).
+                let li = match radiance {
+                    Texture::Constant(c) => *c,
+                    t => t.eval(shape.uv_at(s.p, s.n)),
+                };
+                Some(LightSample { wi: s.wi, distance: s.distance, li, pdf: s.pdf })
             }
             Light::Sky(sky) => {
                 let (wi, pdf) = sky.sample(u)?;
@@ -333,7 +343,7 @@ mod tests {
         let light = Light::Area {
             prim: PrimId(0),
             shape: Shape::Quad(quad.unwrap()),
-            radiance: Rgb::splat(3.0),
+            radiance: Texture::Constant(Rgb::splat(3.0)),
             two_sided: false,
         };
         // Its front is +y (edge_u x edge_v = z x x = y): it lights what is above it only.

@@ -3,11 +3,11 @@
 //!
 //! This is the one place that knows both the neutral asset and glint's `Material` enum.
 //! One material per mesh primitive, so an asset mesh is split by material; a glTF
-//! material is `Material::GltfPbr` (appendix B, metallic and roughness per texel) unless
-//! it emits or transmits, an MTL one a classic BSDF (see [`map_material`]); the emissive
-//! and transmission textures, which glint cannot yet read per texel, enter as their mean
-//! (`docs/assets.md` lists what is approximate). MASK materials give their meshes an
-//! alpha cut-out.
+//! material is `Material::GltfPbr` (appendix B, metallic and roughness per texel, and
+//! its emission per texel on top of its reflection) unless it transmits, an MTL one a
+//! classic BSDF (see [`map_material`]); the transmission texture, which glint cannot yet
+//! read per texel, enters as its mean (`docs/assets.md` lists what is approximate). MASK
+//! materials give their meshes an alpha cut-out.
 
 use super::materials::add_texture;
 use crate::asset::{
@@ -15,7 +15,7 @@ use crate::asset::{
 };
 use crate::geometry::{AlphaMask, Mesh, MeshTransform};
 use crate::ids::TextureId;
-use crate::material::{Material, MetalLobe, RoughDielectricLobe};
+use crate::material::{Emission, Material, MetalLobe, RoughDielectricLobe};
 use crate::math::{Rgb, Vec3};
 use crate::obj::{Corner, NONE, ObjMesh};
 use crate::texture::image::{Image, srgb_to_linear};
@@ -117,10 +117,11 @@ impl Images {
 }
 
 /// One asset material as a glint material. A glTF material (see [`map_material`]'s
-/// branches for emitters and transmission) becomes [`Material::GltfPbr`], appendix B's
-/// metal/dielectric mix read per texel: the base colour texture times its factor, and
-/// the metallic-roughness texture with `(1, roughnessFactor, metallicFactor)` multiplied
-/// into its (R, G, B). An MTL material keeps the classic mapping of [`map_classic`].
+/// branch for transmission) becomes [`Material::GltfPbr`], appendix B's metal/dielectric
+/// mix read per texel: the base colour texture times its factor, and the
+/// metallic-roughness texture with `(1, roughnessFactor, metallicFactor)` multiplied into
+/// its (R, G, B), plus its emission (see [`gltf_emission`]). An MTL material keeps the
+/// classic mapping of [`map_classic`].
 /// Its textures are added to `textures`, the scene's texture table.
 fn map_material(
     asset: &Asset,
@@ -128,9 +129,9 @@ fn map_material(
     images: &mut Images,
     textures: &mut Vec<Texture>,
 ) -> Material {
-    // Emitters and glass are decided as the classic mapping decides them (emission and
-    // transmission still enter as their textures' means).
-    if m.from_mtl || emission(asset, m).max_element() > 0.0 || transmission(asset, m) >= 0.5 {
+    // Glass is decided as the classic mapping decides it (transmission still enters as
+    // its texture's mean).
+    if m.from_mtl || transmission(asset, m) >= 0.5 {
         return map_classic(asset, m, images, textures);
     }
     let normal_map = m
@@ -155,7 +156,28 @@ fn map_material(
         metallic_roughness: add_texture(textures, metallic_roughness),
         ior: m.ior,
         normal_map,
+        emission: gltf_emission(asset, m, images, textures),
     }
+}
+
+/// A glTF material's emission per texel: the emissive texture (sRGB-decoded) times the
+/// emissive factor (strength already in it), or the factor alone. `None` where the factor
+/// is black, which by the specification's product emits nothing whatever the texture.
+fn gltf_emission(
+    asset: &Asset,
+    m: &AssetMaterial,
+    images: &mut Images,
+    textures: &mut Vec<Texture>,
+) -> Option<Emission> {
+    if m.emissive.max_element() <= 0.0 {
+        return None;
+    }
+    let radiance = m
+        .emissive_texture
+        .as_ref()
+        .and_then(|r| images.texture(asset, r, m.emissive, Use::Color))
+        .unwrap_or(Texture::Constant(m.emissive));
+    Some(Emission { radiance: add_texture(textures, radiance), two_sided: m.double_sided })
 }
 
 /// The emitted radiance: the emissive factor times the mean of the emissive texture.
@@ -182,11 +204,11 @@ fn transmission(asset: &Asset, m: &AssetMaterial) -> f32 {
             .map_or(1.0, |i| channel_mean(i, 0, Use::Data))
 }
 
-/// An emitter, a transmissive glTF material or an MTL material as one of glint's
-/// classic materials, following the glTF specification's appendix B as far as a single
-/// BSDF can:
-/// - emissive (any channel of `emissive` > 0): `Emissive` with the emissive factor times
-///   the mean of the emissive texture; the surface's reflection is dropped;
+/// A transmissive glTF material or an MTL material as one of glint's classic materials,
+/// following the glTF specification's appendix B as far as a single BSDF can:
+/// - emissive (any channel of `emissive` > 0; an MTL `Ke`, or a transmissive glTF
+///   material): `Emissive` with the emissive factor times the mean of the emissive
+///   texture; the surface's reflection is dropped;
 /// - `transmission >= 0.5`: `rough_dielectric` (or `dielectric` at roughness 0) with
 ///   `ior`: appendix B's `specular_btdf` mixed with the dielectric's reflection, which is
 ///   exactly what Walter's rough interface is, colourless;
@@ -425,5 +447,64 @@ mod tests {
             assert!((l.f0 - 0.04).abs() < 1e-7);
         }
         assert!(matches!(parts.materials[1], Material::Diffuse { .. }));
+    }
+
+    /// An emissive glTF material with a base colour keeps its reflection (`GltfPbr` with
+    /// the base colour) and emits per texel: the emissive texture sRGB-decoded times the
+    /// factor (strength in it), here a 2 x 1 texture of sRGB 1 and 0.5 (linear
+    /// ((0.5 + 0.055) / 1.055)^2.4), from its front only (not double-sided).
+    #[test]
+    fn an_emissive_gltf_material_glows_per_texel_and_reflects() {
+        let image = AssetImage {
+            name: String::new(),
+            width: 2,
+            height: 1,
+            channels: 4,
+            data: vec![1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 1.0],
+        };
+        let texture =
+            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let m = AssetMaterial {
+            base_color: Vec4::new(0.5, 0.4, 0.3, 1.0),
+            metallic: 0.0,
+            emissive: Rgb::new(4.0, 2.0, 1.0),
+            emissive_texture: Some(texture),
+            ..AssetMaterial::default()
+        };
+        let tri = AssetMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            triangles: vec![[0, 1, 2]],
+            materials: vec![0],
+            ..AssetMesh::default()
+        };
+        let asset = Asset {
+            meshes: vec![tri],
+            materials: vec![m],
+            images: vec![image],
+            ..Asset::default()
+        };
+        let mut textures = Vec::new();
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
+        let material = &parts.materials[0];
+        let tc = |u: f32| TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
+        let Lobe::GltfPbr(l) =
+            material.bsdf(&textures, Frame::from_z(Vec3::Z), &tc(0.25), true).unwrap().lobe
+        else {
+            panic!("{material:?}")
+        };
+        assert_eq!(l.base, Rgb::new(0.5, 0.4, 0.3));
+        let half = ((0.5f32 + 0.055) / 1.055).powf(2.4);
+        for (u, texel) in [(0.25, 1.0f32), (0.75, half)] {
+            let e = material.emission(&textures, &tc(u), true).unwrap();
+            let want = Rgb::new(4.0, 2.0, 1.0) * texel;
+            assert!((e - want).abs().max_element() < 1e-5, "{u}: {e} vs {want}");
+            assert_eq!(material.emission(&textures, &tc(u), false), Some(Rgb::ZERO));
+        }
+        // An emissive factor of 0 emits nothing, whatever the texture.
+        let mut dark = asset.materials[0].clone();
+        dark.emissive = Rgb::ZERO;
+        let asset = Asset { materials: vec![dark], ..asset };
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut Vec::new());
+        assert!(matches!(parts.materials[0], Material::GltfPbr { emission: None, .. }));
     }
 }

@@ -8,7 +8,7 @@ use crate::ids::PrimId;
 use crate::light::Light;
 use crate::material::Material;
 use crate::scene::Primitive;
-use crate::texture::Sky;
+use crate::texture::{Sky, Texture};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -34,19 +34,27 @@ pub(super) fn build(desc: &SceneDesc) -> Vec<Light> {
         .collect()
 }
 
-/// An area light for every primitive of an emissive material whose shape can be
-/// sampled, in primitive order.
-pub(super) fn area(primitives: &[Primitive], materials: &[Material]) -> Vec<Light> {
+/// An area light for every primitive whose material emits (the scene file's `emissive`,
+/// or a material with an [`crate::material::Emission`] texture) and whose shape can be
+/// sampled, in primitive order. `textures` is the scene's table. The path tracer weighs a
+/// hit on an emitter by MIS exactly where its shape is sampleable, so this must light
+/// every such primitive.
+pub(crate) fn area(
+    primitives: &[Primitive],
+    materials: &[Material],
+    textures: &[Texture],
+) -> Vec<Light> {
     let mut lights = Vec::new();
     for (i, p) in primitives.iter().enumerate() {
-        if let Some(Material::Emissive { radiance, two_sided }) = materials.get(p.material.index())
-            && p.shape.is_sampleable()
+        if p.shape.is_sampleable()
+            && let Some((radiance, two_sided)) =
+                materials.get(p.material.index()).and_then(|m| m.emitter(textures))
         {
             lights.push(Light::Area {
                 prim: PrimId(i as u32),
                 shape: p.shape.clone(),
-                radiance: *radiance,
-                two_sided: *two_sided,
+                radiance,
+                two_sided,
             });
         }
     }

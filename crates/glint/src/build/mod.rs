@@ -12,7 +12,7 @@
 //! 5. [`Scene::new`]: the tables, and the acceleration structures derived from them.
 
 mod assets;
-mod lights;
+pub(crate) mod lights;
 mod materials;
 mod obj_cache;
 mod shapes;
@@ -68,7 +68,7 @@ pub fn build_named(desc: &SceneDesc) -> Result<(Scene, SceneNames), SceneError> 
     let mut materials = materials::build(desc, dir, &mut textures)?;
     let (primitives, prims) = shapes::build(desc, dir, &mut materials, &mut textures)?;
     let mut lights = lights::build(desc);
-    lights.extend(lights::area(&primitives, &materials));
+    lights.extend(lights::area(&primitives, &materials, &textures));
     let sky = lights::sky(desc, dir)?;
     let mut scene = Scene::new(primitives, materials, textures, lights);
     scene.background_color = desc.render.background;

@@ -332,6 +332,23 @@ impl Shape {
         }
     }
 
+    /// The texture coordinates of a point `p` (outward unit normal `n`) that
+    /// [`Shape::sample`] chose, as [`Shape::uv_frame`] gives them for a hit there; (0, 0)
+    /// for shapes that cannot be sampled.
+    pub fn uv_at(&self, p: Vec3, n: Vec3) -> Vec2 {
+        match self {
+            Shape::Sphere(s) => s.uv(p),
+            Shape::Triangle(s) => s.uv_of(p),
+            Shape::Quad(s) => s.uv_of(p),
+            Shape::Box(s) => s.uv(p, n),
+            Shape::Plane(_)
+            | Shape::Cylinder(_)
+            | Shape::Torus(_)
+            | Shape::Fractal(_)
+            | Shape::Mesh(_) => Vec2::ZERO,
+        }
+    }
+
     /// The solid-angle density with which [`Shape::sample`] chooses the point `p` (unit
     /// normal `n`) from `r`; 0 for shapes it cannot sample.
     pub fn pdf(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {

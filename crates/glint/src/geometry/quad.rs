@@ -53,6 +53,13 @@ impl Quad {
         (Vec2::new(hit.a, hit.b), self.edge_u, self.edge_v)
     }
 
+    /// The (u, v) of a point on the quad (the `(s, t)` of [`Self::intersect`]): what an
+    /// area light reads its texture at for a point it sampled.
+    pub fn uv_of(&self, p: Vec3) -> Vec2 {
+        let q = p - self.corner;
+        Vec2::new(self.w.dot(q.cross(self.edge_v)), self.w.dot(self.edge_u.cross(q)))
+    }
+
     pub fn area(&self) -> f32 {
         self.edge_u.cross(self.edge_v).length()
     }

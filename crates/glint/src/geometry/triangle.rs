@@ -41,6 +41,20 @@ impl Triangle {
         (Vec2::new(hit.a, hit.b), self.v[1] - self.v[0], self.v[2] - self.v[0])
     }
 
+    /// The (u, v) of a point in the triangle's plane: the barycentrics of vertices 1 and
+    /// 2, as [`Self::uv_frame`] gives them for a hit.
+    pub fn uv_of(&self, p: Vec3) -> Vec2 {
+        let (e1, e2, q) = (self.v[1] - self.v[0], self.v[2] - self.v[0], p - self.v[0]);
+        // q = a e1 + b e2 solved by Cramer's rule on the normal equations.
+        let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let (q1, q2) = (q.dot(e1), q.dot(e2));
+        let det = d11 * d22 - d12 * d12;
+        if det == 0.0 {
+            return Vec2::ZERO;
+        }
+        Vec2::new((d22 * q1 - d12 * q2) / det, (d11 * q2 - d12 * q1) / det)
+    }
+
     /// A point uniform by area, from two uniform numbers.
     pub fn sample_area(&self, u: Vec2) -> Vec3 {
         let b = uniform_triangle(u);

@@ -6,6 +6,8 @@
 
 pub mod debug;
 mod direct;
+#[cfg(test)]
+mod emission_tests;
 mod path;
 pub mod surface;
 mod whitted;

@@ -1,4 +1,5 @@
-//! Unbiased path tracing. At each hit with a smooth BSDF: one light sample of every light
+//! Unbiased path tracing. At each hit: its emission (an emitter hit by a BSDF sample
+//! weighted by MIS), then, with a smooth BSDF, one light sample of every light
 //! (point, spot, directional, area and sky alike, through [`Light::sample_li`]), then one
 //! BSDF sample to continue. Light found by light sampling and by BSDF sampling (an
 //! emitter hit, the sky seen) is weighted by the power heuristic (Veach's multiple
@@ -122,7 +123,9 @@ fn trace<O: Observer>(
             throughput *= (-sigma * s.it.hit.t).exp();
         }
         let material = s.material(scene);
-        if let Some(le) = material.emission(s.front) {
+        // Emission at the hit; a surface that also scatters (a glowing glTF material) goes
+        // on to its BSDF below, an `emissive` (no BSDF) ends the path there.
+        if let Some(le) = material.emission(&scene.textures, &s.tc, s.front) {
             let shape = &scene.primitives[s.it.prim.index()].shape;
             let weight = match arrival {
                 Arrival::Bsdf { p, pdf } if shape.is_sampleable() => {
@@ -131,7 +134,6 @@ fn trace<O: Observer>(
                 _ => 1.0,
             };
             l += throughput * le * weight;
-            break;
         }
         if events == max_depth {
             break;

@@ -4,7 +4,8 @@
 //! (perfect mirror reflection; dielectric reflection plus refraction weighted by exact
 //! Fresnel, with Beer-Lambert absorption inside). With `area_lights`, each area light also
 //! lights smooth surfaces through one sampled point per sample (soft shadows that converge
-//! as samples grow). The sky is seen, never sampled.
+//! as samples grow). The sky is seen, never sampled. A surface that emits and scatters
+//! (a glowing glTF material) adds its emission to what its BSDF gives.
 //!
 //! The ray tree is walked depth first with an explicit stack instead of recursion, so a
 //! deep tree (`--max-depth 10000` between two mirrors) needs heap, not thread stack. Each
@@ -200,16 +201,18 @@ impl<O: Observer> Walk<'_, O> {
             _ => None,
         };
         let material = s.material(scene);
-        if let Some(le) = material.emission(s.front) {
-            return Visit::Done(attenuate(le, attenuation));
-        }
+        // Emission at the hit, added to what its BSDF (if it has one) gives below.
+        let le = material.emission(&scene.textures, &s.tc, s.front);
         // Whitted's reading of the BSDF: a rough dielectric as the smooth one.
         let Some(bsdf) = s.bsdf(scene).map(Bsdf::for_whitted).filter(|_| task.budget > 0) else {
-            return Visit::Done(Rgb::ZERO);
+            return Visit::Done(le.map_or(Rgb::ZERO, |le| attenuate(le, attenuation)));
         };
         if !bsdf.is_delta() {
-            let l =
+            let mut l =
                 self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient;
+            if let Some(le) = le {
+                l += le;
+            }
             return Visit::Done(attenuate(l, attenuation));
         }
         // Reflected and refracted rays carry the cone on from the hit.
@@ -227,11 +230,12 @@ impl<O: Observer> Walk<'_, O> {
             let budget = task.budget - 1;
             (Trace { ray, from, budget, medium, kind, parent: id, cone }, b.weight)
         });
+        let le = le.unwrap_or(Rgb::ZERO);
         let Some((first, weight)) = branches.next() else {
-            return Visit::Done(Rgb::ZERO);
+            return Visit::Done(attenuate(le, attenuation));
         };
         let next = branches.next();
-        Visit::Branches(Pending { sum: Rgb::ZERO, weight, next, attenuation }, first)
+        Visit::Branches(Pending { sum: le, weight, next, attenuation }, first)
     }
 
     /// The sum over lights of `BSDF * E * cos`, each light behind its own shadow ray: the

@@ -1,8 +1,10 @@
 //! Materials, and what they do to light at a hit: [`Material::bsdf`] reads a material's
 //! textures (through the scene's texture table, by [`TextureId`]) at a surface point into
 //! a [`Bsdf`] (see `bsdf.rs` for the conventions and
-//! for how a lobe is added); emission and the medium inside a dielectric are asked of the
-//! material directly.
+//! for how a lobe is added); emission ([`Material::emission`], read per texel where the
+//! material has an [`Emission`] texture) and the medium inside a dielectric are asked of
+//! the material directly. A material may both emit and scatter (a glTF material with an
+//! emissive texture): the integrators add its emission at a hit and go on shading its BSDF.
 
 pub mod bsdf;
 #[cfg(test)]
@@ -19,6 +21,18 @@ pub use microfacet::{MetalLobe, RoughDielectricLobe};
 use crate::ids::TextureId;
 use crate::math::{Frame, Rgb};
 use crate::texture::{TexCoord, Texture};
+
+/// Light a scattering surface sends out by itself (glTF's emissive factor and texture):
+/// emitted radiance added to what the BSDF reflects, read per texel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Emission {
+    /// Linear radiance in W/(m^2 sr), looked up at the hit's texture coordinate: glTF's
+    /// emissive texture (sRGB-decoded) with the emissive factor and
+    /// `KHR_materials_emissive_strength` multiplied into its texels, or a constant.
+    pub radiance: TextureId,
+    /// Whether the back of the surface emits too (glTF's `doubleSided`).
+    pub two_sided: bool,
+}
 
 /// A material. Its colours and normal maps are [`TextureId`]s into `Scene::textures`
 /// (one table for all of them, so a GPU port uploads one texture buffer); the methods
@@ -66,12 +80,14 @@ pub enum Material {
     },
     /// glTF's metallic-roughness material (appendix B, [`GltfPbrLobe`]), read per texel:
     /// `metallic_roughness` holds roughness in G and metallic in B (the glTF texture's
-    /// channels, its factors multiplied in), `ior` the dielectric's index.
+    /// channels, its factors multiplied in), `ior` the dielectric's index, `emission` the
+    /// light it sends out on top of what it reflects (glTF: added to the BSDF's result).
     GltfPbr {
         base_color: TextureId,
         metallic_roughness: TextureId,
         ior: f32,
         normal_map: Option<TextureId>,
+        emission: Option<Emission>,
     },
 }
 
@@ -139,12 +155,43 @@ impl Material {
         Some(Bsdf::new(frame, lobe))
     }
 
-    /// The radiance an emitter sends toward a viewer on its front (`front`) or back side;
-    /// `None` for a material that does not emit.
-    pub fn emission(&self, front: bool) -> Option<Rgb> {
+    /// The radiance the surface emits toward a viewer on its front (`front`) or back side,
+    /// read at `tc` from `textures` (the scene's table) where it is a texture; `None` for
+    /// a material that does not emit. A material that emits and has a BSDF (a glTF
+    /// material with an emissive texture) adds this to what it reflects.
+    #[inline]
+    pub fn emission(&self, textures: &[Texture], tc: &TexCoord, front: bool) -> Option<Rgb> {
         match self {
             Material::Emissive { radiance, two_sided } => {
                 Some(if front || *two_sided { *radiance } else { Rgb::ZERO })
+            }
+            Material::GltfPbr { emission: Some(e), .. } => Some(if front || e.two_sided {
+                // Radiance is not a reflectance: it is not clamped to [0, 1]. The builder
+                // refuses negative and non-finite factors, and texels are finite.
+                textures[e.radiance.index()].eval_at(tc)
+            } else {
+                Rgb::ZERO
+            }),
+            Material::Diffuse { .. }
+            | Material::Phong { .. }
+            | Material::Mirror { .. }
+            | Material::Dielectric { .. }
+            | Material::Metal { .. }
+            | Material::RoughDielectric { .. }
+            | Material::GltfPbr { emission: None, .. } => None,
+        }
+    }
+
+    /// What an area light of this material shines, as a texture over the surface's
+    /// (u, v) (a constant for the scene file's `emissive`), and whether both sides shine;
+    /// `None` for a material that does not emit. `textures` is the scene's table.
+    pub fn emitter(&self, textures: &[Texture]) -> Option<(Texture, bool)> {
+        match self {
+            Material::Emissive { radiance, two_sided } => {
+                Some((Texture::Constant(*radiance), *two_sided))
+            }
+            Material::GltfPbr { emission: Some(e), .. } => {
+                textures.get(e.radiance.index()).map(|t| (t.clone(), e.two_sided))
             }
             Material::Diffuse { .. }
             | Material::Phong { .. }
@@ -152,7 +199,7 @@ impl Material {
             | Material::Dielectric { .. }
             | Material::Metal { .. }
             | Material::RoughDielectric { .. }
-            | Material::GltfPbr { .. } => None,
+            | Material::GltfPbr { emission: None, .. } => None,
         }
     }
 
@@ -199,22 +246,22 @@ impl Material {
         }
     }
 
-    /// The textures the BSDF reads (the normal map aside): at most two, the glTF
-    /// material's colour and metallic-roughness.
-    fn colours(&self) -> [Option<TextureId>; 2] {
+    /// The textures the BSDF and the emission read (the normal map aside): at most three,
+    /// the glTF material's colour, metallic-roughness and emission.
+    fn colours(&self) -> [Option<TextureId>; 3] {
         match self {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
-                [Some(*albedo), None]
+                [Some(*albedo), None, None]
             }
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                [Some(*reflectance), None]
+                [Some(*reflectance), None, None]
             }
-            Material::GltfPbr { base_color, metallic_roughness, .. } => {
-                [Some(*base_color), Some(*metallic_roughness)]
+            Material::GltfPbr { base_color, metallic_roughness, emission, .. } => {
+                [Some(*base_color), Some(*metallic_roughness), emission.map(|e| e.radiance)]
             }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => [None, None],
+            | Material::RoughDielectric { .. } => [None, None, None],
         }
     }
 
