@@ -3,16 +3,13 @@
 //!
 //! This is the one place that knows both the neutral asset and glint's `Material` enum.
 //! One material per mesh primitive, so an asset mesh is split by material; a glTF
-//! material is `Material::GltfPbr` (appendix B, metallic and roughness per texel, and
-//! its emission per texel on top of its reflection) unless it transmits, an MTL one a
-//! classic BSDF (see [`map_material`]); the transmission texture, which glint cannot yet
-//! read per texel, enters as its mean (`docs/assets.md` lists what is approximate). MASK
-//! materials give their meshes an alpha cut-out.
+//! material is `Material::GltfPbr` (appendix B with KHR_materials_transmission: metallic,
+//! roughness and transmission per texel, and its emission per texel on top of its
+//! reflection), an MTL one a classic BSDF (see [`map_material`]; `docs/assets.md` lists
+//! what is approximate). MASK materials give their meshes an alpha cut-out.
 
 use super::materials::add_texture;
-use crate::asset::{
-    AlphaMode, Asset, AssetImage, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform,
-};
+use crate::asset::{AlphaMode, Asset, AssetMaterial, DEFAULT_MATERIAL, TextureRef, UvTransform};
 use crate::geometry::{AlphaMask, Mesh, MeshTransform};
 use crate::ids::TextureId;
 use crate::material::{Emission, Material, MetalLobe, RoughDielectricLobe};
@@ -52,17 +49,6 @@ fn decode(v: f32, u: Use) -> f32 {
         Use::Color => srgb_to_linear(v),
         Use::Data => v,
     }
-}
-
-/// The mean of one decoded channel (0..3) of an image.
-fn channel_mean(img: &AssetImage, channel: usize, u: Use) -> f32 {
-    let mut sum = 0.0f64;
-    for y in 0..img.height {
-        for x in 0..img.width {
-            sum += f64::from(decode(img.rgba(x, y)[channel], u));
-        }
-    }
-    (sum / (f64::from(img.width) * f64::from(img.height))) as f32
 }
 
 impl Images {
@@ -116,12 +102,12 @@ impl Images {
     }
 }
 
-/// One asset material as a glint material. A glTF material (see [`map_material`]'s
-/// branch for transmission) becomes [`Material::GltfPbr`], appendix B's metal/dielectric
-/// mix read per texel: the base colour texture times its factor, and the
-/// metallic-roughness texture with `(1, roughnessFactor, metallicFactor)` multiplied into
-/// its (R, G, B), plus its emission (see [`gltf_emission`]). An MTL material keeps the
-/// classic mapping of [`map_classic`].
+/// One asset material as a glint material. A glTF material becomes
+/// [`Material::GltfPbr`], appendix B's metal/dielectric mix read per texel: the base
+/// colour texture times its factor, and the metallic-roughness texture with
+/// `(1, roughnessFactor, metallicFactor)` multiplied into its (R, G, B), plus its
+/// emission ([`gltf_emission`]) and transmission ([`gltf_transmission`]). An MTL
+/// material keeps the classic mapping of [`map_classic`].
 /// Its textures are added to `textures`, the scene's texture table.
 fn map_material(
     asset: &Asset,
@@ -129,9 +115,7 @@ fn map_material(
     images: &mut Images,
     textures: &mut Vec<Texture>,
 ) -> Material {
-    // Glass is decided as the classic mapping decides it (transmission still enters as
-    // its texture's mean).
-    if m.from_mtl || transmission(asset, m) >= 0.5 {
+    if m.from_mtl {
         return map_classic(asset, m, images, textures);
     }
     let normal_map = m
@@ -157,7 +141,29 @@ fn map_material(
         ior: m.ior,
         normal_map,
         emission: gltf_emission(asset, m, images, textures),
+        transmission: gltf_transmission(asset, m, images, textures),
     }
+}
+
+/// A glTF material's transmission per texel (KHR_materials_transmission): the texture's
+/// R channel (linear) times the factor, or the factor alone; `None` at factor 0, which
+/// transmits nothing whatever the texture.
+fn gltf_transmission(
+    asset: &Asset,
+    m: &AssetMaterial,
+    images: &mut Images,
+    textures: &mut Vec<Texture>,
+) -> Option<TextureId> {
+    if m.transmission <= 0.0 {
+        return None;
+    }
+    let factor = Rgb::splat(m.transmission);
+    let t = m
+        .transmission_texture
+        .as_ref()
+        .and_then(|r| images.texture(asset, r, factor, Use::Data))
+        .unwrap_or(Texture::Constant(factor));
+    Some(add_texture(textures, t))
 }
 
 /// A glTF material's emission per texel: the emissive texture (sRGB-decoded) times the
@@ -180,45 +186,18 @@ fn gltf_emission(
     Some(Emission { radiance: add_texture(textures, radiance), two_sided: m.double_sided })
 }
 
-/// The emitted radiance: the emissive factor times the mean of the emissive texture.
-fn emission(asset: &Asset, m: &AssetMaterial) -> Rgb {
-    match m.emissive_texture.as_ref().and_then(|r| asset.images.get(r.image)) {
-        None => m.emissive,
-        Some(img) => {
-            m.emissive
-                * Rgb::new(
-                    channel_mean(img, 0, Use::Color),
-                    channel_mean(img, 1, Use::Color),
-                    channel_mean(img, 2, Use::Color),
-                )
-        }
-    }
-}
-
-/// The transmission factor times the mean of the transmission texture.
-fn transmission(asset: &Asset, m: &AssetMaterial) -> f32 {
-    m.transmission
-        * m.transmission_texture
-            .as_ref()
-            .and_then(|r| asset.images.get(r.image))
-            .map_or(1.0, |i| channel_mean(i, 0, Use::Data))
-}
-
-/// A transmissive glTF material or an MTL material as one of glint's classic materials,
-/// following the glTF specification's appendix B as far as a single BSDF can:
-/// - emissive (any channel of `emissive` > 0; an MTL `Ke`, or a transmissive glTF
-///   material): `Emissive` with the emissive factor times the mean of the emissive
-///   texture; the surface's reflection is dropped;
-/// - `transmission >= 0.5`: `rough_dielectric` (or `dielectric` at roughness 0) with
-///   `ior`: appendix B's `specular_btdf` mixed with the dielectric's reflection, which is
-///   exactly what Walter's rough interface is, colourless;
-/// - `metallic >= 0.5`: `metal` with `reflectance` = base colour (appendix B's
-///   `conductor_fresnel` at F0 = base colour, approximated by Fresnel 1), `roughness`;
-/// - an MTL material with `Ks`: `phong`;
-/// - else `diffuse` with the base colour (appendix B's 4 % specular coat left out).
+/// An MTL material as one of glint's classic materials (MTL means Lambert by `Kd`, as
+/// `docs/assets.md` says), following the glTF specification's appendix B where the
+/// asset's neutral fields come from it:
+/// - emissive (`Ke`, any channel > 0): `Emissive`; the surface's reflection is dropped;
+/// - `transmission >= 0.5` (`d` < 1, `Tr` > 0, a glass `illum`): `rough_dielectric` (or
+///   `dielectric` at roughness 0) with `ior`;
+/// - `metallic >= 0.5`: `metal` with `reflectance` = base colour (Fresnel 1), `roughness`;
+/// - with `Ks`: `phong`;
+/// - else `diffuse` with the base colour.
 ///
-/// `metallic` and `roughness` are the factors times the mean of their texture channels
-/// (B and G). The normal map is kept on the materials that take one (diffuse, phong,
+/// MTL has no emissive, transmission or metallic-roughness maps, so these are the
+/// factors. The normal map is kept on the materials that take one (diffuse, phong,
 /// mirror, metal); glass and emitters are shaded without it. Its textures are added to
 /// `textures`, the scene's texture table.
 fn map_classic(
@@ -227,15 +206,11 @@ fn map_classic(
     images: &mut Images,
     textures: &mut Vec<Texture>,
 ) -> Material {
-    let mr = m.metallic_roughness_texture.as_ref().and_then(|r| asset.images.get(r.image));
-    let metallic = m.metallic * mr.map_or(1.0, |i| channel_mean(i, 2, Use::Data));
-    let roughness = m.roughness * mr.map_or(1.0, |i| channel_mean(i, 1, Use::Data));
-    let transmission = transmission(asset, m);
-    let emissive = emission(asset, m);
-    if emissive.max_element() > 0.0 {
-        return Material::Emissive { radiance: emissive, two_sided: m.double_sided };
+    let (metallic, roughness) = (m.metallic, m.roughness);
+    if m.emissive.max_element() > 0.0 {
+        return Material::Emissive { radiance: m.emissive, two_sided: m.double_sided };
     }
-    if transmission >= 0.5 {
+    if m.transmission >= 0.5 {
         return if roughness == 0.0 {
             Material::Dielectric { ior: m.ior, absorption: Rgb::ZERO }
         } else {
@@ -506,5 +481,63 @@ mod tests {
         let asset = Asset { materials: vec![dark], ..asset };
         let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut Vec::new());
         assert!(matches!(parts.materials[0], Material::GltfPbr { emission: None, .. }));
+    }
+
+    /// KHR_materials_transmission per texel: factor 0.8 times the texture's R channel
+    /// (linear; 2 x 1 texels of R 1 and 0.25) becomes the `GltfPbr` lobe's transmission,
+    /// 0.8 and 0.2, one lobe at every texel (not a switch to glass at 0.5), refracting
+    /// with `ior` entering through the front and `1 / ior` leaving through the back.
+    #[test]
+    fn transmission_is_read_per_texel_into_the_gltf_lobe() {
+        let image = AssetImage {
+            name: String::new(),
+            width: 2,
+            height: 1,
+            channels: 4,
+            data: vec![1.0, 0.0, 0.0, 1.0, 0.25, 1.0, 1.0, 1.0],
+        };
+        let texture =
+            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let m = AssetMaterial {
+            base_color: Vec4::new(0.9, 0.8, 0.7, 1.0),
+            metallic: 0.0,
+            roughness: 0.4,
+            ior: 1.4,
+            transmission: 0.8,
+            transmission_texture: Some(texture),
+            ..AssetMaterial::default()
+        };
+        let tri = AssetMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            triangles: vec![[0, 1, 2]],
+            materials: vec![0],
+            ..AssetMesh::default()
+        };
+        let asset = Asset {
+            meshes: vec![tri],
+            materials: vec![m],
+            images: vec![image],
+            ..Asset::default()
+        };
+        let mut textures = Vec::new();
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
+        let material = &parts.materials[0];
+        for (u, t) in [(0.25f32, 0.8f32), (0.75, 0.2)] {
+            for (front, eta) in [(true, 1.4f32), (false, 1.0 / 1.4)] {
+                let tc = TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
+                let bsdf = material.bsdf(&textures, Frame::from_z(Vec3::Z), &tc, front).unwrap();
+                let Lobe::GltfPbr(l) = bsdf.lobe else { panic!("{material:?}") };
+                assert!((l.transmission - t).abs() < 1e-6, "{u}: {}", l.transmission);
+                assert!((l.eta - eta).abs() < 1e-6, "{front}: {}", l.eta);
+                assert_eq!(l.base, Rgb::new(0.9, 0.8, 0.7));
+                assert!(bsdf.transmits());
+            }
+        }
+        // Factor 0: no transmission at all, whatever the texture.
+        let mut opaque = asset.materials[0].clone();
+        opaque.transmission = 0.0;
+        let asset = Asset { materials: vec![opaque], ..asset };
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut Vec::new());
+        assert!(matches!(parts.materials[0], Material::GltfPbr { transmission: None, .. }));
     }
 }

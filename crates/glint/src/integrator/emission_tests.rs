@@ -2,7 +2,7 @@
 //! texture), in both integrators and through area-light sampling, against values
 //! computed here by hand: the texels themselves, and the analytic irradiance below a
 //! rectangle (the differential-area-to-rectangle form factor, cross-checked against
-//! Lambert's polygon formula).
+//! Lambert's polygon formula). Also Whitted's reading of a transmissive glTF texel.
 
 use crate::build::lights::area;
 use crate::camera::Camera;
@@ -43,6 +43,7 @@ fn glowing(glows: bool) -> Material {
         ior: 1.5,
         normal_map: None,
         emission: glows.then_some(Emission { radiance: TextureId(0), two_sided: false }),
+        transmission: None,
     }
 }
 
@@ -285,5 +286,52 @@ fn area_light_samples_read_the_texture_at_their_point() {
             if u_of_point < 0.5 { glowing_seen += 1 } else { dark_seen += 1 }
         }
         assert!(glowing_seen > 500 && dark_seen > 500, "{glowing_seen} {dark_seen}");
+    }
+}
+
+/// Whitted reads a fully transmissive glTF texel (metallic 0) as its reflection per light
+/// (here no lights) plus the smooth refraction weighted `(1 - Fs) base`: a quad in front
+/// of a uniform background shows `base (1 - 0.04) background` (Schlick's `Fs` is `f0` =
+/// 0.04 at normal incidence and within 1e-6 of it over this 40 degree view). Half the
+/// transmission halves it; emission adds on top.
+#[test]
+fn whitted_follows_the_smooth_refraction_of_a_transmissive_texel() {
+    let base = Rgb::new(0.5, 0.6, 0.7);
+    let background = Rgb::new(1.0, 2.0, 4.0);
+    let render_with = |t: f32, glows: bool| {
+        let mut tex = textures(base);
+        tex.push(Texture::Constant(Rgb::splat(t)));
+        let material = match glowing(glows) {
+            Material::GltfPbr {
+                base_color, metallic_roughness, ior, normal_map, emission, ..
+            } => Material::GltfPbr {
+                base_color,
+                metallic_roughness,
+                ior,
+                normal_map,
+                emission,
+                transmission: Some(TextureId(3)),
+            },
+            m => m,
+        };
+        let prims = vec![Primitive { shape: facing_quad(), material: MaterialId(0) }];
+        let mut s = scene(prims, vec![material], tex, Vec::new());
+        s.background_color = background;
+        shoot(&s, &facing_camera(), &settings(8, 8, IntegratorKind::Whitted, 1))
+    };
+    let (full, half, glowing_full) =
+        (render_with(1.0, false), render_with(0.5, false), render_with(1.0, true));
+    for y in 0..8 {
+        for x in 0..8 {
+            let want = base * background * 0.96;
+            assert!(
+                close(full.pixel(x, y), want, 1e-5),
+                "({x}, {y}): {} vs {want}",
+                full.pixel(x, y)
+            );
+            assert!(close(half.pixel(x, y), want * 0.5, 1e-5), "({x}, {y}): {}", half.pixel(x, y));
+            let glow = if x < 4 { GLOW } else { Rgb::ZERO };
+            assert!(close(glowing_full.pixel(x, y), want + glow, 1e-5), "({x}, {y})");
+        }
     }
 }

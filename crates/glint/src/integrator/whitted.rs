@@ -5,7 +5,9 @@
 //! Fresnel, with Beer-Lambert absorption inside). With `area_lights`, each area light also
 //! lights smooth surfaces through one sampled point per sample (soft shadows that converge
 //! as samples grow). The sky is seen, never sampled. A surface that emits and scatters
-//! (a glowing glTF material) adds its emission to what its BSDF gives.
+//! (a glowing glTF material) adds its emission to what its BSDF gives; a transmissive
+//! glTF texel is lit per light and also followed along its smooth refraction
+//! (`Bsdf::for_whitted`).
 //!
 //! The ray tree is walked depth first with an explicit stack instead of recursion, so a
 //! deep tree (`--max-depth 10000` between two mirrors) needs heap, not thread stack. Each
@@ -207,17 +209,24 @@ impl<O: Observer> Walk<'_, O> {
         let Some(bsdf) = s.bsdf(scene).map(Bsdf::for_whitted).filter(|_| task.budget > 0) else {
             return Visit::Done(le.map_or(Rgb::ZERO, |le| attenuate(le, attenuation)));
         };
-        if !bsdf.is_delta() {
+        // What the hit adds itself, and the branches to follow: a delta BSDF's, or the
+        // smooth refraction of a transmissive glTF texel beside its lights.
+        let (sum, branches) = if bsdf.is_delta() {
+            (le.unwrap_or(Rgb::ZERO), bsdf.delta_branches(s.wo))
+        } else {
             let mut l =
                 self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient;
             if let Some(le) = le {
                 l += le;
             }
-            return Visit::Done(attenuate(l, attenuation));
-        }
+            match bsdf.whitted_refraction(s.wo) {
+                None => return Visit::Done(attenuate(l, attenuation)),
+                Some(refracted) => (l, [Some(refracted), None]),
+            }
+        };
         // Reflected and refracted rays carry the cone on from the hit.
         let cone = task.cone.continued(s.it.hit.t);
-        let mut branches = bsdf.delta_branches(s.wo).into_iter().flatten().map(|b| {
+        let mut branches = branches.into_iter().flatten().map(|b| {
             let dir = s.guard_reflection(b.wi, b.transmitted);
             let (ray, from) = s.spawn(scene, dir);
             let (kind, medium) = if b.transmitted {
@@ -230,12 +239,11 @@ impl<O: Observer> Walk<'_, O> {
             let budget = task.budget - 1;
             (Trace { ray, from, budget, medium, kind, parent: id, cone }, b.weight)
         });
-        let le = le.unwrap_or(Rgb::ZERO);
         let Some((first, weight)) = branches.next() else {
-            return Visit::Done(attenuate(le, attenuation));
+            return Visit::Done(attenuate(sum, attenuation));
         };
         let next = branches.next();
-        Visit::Branches(Pending { sum: le, weight, next, attenuation }, first)
+        Visit::Branches(Pending { sum, weight, next, attenuation }, first)
     }
 
     /// The sum over lights of `BSDF * E * cos`, each light behind its own shadow ray: the

@@ -218,22 +218,40 @@ impl Bsdf {
     /// shading normal are then sampled too.
     #[inline]
     pub fn transmits(&self) -> bool {
-        matches!(self.lobe, Lobe::Dielectric { .. } | Lobe::RoughDielectric(_))
+        match self.lobe {
+            Lobe::Dielectric { .. } | Lobe::RoughDielectric(_) => true,
+            Lobe::GltfPbr(l) => l.transmits(),
+            Lobe::Lambert { .. }
+            | Lobe::Phong { .. }
+            | Lobe::Mirror { .. }
+            | Lobe::Metal { .. } => false,
+        }
     }
 
     /// The BSDF as Whitted renders it: a rough dielectric as the smooth one of the same
-    /// index (scene format 1.1, "Whitted, exactly"); every other lobe as it is (a rough
-    /// metal is evaluated per light like phong).
+    /// index (scene format 1.1, "Whitted, exactly"); a glTF lobe with transmission as its
+    /// reflection per light plus a smooth refraction branch
+    /// ([`Bsdf::whitted_refraction`], [`GltfPbrLobe::for_whitted`]); every other lobe as
+    /// it is (a rough metal is evaluated per light like phong).
     pub fn for_whitted(self) -> Bsdf {
         match self.lobe {
             Lobe::RoughDielectric(l) => Bsdf { lobe: Lobe::Dielectric { eta: l.ior }, ..self },
+            Lobe::GltfPbr(l) => Bsdf { lobe: Lobe::GltfPbr(l.for_whitted()), ..self },
             Lobe::Lambert { .. }
             | Lobe::Phong { .. }
             | Lobe::Mirror { .. }
             | Lobe::Dielectric { .. }
-            | Lobe::Metal { .. }
-            | Lobe::GltfPbr(_) => self,
+            | Lobe::Metal { .. } => self,
         }
+    }
+
+    /// The one branch Whitted follows from a smooth BSDF besides its lights: the smooth
+    /// refraction of a transmissive glTF texel read by [`Bsdf::for_whitted`] (world
+    /// direction, weight). `None` for every other BSDF.
+    pub fn whitted_refraction(&self, wo: Vec3) -> Option<DeltaBranch> {
+        let Lobe::GltfPbr(l) = self.lobe else { return None };
+        let (wi, weight) = l.whitted_refraction(self.frame.to_local(wo))?;
+        Some(DeltaBranch { wi: self.frame.to_world(wi), weight, transmitted: true })
     }
 
     /// The part of the BSDF that Whitted's ambient term lights: the diffuse albedo.
@@ -348,7 +366,7 @@ impl Lobe {
             // The mixture of the specular and diffuse lobes; the weight is the whole's.
             Lobe::GltfPbr(lobe) => {
                 let (wi, weight, pdf) = lobe.sample(wo, uc, u)?;
-                return Some(LocalSample { wi, weight, pdf, transmitted: false });
+                return Some(LocalSample { wi, weight, pdf, transmitted: wi.z < 0.0 });
             }
             Lobe::Mirror { .. } | Lobe::Dielectric { .. } => return None,
         };

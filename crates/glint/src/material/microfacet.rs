@@ -106,6 +106,49 @@ pub fn visible_normal_pdf(v: Vec3, m: Vec3, alpha: f32) -> f32 {
     smith_g1(v, m, alpha) * v.dot(m).max(0.0) * ggx_d(m, alpha) / v.z
 }
 
+/// Walter et al. 2007's refraction through a GGX interface without its Fresnel factor,
+/// for `wo` above (`wo.z > 0`) and `wi` below (`wi.z < 0`), `eta` the index below over
+/// the index above: what a layered lobe that weighs refraction by its own Fresnel (glTF's
+/// transmission) shares with [`RoughDielectricLobe`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refraction {
+    /// The micro normal that refracts `wo` into `wi` (`z > 0`).
+    pub m: Vec3,
+    /// `D(m) G1(wo, m) G1(wi, m) eta^2 |wo.m| |wi.m| / (|wo.z wi.z| (wo.m + eta wi.m)^2)`:
+    /// Walter's eq. 21 less its `1 - F`.
+    pub value: f32,
+    /// The density of `wi` when `m` is drawn from the normals visible from `wo` and `wo`
+    /// refracted through it: `D_wo(m) eta^2 |wi.m| / (wo.m + eta wi.m)^2`.
+    pub pdf: f32,
+}
+
+impl Refraction {
+    /// `None` where no micro normal refracts `wo` into `wi` (or `alpha` is 0).
+    #[inline]
+    pub fn new(wo: Vec3, wi: Vec3, alpha: f32, eta: f32) -> Option<Refraction> {
+        if !(wo.z > 0.0 && wi.z < 0.0) || alpha == 0.0 {
+            return None;
+        }
+        let m = wo + wi * eta;
+        if m.length_squared() == 0.0 {
+            return None;
+        }
+        let m = m.normalize();
+        let m = if m.z < 0.0 { -m } else { m };
+        let (om, im) = (wo.dot(m), wi.dot(m));
+        // Each direction sees the facet from its own side (Walter's chi+ terms).
+        if om <= 0.0 || im >= 0.0 {
+            return None;
+        }
+        let denom = om + eta * im;
+        let jacobian = eta * eta * im.abs() / (denom * denom);
+        let dg = ggx_d(m, alpha) * smith_g1(wo, m, alpha) * smith_g1(wi, m, alpha);
+        let value = dg * om * jacobian / (wo.z * wi.z).abs();
+        let pdf = visible_normal_pdf(wo, m, alpha) * jacobian;
+        (value.is_finite() && pdf.is_finite()).then_some(Refraction { m, value, pdf })
+    }
+}
+
 /// A sampled direction of a lobe.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LobeSample {

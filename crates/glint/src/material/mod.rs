@@ -81,13 +81,16 @@ pub enum Material {
     /// glTF's metallic-roughness material (appendix B, [`GltfPbrLobe`]), read per texel:
     /// `metallic_roughness` holds roughness in G and metallic in B (the glTF texture's
     /// channels, its factors multiplied in), `ior` the dielectric's index, `emission` the
-    /// light it sends out on top of what it reflects (glTF: added to the BSDF's result).
+    /// light it sends out on top of what it reflects (glTF: added to the BSDF's result),
+    /// `transmission` KHR_materials_transmission's share in its R channel (the factor
+    /// multiplied in), refracted with `ior` (`None`: nothing transmitted).
     GltfPbr {
         base_color: TextureId,
         metallic_roughness: TextureId,
         ior: f32,
         normal_map: Option<TextureId>,
         emission: Option<Emission>,
+        transmission: Option<TextureId>,
     },
 }
 
@@ -145,10 +148,18 @@ impl Material {
                     Lobe::RoughDielectric(RoughDielectricLobe { alpha: lobe.alpha, ior: eta })
                 }
             }
-            Material::GltfPbr { base_color, metallic_roughness, ior, .. } => {
-                // Metallic and roughness, like the colour, are fractions in [0, 1].
+            Material::GltfPbr { base_color, metallic_roughness, ior, transmission, .. } => {
+                // Metallic, roughness and transmission, like the colour, are fractions in
+                // [0, 1].
                 let mr = eval(metallic_roughness);
-                Lobe::GltfPbr(GltfPbrLobe::new(eval(base_color), mr.z, mr.y, *ior))
+                let lobe = GltfPbrLobe::new(eval(base_color), mr.z, mr.y, *ior);
+                match transmission {
+                    // Entering through the front, or leaving through the back.
+                    Some(t) => Lobe::GltfPbr(
+                        lobe.with_transmission(eval(t).x, if front { *ior } else { 1.0 / *ior }),
+                    ),
+                    None => Lobe::GltfPbr(lobe),
+                }
             }
             Material::Emissive { .. } => return None,
         };
@@ -246,22 +257,27 @@ impl Material {
         }
     }
 
-    /// The textures the BSDF and the emission read (the normal map aside): at most three,
-    /// the glTF material's colour, metallic-roughness and emission.
-    fn colours(&self) -> [Option<TextureId>; 3] {
+    /// The textures the BSDF and the emission read (the normal map aside): at most four,
+    /// the glTF material's colour, metallic-roughness, emission and transmission.
+    fn colours(&self) -> [Option<TextureId>; 4] {
         match self {
             Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
-                [Some(*albedo), None, None]
+                [Some(*albedo), None, None, None]
             }
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                [Some(*reflectance), None, None]
+                [Some(*reflectance), None, None, None]
             }
-            Material::GltfPbr { base_color, metallic_roughness, emission, .. } => {
-                [Some(*base_color), Some(*metallic_roughness), emission.map(|e| e.radiance)]
-            }
+            Material::GltfPbr {
+                base_color, metallic_roughness, emission, transmission, ..
+            } => [
+                Some(*base_color),
+                Some(*metallic_roughness),
+                emission.map(|e| e.radiance),
+                *transmission,
+            ],
             Material::Dielectric { .. }
             | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => [None, None, None],
+            | Material::RoughDielectric { .. } => [None, None, None, None],
         }
     }
 
