@@ -233,6 +233,7 @@ impl Bsdf {
     /// reflection per light plus a smooth refraction branch
     /// ([`Bsdf::whitted_refraction`], [`GltfPbrLobe::for_whitted`]); every other lobe as
     /// it is (a rough metal is evaluated per light like phong).
+    #[inline]
     pub fn for_whitted(self) -> Bsdf {
         match self.lobe {
             Lobe::RoughDielectric(l) => Bsdf { lobe: Lobe::Dielectric { eta: l.ior }, ..self },
@@ -248,6 +249,7 @@ impl Bsdf {
     /// The one branch Whitted follows from a smooth BSDF besides its lights: the smooth
     /// refraction of a transmissive glTF texel read by [`Bsdf::for_whitted`] (world
     /// direction, weight). `None` for every other BSDF.
+    #[inline]
     pub fn whitted_refraction(&self, wo: Vec3) -> Option<DeltaBranch> {
         let Lobe::GltfPbr(l) = self.lobe else { return None };
         let (wi, weight) = l.whitted_refraction(self.frame.to_local(wo))?;

@@ -257,39 +257,34 @@ impl Material {
         }
     }
 
-    /// The textures the BSDF and the emission read (the normal map aside): at most four,
-    /// the glTF material's colour, metallic-roughness, emission and transmission.
-    fn colours(&self) -> [Option<TextureId>; 4] {
+    /// Whether a texture the BSDF or the emission of this material reads (the normal map
+    /// aside; in `textures`, the scene's table) passes `test`. A match rather than a list
+    /// of the textures: it runs at every hit, and most materials have one texture.
+    #[inline]
+    fn any_colour(&self, textures: &[Texture], test: impl Fn(&Texture) -> bool) -> bool {
+        let passes = |id: TextureId| textures.get(id.index()).is_some_and(&test);
         match self {
-            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => {
-                [Some(*albedo), None, None, None]
-            }
+            Material::Diffuse { albedo, .. } | Material::Phong { albedo, .. } => passes(*albedo),
             Material::Mirror { reflectance, .. } | Material::Metal { reflectance, .. } => {
-                [Some(*reflectance), None, None, None]
+                passes(*reflectance)
             }
             Material::GltfPbr {
                 base_color, metallic_roughness, emission, transmission, ..
-            } => [
-                Some(*base_color),
-                Some(*metallic_roughness),
-                emission.map(|e| e.radiance),
-                *transmission,
-            ],
+            } => {
+                passes(*base_color)
+                    || passes(*metallic_roughness)
+                    || emission.is_some_and(|e| passes(e.radiance))
+                    || transmission.is_some_and(passes)
+            }
             Material::Dielectric { .. }
             | Material::Emissive { .. }
-            | Material::RoughDielectric { .. } => [None, None, None, None],
+            | Material::RoughDielectric { .. } => false,
         }
-    }
-
-    /// Whether a texture the BSDF of this material reads (in `textures`, the scene's
-    /// table) passes `test`.
-    #[inline]
-    fn any_colour(&self, textures: &[Texture], test: impl Fn(&Texture) -> bool) -> bool {
-        self.colours().into_iter().flatten().any(|id| textures.get(id.index()).is_some_and(&test))
     }
 
     /// Whether any colour texture of this material (in `textures`, the scene's table)
     /// needs the ray footprint (a trilinear image).
+    #[inline]
     pub fn needs_footprint(&self, textures: &[Texture]) -> bool {
         self.any_colour(textures, Texture::needs_footprint)
     }
