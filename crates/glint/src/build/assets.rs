@@ -418,7 +418,7 @@ mod tests {
             assert!((l.metallic - metallic).abs() < 1e-6, "{u}: {}", l.metallic);
             let alpha = (g * 0.8).powi(2);
             assert!((l.specular.alpha - alpha).abs() < 1e-6, "{u}: {}", l.specular.alpha);
-            assert_eq!(l.base, Rgb::new(0.5, 0.4, 0.3));
+            assert_eq!(l.base(), Rgb::new(0.5, 0.4, 0.3));
             assert!((l.f0 - 0.04).abs() < 1e-7);
         }
         assert!(matches!(parts.materials[1], Material::Diffuse { .. }));
@@ -467,7 +467,7 @@ mod tests {
         else {
             panic!("{material:?}")
         };
-        assert_eq!(l.base, Rgb::new(0.5, 0.4, 0.3));
+        assert_eq!(l.base(), Rgb::new(0.5, 0.4, 0.3));
         let half = ((0.5f32 + 0.055) / 1.055).powf(2.4);
         for (u, texel) in [(0.25, 1.0f32), (0.75, half)] {
             let e = material.emission(&textures, &tc(u), true).unwrap();
@@ -529,7 +529,7 @@ mod tests {
                 let Lobe::GltfPbr(l) = bsdf.lobe else { panic!("{material:?}") };
                 assert!((l.transmission - t).abs() < 1e-6, "{u}: {}", l.transmission);
                 assert!((l.eta - eta).abs() < 1e-6, "{front}: {}", l.eta);
-                assert_eq!(l.base, Rgb::new(0.9, 0.8, 0.7));
+                assert_eq!(l.base(), Rgb::new(0.9, 0.8, 0.7));
                 assert!(bsdf.transmits());
             }
         }

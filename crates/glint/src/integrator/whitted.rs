@@ -203,30 +203,35 @@ impl<O: Observer> Walk<'_, O> {
             _ => None,
         };
         let material = s.material(scene);
-        // Emission at the hit, added to what its BSDF (if it has one) gives below.
-        let le = material.emission(&scene.textures, &s.tc, s.front);
+        // Emission at the hit, added to what its BSDF (if it has one) gives below; asked
+        // where it is added, so that nothing is carried across the light loop.
+        let emission = || material.emission(&scene.textures, &s.tc, s.front);
         // Whitted's reading of the BSDF: a rough dielectric as the smooth one.
         let Some(bsdf) = s.bsdf(scene).map(Bsdf::for_whitted).filter(|_| task.budget > 0) else {
-            return Visit::Done(le.map_or(Rgb::ZERO, |le| attenuate(le, attenuation)));
+            return Visit::Done(emission().map_or(Rgb::ZERO, |le| attenuate(le, attenuation)));
         };
-        // What the hit adds itself, and the branches to follow: a delta BSDF's, or the
-        // smooth refraction of a transmissive glTF texel beside its lights.
-        let (sum, branches) = if bsdf.is_delta() {
-            (le.unwrap_or(Rgb::ZERO), bsdf.delta_branches(s.wo))
-        } else {
+        if !bsdf.is_delta() {
             let mut l =
                 self.direct_light(&s, &bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient;
-            if let Some(le) = le {
+            if let Some(le) = emission() {
                 l += le;
             }
-            match bsdf.whitted_refraction(s.wo) {
-                None => return Visit::Done(attenuate(l, attenuation)),
-                Some(refracted) => (l, [Some(refracted), None]),
+            // A transmissive glTF texel is also followed along its smooth refraction.
+            if let Some(b) = bsdf.whitted_refraction(s.wo) {
+                let (ray, from) = s.spawn(scene, b.wi);
+                let medium = if s.front { material.absorption_inside() } else { None };
+                let cone = task.cone.continued(s.it.hit.t);
+                let kind = RayKind::Refracted;
+                let budget = task.budget - 1;
+                let refracted = Trace { ray, from, budget, medium, kind, parent: id, cone };
+                let pending = Pending { sum: l, weight: b.weight, next: None, attenuation };
+                return Visit::Branches(pending, refracted);
             }
-        };
+            return Visit::Done(attenuate(l, attenuation));
+        }
         // Reflected and refracted rays carry the cone on from the hit.
         let cone = task.cone.continued(s.it.hit.t);
-        let mut branches = branches.into_iter().flatten().map(|b| {
+        let mut branches = bsdf.delta_branches(s.wo).into_iter().flatten().map(|b| {
             let dir = s.guard_reflection(b.wi, b.transmitted);
             let (ray, from) = s.spawn(scene, dir);
             let (kind, medium) = if b.transmitted {
@@ -239,6 +244,8 @@ impl<O: Observer> Walk<'_, O> {
             let budget = task.budget - 1;
             (Trace { ray, from, budget, medium, kind, parent: id, cone }, b.weight)
         });
+        // A glowing delta surface: its emission, attenuated with its branches.
+        let sum = emission().unwrap_or(Rgb::ZERO);
         let Some((first, weight)) = branches.next() else {
             return Visit::Done(attenuate(sum, attenuation));
         };

@@ -234,16 +234,19 @@ impl Bsdf {
     /// ([`Bsdf::whitted_refraction`], [`GltfPbrLobe::for_whitted`]); every other lobe as
     /// it is (a rough metal is evaluated per light like phong).
     #[inline]
-    pub fn for_whitted(self) -> Bsdf {
-        match self.lobe {
-            Lobe::RoughDielectric(l) => Bsdf { lobe: Lobe::Dielectric { eta: l.ior }, ..self },
-            Lobe::GltfPbr(l) => Bsdf { lobe: Lobe::GltfPbr(l.for_whitted()), ..self },
+    pub fn for_whitted(mut self) -> Bsdf {
+        // In place: it runs at every Whitted hit, and rebuilding the whole `Bsdf` in each
+        // arm costs a copy of it for every material.
+        match &mut self.lobe {
+            Lobe::RoughDielectric(l) => self.lobe = Lobe::Dielectric { eta: l.ior },
+            Lobe::GltfPbr(l) => *l = l.for_whitted(),
             Lobe::Lambert { .. }
             | Lobe::Phong { .. }
             | Lobe::Mirror { .. }
             | Lobe::Dielectric { .. }
-            | Lobe::Metal { .. } => self,
+            | Lobe::Metal { .. } => {}
         }
+        self
     }
 
     /// The one branch Whitted follows from a smooth BSDF besides its lights: the smooth
@@ -261,7 +264,7 @@ impl Bsdf {
         match self.lobe {
             Lobe::Lambert { albedo } | Lobe::Phong { albedo, .. } => albedo,
             // The dielectric part's diffuse base.
-            Lobe::GltfPbr(l) => l.base * (1.0 - l.metallic),
+            Lobe::GltfPbr(l) => l.base() * (1.0 - l.metallic),
             // A metal has no albedo for `ambient` to act on (the format's Whitted rule).
             Lobe::Mirror { .. }
             | Lobe::Dielectric { .. }

@@ -41,8 +41,11 @@ use std::f32::consts::PI;
 /// The lobe at one point: its textures already read.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GltfPbrLobe {
-    /// Linear base colour.
-    pub base: Rgb,
+    /// Linear base colour ([`GltfPbrLobe::base`]), kept unaligned (12 bytes, not `Rgb`'s
+    /// 16) so that the lobe stays small enough for [`super::Lobe`] to stay 48 bytes: a
+    /// larger lobe makes every `Bsdf` of every material bigger to build and move (1% of
+    /// the default scene's instructions).
+    pub base_color: glam::Vec3,
     /// In [0, 1].
     pub metallic: f32,
     /// The GGX specular lobe (`alpha = roughness^2`), Fresnel 1.
@@ -84,7 +87,7 @@ impl GltfPbrLobe {
         let alpha = alpha_of_roughness(roughness).max(super::microfacet::MIN_ALPHA);
         let f0 = ((ior - 1.0) / (ior + 1.0)).powi(2);
         GltfPbrLobe {
-            base,
+            base_color: base.into(),
             metallic: metallic.clamp(0.0, 1.0),
             specular: MetalLobe { alpha },
             f0: if f0.is_finite() { f0.clamp(0.0, 1.0) } else { 0.04 },
@@ -92,6 +95,12 @@ impl GltfPbrLobe {
             eta: ior,
             smooth_transmission: false,
         }
+    }
+
+    /// The linear base colour.
+    #[inline]
+    pub fn base(&self) -> Rgb {
+        Rgb::from(self.base_color)
     }
 
     /// The lobe with `transmission` (clamped to [0, 1]) refracted through an interface of
@@ -136,7 +145,7 @@ impl GltfPbrLobe {
         let wi = refract(wo, Vec3::Z, self.eta)?;
         let fr = self.f0 + (1.0 - self.f0) * schlick_weight(wo.z);
         let share = (1.0 - self.metallic) * self.transmission * (1.0 - fr);
-        (share > 0.0).then(|| (wi, self.base * share))
+        (share > 0.0).then(|| (wi, self.base() * share))
     }
 
     /// The refraction from `wo` to `wi` below, if this lobe transmits there.
@@ -154,7 +163,8 @@ impl GltfPbrLobe {
         if wo.z > 0.0 && wi.z < 0.0 {
             let Some(r) = self.refraction(wo, wi) else { return Rgb::ZERO };
             let fr = self.f0 + (1.0 - self.f0) * schlick_weight(wo.dot(r.m));
-            return self.base * ((1.0 - self.metallic) * self.transmission * (1.0 - fr) * r.value);
+            return self.base()
+                * ((1.0 - self.metallic) * self.transmission * (1.0 - fr) * r.value);
         }
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return Rgb::ZERO;
@@ -164,8 +174,8 @@ impl GltfPbrLobe {
         let s = self.specular.eval(wo, wi);
         let fr = self.f0 + (1.0 - self.f0) * w;
         let diffuse = (1.0 - fr) / PI * (1.0 - self.transmission);
-        let dielectric = self.base * diffuse + Rgb::splat(fr * s);
-        let metal = (self.base + (Rgb::ONE - self.base) * w) * s;
+        let dielectric = self.base() * diffuse + Rgb::splat(fr * s);
+        let metal = (self.base() + (Rgb::ONE - self.base()) * w) * s;
         dielectric * (1.0 - self.metallic) + metal * self.metallic
     }
 
@@ -174,9 +184,9 @@ impl GltfPbrLobe {
     fn choice(&self, wo: Vec3) -> Choice {
         let w = schlick_weight(wo.z);
         let fd = self.f0 + (1.0 - self.f0) * w;
-        let fm = luminance(self.base + (Rgb::ONE - self.base) * w);
+        let fm = luminance(self.base() + (Rgb::ONE - self.base()) * w);
         let spec = (1.0 - self.metallic) * fd + self.metallic * fm;
-        let base = (1.0 - self.metallic) * (1.0 - fd) * luminance(self.base);
+        let base = (1.0 - self.metallic) * (1.0 - fd) * luminance(self.base());
         let t = if self.transmits() { self.transmission } else { 0.0 };
         let (diff, trans) = (base * (1.0 - t), base * t);
         let total = spec + diff + trans;

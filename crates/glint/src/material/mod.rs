@@ -37,7 +37,13 @@ pub struct Emission {
 /// A material. Its colours and normal maps are [`TextureId`]s into `Scene::textures`
 /// (one table for all of them, so a GPU port uploads one texture buffer); the methods
 /// that read them take that table.
+///
+/// `repr(u8)`: an explicit tag, read by one load at every hit. Without it the compiler
+/// hides the tag in a niche of the glTF variant (the `bool` of its `Option<Emission>`),
+/// and every `match` on a material costs a range test (measured: 1.2% more instructions
+/// for the default scene).
 #[derive(Clone, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Material {
     Diffuse {
         albedo: TextureId,
