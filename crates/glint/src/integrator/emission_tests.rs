@@ -335,3 +335,49 @@ fn whitted_follows_the_smooth_refraction_of_a_transmissive_texel() {
         }
     }
 }
+
+/// The path tracer carries a transmissive glTF texel's refracted samples through the
+/// surface: a white, fully transmissive quad (roughness 0.5) seen head-on in front of a
+/// uniform background returns the background times the lobe's directional albedo at
+/// normal incidence (reflection and refraction alike escape to it), the albedo computed
+/// here by quadrature of `f |cos|` over the sphere.
+#[test]
+fn the_path_tracer_refracts_through_a_transmissive_texel() {
+    let background = Rgb::splat(2.0);
+    let mut tex = textures(Rgb::ONE);
+    tex.push(Texture::Constant(Rgb::splat(1.0)));
+    let material = Material::GltfPbr {
+        base_color: TextureId(2),
+        metallic_roughness: TextureId(1),
+        ior: 1.5,
+        normal_map: None,
+        emission: None,
+        transmission: Some(TextureId(3)),
+    };
+    let prims = vec![Primitive { shape: facing_quad(), material: MaterialId(0) }];
+    let mut s = scene(prims, vec![material.clone()], tex.clone(), Vec::new());
+    s.background_color = background;
+    let camera = CameraDesc { fov: 1.0, ..CameraDesc::default() };
+    let mut settings = settings(8, 8, IntegratorKind::Path, 64);
+    settings.max_depth = 2;
+    let film = shoot(&s, &camera, &settings);
+    let got = film.pixels.iter().map(|p| f64::from(p.x)).sum::<f64>() / 64.0;
+    // The lobe seen along the camera's axis: wo = +z in the quad's frame.
+    let frame = crate::math::Frame::from_z(Vec3::Z);
+    let tc = crate::texture::TexCoord::default();
+    let bsdf = material.bsdf(&tex, frame, &tc, true).unwrap();
+    let (nt, np) = (3000, 90);
+    let (dt, dp) = (std::f64::consts::PI / nt as f64, 2.0 * std::f64::consts::PI / np as f64);
+    let mut albedo = 0.0;
+    for i in 0..nt {
+        let (st, ct) = ((i as f64 + 0.5) * dt).sin_cos();
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) * dp;
+            let wi = Vec3::new((st * phi.cos()) as f32, (st * phi.sin()) as f32, ct as f32);
+            albedo += f64::from(bsdf.eval(Vec3::Z, wi).x) * ct.abs() * st * dt * dp;
+        }
+    }
+    let want = albedo * f64::from(background.x);
+    assert!(albedo > 0.8 && albedo <= 1.0, "{albedo}");
+    assert!((got - want).abs() < 0.01 * want, "{got} vs {want}");
+}
