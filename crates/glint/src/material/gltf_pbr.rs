@@ -43,7 +43,7 @@ use std::f32::consts::PI;
 pub struct GltfPbrLobe {
     /// Linear base colour ([`GltfPbrLobe::base`]), kept unaligned (12 bytes, not `Rgb`'s
     /// 16) so that the lobe stays small enough for [`super::Lobe`] to stay 48 bytes: a
-    /// larger lobe makes every `Bsdf` of every material bigger to build and move (1% of
+    /// larger lobe makes every `Bsdf` of every material bigger to build and move (0.25% of
     /// the default scene's instructions).
     pub base_color: glam::Vec3,
     /// In [0, 1].

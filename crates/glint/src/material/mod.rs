@@ -40,7 +40,7 @@ pub struct Emission {
 ///
 /// `repr(u8)`: an explicit tag, read by one load at every hit. Without it the compiler
 /// hides the tag in a niche of the glTF variant (the `bool` of its `Option<Emission>`),
-/// and every `match` on a material costs a range test (measured: 1.2% more instructions
+/// and every `match` on a material costs a range test (measured: 1.0% more instructions
 /// for the default scene).
 #[derive(Clone, Debug, PartialEq)]
 #[repr(u8)]
