@@ -4,7 +4,10 @@
 //! (perfect mirror reflection; dielectric reflection plus refraction weighted by exact
 //! Fresnel, with Beer-Lambert absorption inside). With `area_lights`, each area light also
 //! lights smooth surfaces through one sampled point per sample (soft shadows that converge
-//! as samples grow). The sky is seen, never sampled.
+//! as samples grow). The sky is seen, never sampled. A surface that emits and scatters
+//! (a glowing glTF material) adds its emission to what its BSDF gives; a transmissive
+//! glTF texel is lit per light and also followed along its smooth refraction
+//! (`Bsdf::for_whitted`).
 //!
 //! The ray tree is walked depth first with an explicit stack instead of recursion, so a
 //! deep tree (`--max-depth 10000` between two mirrors) needs heap, not thread stack. Each
@@ -76,7 +79,11 @@ impl Whitted {
                 Walk { scene, camera, settings, counters, log: &mut NoLog, rng: &mut rngs[k] };
             let task = walk.camera_task(&rays[k]);
             let mut waits = false;
-            let visit = walk.shade(&task, hits[k], |_, s, bsdf, _| {
+            let visit = walk.shade(&task, hits[k], |walk, s, bsdf, id, plain| {
+                if !plain {
+                    // It glows or refracts too: lit here, ray by ray, before what follows.
+                    return walk.lit(s, bsdf, id);
+                }
                 lit.push((k, *s, *bsdf));
                 waits = true;
                 Rgb::ZERO
@@ -273,22 +280,22 @@ impl<O: Observer> Walk<'_, O> {
     fn visit(&mut self, task: &Trace) -> Visit {
         self.counters.rays += 1;
         let hit = self.scene.intersect(&task.ray, f32::INFINITY, task.from);
-        self.shade(task, hit, |walk, s, bsdf, id| {
-            walk.direct_light(s, bsdf, id) + bsdf.diffuse_albedo() * walk.settings.ambient
-        })
+        self.shade(task, hit, |walk, s, bsdf, id, _| walk.lit(s, bsdf, id))
     }
 
     /// What the ray of `task` brings back from `hit` (its closest hit, already found and
     /// counted): its radiance or the branches to trace. At a smooth surface `lit` gives the
     /// light it reflects (before the medium's attenuation): the direct light of every
-    /// light plus the ambient term. It is a parameter so that the packet path can gather
-    /// the shadow rays of many hits before it answers, and the one-ray path copies nothing.
+    /// light plus the ambient term ([`Walk::lit`]). It is a parameter so that the packet
+    /// path can gather the shadow rays of many hits before it answers, where the surface
+    /// is `plain` (it neither glows nor refracts, so nothing else is added to its light),
+    /// and the one-ray path copies nothing.
     #[inline(always)]
     fn shade(
         &mut self,
         task: &Trace,
         hit: Option<PrimHit>,
-        lit: impl FnOnce(&mut Self, &Surface, &Bsdf, Option<usize>) -> Rgb,
+        lit: impl FnOnce(&mut Self, &Surface, &Bsdf, Option<usize>, bool) -> Rgb,
     ) -> Visit {
         let scene = self.scene;
         let ray = &task.ray;
@@ -316,15 +323,34 @@ impl<O: Observer> Walk<'_, O> {
             _ => None,
         };
         let material = s.material(scene);
-        if let Some(le) = material.emission(s.front) {
-            return Visit::Done(attenuate(le, attenuation));
-        }
+        // Emission at the hit, added to what its BSDF (if it has one) gives below; asked
+        // where it is added, so that nothing is carried across the light loop.
+        let emission = || material.emission(&scene.textures, &s.tc, s.front);
         // Whitted's reading of the BSDF: a rough dielectric as the smooth one.
         let Some(bsdf) = s.bsdf(scene).map(Bsdf::for_whitted).filter(|_| task.budget > 0) else {
-            return Visit::Done(Rgb::ZERO);
+            return Visit::Done(emission().map_or(Rgb::ZERO, |le| attenuate(le, attenuation)));
         };
         if !bsdf.is_delta() {
-            let l = lit(self, &s, &bsdf, id);
+            let refraction = bsdf.whitted_refraction(s.wo);
+            let le = emission();
+            // A surface with neither may have its direct light gathered later, with other
+            // rays' (the packet path); the light it reflects is the same either way.
+            let plain = le.is_none() && refraction.is_none();
+            let mut l = lit(self, &s, &bsdf, id, plain);
+            if let Some(le) = le {
+                l += le;
+            }
+            // A transmissive glTF texel is also followed along its smooth refraction.
+            if let Some(b) = refraction {
+                let (ray, from) = s.spawn(scene, b.wi);
+                let medium = if s.front { material.absorption_inside() } else { None };
+                let cone = task.cone.continued(s.it.hit.t);
+                let kind = RayKind::Refracted;
+                let budget = task.budget - 1;
+                let refracted = Trace { ray, from, budget, medium, kind, parent: id, cone };
+                let pending = Pending { sum: l, weight: b.weight, next: None, attenuation };
+                return Visit::Branches(pending, refracted);
+            }
             return Visit::Done(attenuate(l, attenuation));
         }
         // Reflected and refracted rays carry the cone on from the hit.
@@ -342,11 +368,20 @@ impl<O: Observer> Walk<'_, O> {
             let budget = task.budget - 1;
             (Trace { ray, from, budget, medium, kind, parent: id, cone }, b.weight)
         });
+        // A glowing delta surface: its emission, attenuated with its branches.
+        let sum = emission().unwrap_or(Rgb::ZERO);
         let Some((first, weight)) = branches.next() else {
-            return Visit::Done(Rgb::ZERO);
+            return Visit::Done(attenuate(sum, attenuation));
         };
         let next = branches.next();
-        Visit::Branches(Pending { sum: Rgb::ZERO, weight, next, attenuation }, first)
+        Visit::Branches(Pending { sum, weight, next, attenuation }, first)
+    }
+
+    /// The light a smooth surface reflects: direct light (each light behind its own
+    /// shadow ray) plus the ambient term.
+    #[inline(always)]
+    fn lit(&mut self, s: &Surface, bsdf: &Bsdf, id: Option<usize>) -> Rgb {
+        self.direct_light(s, bsdf, id) + bsdf.diffuse_albedo() * self.settings.ambient
     }
 
     /// The sum over lights of `BSDF * E * cos`, each light behind its own shadow ray: the
