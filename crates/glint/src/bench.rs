@@ -474,19 +474,6 @@ pub fn run(
     frames: u32,
     threads: Option<usize>,
 ) -> Result<BenchReport, rayon::ThreadPoolBuildError> {
-    let builds: Vec<(f64, Mesh)> = (0..3)
-        .map(|_| {
-            let start = Instant::now();
-            let mesh = bench_mesh(obj);
-            (start.elapsed().as_secs_f64(), mesh)
-        })
-        .collect();
-    let build_s = median(builds.iter().map(|b| b.0).collect());
-    let mut mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
-    if let Some(t) = options.traversal {
-        mesh.set_traversal(t);
-    }
-    let setup = BenchSetup::new(vertex_bounds(obj), options);
     let ftz = options.ftz;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -496,6 +483,21 @@ pub fn run(
             }
         })
         .build()?;
+    // Built on the pool, so that `--threads` bounds the build as it bounds the rays (on
+    // the global pool a one-thread bench built on every core).
+    let builds: Vec<(f64, Mesh)> = (0..3)
+        .map(|_| {
+            let start = Instant::now();
+            let mesh = pool.install(|| bench_mesh(obj));
+            (start.elapsed().as_secs_f64(), mesh)
+        })
+        .collect();
+    let build_s = median(builds.iter().map(|b| b.0).collect());
+    let mut mesh = builds.into_iter().next().map(|b| b.1).unwrap_or_default();
+    if let Some(t) = options.traversal {
+        mesh.set_traversal(t);
+    }
+    let setup = BenchSetup::new(vertex_bounds(obj), options);
     let threads = pool.current_num_threads();
 
     let (w, h) = (setup.width, setup.height);

@@ -84,8 +84,9 @@ impl Bvh {
     /// [`Bvh::build`] at the given quality ([`BuildQuality::Spatial`] needs triangles
     /// and builds [`BuildQuality::Sah`] here).
     pub fn build_with(bounds: &[Aabb], quality: BuildQuality) -> Bvh {
-        let items = bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32));
-        sah_build(items.collect(), quality)
+        let mut items = Vec::with_capacity(bounds.len());
+        items.extend(bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)));
+        sah_build(items, quality)
     }
 
     /// The hierarchy over triangles. With [`BuildQuality::Spatial`], [`Bvh::order`] may
@@ -101,7 +102,11 @@ impl Bvh {
                     let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
                     t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
                 });
-                sah_build(items.collect(), quality)
+                // Sized up front: a filtered iterator promises no length, and the vector
+                // would grow by copying (a tenth of a build's instructions).
+                let mut all = Vec::with_capacity(tris.len());
+                all.extend(items);
+                sah_build(all, quality)
             }
         }
     }
@@ -290,10 +295,14 @@ impl<const N: usize> Bins<N> {
 
     #[inline(always)]
     fn add(&mut self, items: &[Prim], binning: &Binning) {
+        const { assert!(N.is_power_of_two(), "bin counts are powers of two") };
         for p in items {
             let b = p.bounds();
             let k = binning.bins(p.centroid2());
             for (axis, &k) in k.iter().enumerate() {
+                // `k < binning.n <= N` already; the mask says so to the compiler, which
+                // then drops the bounds checks of the hottest loop of the build.
+                let k = k & (N - 1);
                 self.bounds[axis][k] = self.bounds[axis][k].union(b);
                 self.counts[axis][k] += 1;
             }
@@ -343,9 +352,11 @@ impl<const N: usize> Bins<N> {
             if binning.scale[axis] == 0.0 {
                 continue;
             }
-            let (bounds, counts) = (&self.bounds[axis], &self.counts[axis]);
+            // Slices of the bins in use, so that the sweeps need no bounds checks.
+            let (bounds, counts) = (&self.bounds[axis][..n_bins], &self.counts[axis][..n_bins]);
             let total: u32 = counts.iter().sum();
             let mut right_cost = [0.0f32; N];
+            let right_cost = &mut right_cost[..n_bins];
             let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
             for k in (1..n_bins).rev() {
                 acc = acc.union(bounds[k]);
