@@ -159,11 +159,15 @@ mod tests {
         let (scene, camera, settings, pool) = setup();
         let mut out = vec![Rgb::ZERO; 32 * 32];
         let r = render(&scene, &camera, &settings, DebugMode::Cost, &pool, &mut out);
-        // The default scene is below the BVH threshold and has no mesh: every camera ray
-        // tests every primitive and visits no node, so the map is one colour, the top of
-        // the scale.
-        assert!(!scene.has_bvh());
-        assert_eq!(r.cost_max, scene.primitives.len() as u32);
-        assert!(out.iter().all(|&p| p == Rgb::ONE));
+        // The default scene is a plane and four spheres, its tree one leaf: a camera ray
+        // that enters the leaf's box tests the plane, visits the leaf and tests the four
+        // spheres (one packet), 1 + 1 + 4 = 6, the top of the scale; one that misses the
+        // box tests only the plane, 1 of 6.
+        assert_eq!(scene.aggregate().nodes(), 1);
+        assert_eq!(scene.primitives.len(), 5);
+        assert_eq!(r.cost_max, 6);
+        let top = out.iter().filter(|&&p| p == Rgb::ONE).count();
+        let low = out.iter().filter(|&&p| p == heat(1, 6)).count();
+        assert!(top > 0 && low > 0 && top + low == out.len(), "{top} + {low}");
     }
 }

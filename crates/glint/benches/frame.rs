@@ -2,7 +2,8 @@
 //!
 //! `cargo bench -p glint --bench frame [-- SCENE.toml [RUNS [THREADS]]]`; the default is
 //! `scenes/default.toml` at its own 512x512, 1 sample, max_depth 8, 25 runs, every core.
-//! With `GLINT_NO_BVH=1` the scene is searched without its BVH, to measure what it buys.
+//! The scene is searched through its aggregate, one tree (a small scene's is one leaf):
+//! there is no second path to switch to.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,10 +17,7 @@ fn main() {
     let threads: Option<usize> = args.get(2).and_then(|s| s.parse().ok());
 
     let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| panic!("{e}"));
-    let mut scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
-    if std::env::var_os("GLINT_NO_BVH").is_some_and(|v| v != "0") {
-        scene.set_bvh(false);
-    }
+    let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
     let options = glint::RenderOptions { threads, progress: None };
     // Warm-up: page in the film and start the threads.
     let (_, stats) =
@@ -36,7 +34,7 @@ fn main() {
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     println!(
-        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, BVH {}",
+        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, tree of {} nodes",
         scene_path.display(),
         desc.render.width,
         desc.render.height,
@@ -44,7 +42,7 @@ fn main() {
         desc.render.max_depth,
         threads.map_or_else(|| rayon::current_num_threads().to_string(), |t| t.to_string()),
         runs,
-        if scene.has_bvh() { "on" } else { "off" }
+        scene.aggregate().nodes()
     );
     println!(
         "median {:.2} ms ({:.1} frames/s; min {:.2} ms, max {:.2} ms), {} rays/frame, {:.1} Mrays/s",

@@ -1,7 +1,7 @@
 //! Writes `scenes/many_spheres.toml`: 3000 small spheres in a spiral galaxy around the
 //! Utah teapot (4032 triangles), over a checkerboard: over 7000 primitives, the scene that
-//! shows what the BVH buys (`cargo bench -p glint --bench frame -- scenes/many_spheres.toml`,
-//! with `GLINT_NO_BVH=1` for the plain loop).
+//! shows what the scene's tree buys (`cargo bench -p glint --bench frame --
+//! scenes/many_spheres.toml`).
 //!
 //! `cargo run -p glint --example make_many_spheres [-- OUT.toml [COUNT]]`.
 

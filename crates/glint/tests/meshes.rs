@@ -1,10 +1,12 @@
-//! Meshes in scenes: the scene BVH gives the same hits as the plain loop, OBJ problems
-//! are reported with the file and line, and the example meshes load.
+//! Meshes in scenes: the scene's aggregate gives the same hits as a loop over every
+//! primitive, OBJ problems are reported with the file and line, and the example meshes
+//! load.
 
 use glint::Scene;
 use glint::desc::parse_str;
+use glint::geometry::Shape;
 use glint::math::{Ray, Vec3};
-use glint::scene::Leaving;
+use glint::scene::{Leaving, PrimHit};
 use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -15,11 +17,36 @@ fn temp_dir(name: &str) -> PathBuf {
 
 const HEAD: &str = "[[materials]]\nname = \"m\"\ntype = \"diffuse\"\n\n";
 
-/// Random spheres, triangles, boxes, quads, two meshes and a plane: with the BVH and
-/// without it every ray finds the same primitive at the same distance, and the any-hit
+/// The closest hit by testing every primitive's shape in order, with the leaving rule
+/// written out again here: a ray skips a flat primitive it leaves, finds only the exit of
+/// a convex one it leaves inward, and skips only its own triangle of a mesh.
+fn brute_force(scene: &Scene, ray: &Ray, t_max: f32, from: Leaving) -> Option<PrimHit> {
+    let mut best: Option<PrimHit> = None;
+    for (i, p) in scene.primitives.iter().enumerate() {
+        let limit = best.map_or(t_max, |b| b.hit.t);
+        let hit = if i as u32 != from.prim.0 {
+            p.shape.intersect(ray, limit)
+        } else {
+            match &p.shape {
+                Shape::Mesh(m) => m.intersect(ray, limit, from.part),
+                Shape::Sphere(_) | Shape::Box(_) if from.inward => {
+                    p.shape.intersect_exit(ray, limit)
+                }
+                _ => None,
+            }
+        };
+        if let Some(hit) = hit {
+            best = Some(PrimHit { prim: glint::ids::PrimId(i as u32), hit });
+        }
+    }
+    best
+}
+
+/// Random spheres, triangles, boxes, quads, two meshes and a plane: the aggregate and a
+/// loop over every primitive find the same primitive at the same distance, and the any-hit
 /// query agrees, also for rays that leave a surface.
 #[test]
-fn the_scene_bvh_agrees_with_the_plain_loop() {
+fn the_scene_aggregate_agrees_with_a_loop_over_every_primitive() {
     let dir = temp_dir("agree");
     std::fs::write(
         dir.join("tet.obj"),
@@ -67,21 +94,20 @@ fn the_scene_bvh_agrees_with_the_plain_loop() {
     }
     let desc = parse_str(&text, &dir.join("scene.toml")).unwrap();
     let with = Scene::build(&desc).unwrap();
-    assert!(with.has_bvh());
-    let mut without = with.clone();
-    without.set_bvh(false);
+    assert!(with.aggregate().nodes() > 1);
+    let without = |ray: &Ray, t_max: f32, from: Leaving| brute_force(&with, ray, t_max, from);
     let mut hits = 0;
     for _ in 0..20_000 {
         let o = Vec3::new(rnd() * 10.0, rnd() * 10.0, rnd() * 10.0);
         let d = Vec3::new(rnd(), rnd(), rnd()).normalize_or(Vec3::X);
         let ray = Ray::new(o, d);
         let a = with.intersect(&ray, f32::INFINITY, Leaving::NOTHING);
-        let b = without.intersect(&ray, f32::INFINITY, Leaving::NOTHING);
+        let b = without(&ray, f32::INFINITY, Leaving::NOTHING);
         same(a, b, &ray);
         let t_max = 5.0 * rnd().abs();
         assert_eq!(
             with.occluded(&ray, t_max, Leaving::NOTHING),
-            without.occluded(&ray, t_max, Leaving::NOTHING)
+            without(&ray, t_max, Leaving::NOTHING).is_some()
         );
         // And from the surface found, onward in a new direction.
         if let Some(h) = a {
@@ -90,16 +116,17 @@ fn the_scene_bvh_agrees_with_the_plain_loop() {
             let dir = Vec3::new(rnd(), rnd(), rnd()).normalize_or(Vec3::Y);
             let (next, from) = with.spawn(&it, dir);
             let a = with.intersect(&next, f32::INFINITY, from);
-            let b = without.intersect(&next, f32::INFINITY, from);
+            let b = without(&next, f32::INFINITY, from);
             same(a, b, &next);
-            assert_eq!(with.occluded(&next, 3.0, from), without.occluded(&next, 3.0, from));
+            assert_eq!(with.occluded(&next, 3.0, from), without(&next, 3.0, from).is_some());
         }
     }
     assert!(hits > 2000, "{hits}");
 }
 
-/// The same primitive and part at the same distance; the plain loop tests spheres four
-/// at a time with its own rounding, so distances agree to a few ulps.
+/// The same primitive and part at the same distance; the aggregate tests spheres four at
+/// a time with its own rounding (it takes the direction as unit length), so distances
+/// agree to a few ulps.
 fn same(a: Option<glint::scene::PrimHit>, b: Option<glint::scene::PrimHit>, ray: &Ray) {
     match (a, b) {
         (None, None) => {}

@@ -85,7 +85,7 @@ impl Node {
     /// there was 0 (a camera exactly on the plane z = 0): a microcode assist on Intel
     /// CPUs at every box test, 10x slower primary rays on Sponza.
     #[inline(always)]
-    fn entry(&self, o: Vec4, inv_d: Vec4, t_max: f32) -> f32 {
+    pub(super) fn entry(&self, o: Vec4, inv_d: Vec4, t_max: f32) -> f32 {
         let lo = Vec4::select(XYZ, self.lo, Vec4::ZERO);
         let hi = Vec4::select(XYZ, self.hi, Vec4::INFINITY);
         // Lane w: (0 - 0) * 1 = 0 and (inf - 0) * 1 = inf, which leave the entry and
@@ -103,7 +103,7 @@ const XYZ: BVec4A = BVec4A::from_array([true, true, true, false]);
 
 /// The ray for [`Node::entry`]: origin with w = 0, inverse direction with w = 1.
 #[inline(always)]
-fn lanes(ray: &Ray) -> (Vec4, Vec4) {
+pub(super) fn lanes(ray: &Ray) -> (Vec4, Vec4) {
     (ray.o.extend(0.0), ray.d.recip().extend(1.0))
 }
 
@@ -151,8 +151,21 @@ impl Bvh {
     pub fn intersect_observed<O: Observer>(
         &self,
         ray: &Ray,
-        mut t_max: f32,
+        t_max: f32,
         mut leaf: impl FnMut(u32, f32) -> Option<f32>,
+        obs: &mut O,
+    ) -> f32 {
+        self.intersect_reporting(ray, t_max, |slot, t, _| leaf(slot, t), obs)
+    }
+
+    /// [`Bvh::intersect_observed`] with the observer handed to the leaf too, so that what
+    /// the leaf tests (a scene's primitives, a mesh's own tree) reports to the same one.
+    #[inline]
+    pub fn intersect_reporting<O: Observer>(
+        &self,
+        ray: &Ray,
+        mut t_max: f32,
+        mut leaf: impl FnMut(u32, f32, &mut O) -> Option<f32>,
         obs: &mut O,
     ) -> f32 {
         let Some(root) = self.nodes.first() else { return t_max };
@@ -167,7 +180,7 @@ impl Bvh {
             obs.node();
             if node.count() > 0 {
                 for slot in node.first()..node.first() + node.count() {
-                    if let Some(t) = leaf(slot, t_max) {
+                    if let Some(t) = leaf(slot, t_max, obs) {
                         t_max = t;
                     }
                 }
@@ -208,6 +221,19 @@ impl Bvh {
     /// whether the item at `slot` does. Stops at the first that does.
     #[inline]
     pub fn occluded(&self, ray: &Ray, t_max: f32, mut leaf: impl FnMut(u32, f32) -> bool) -> bool {
+        self.occluded_reporting(ray, t_max, |slot, t, _| leaf(slot, t), &mut ())
+    }
+
+    /// [`Bvh::occluded`], telling `obs` of every node it visits (as
+    /// [`Bvh::intersect_observed`] does) and handing it to the leaf too.
+    #[inline]
+    pub fn occluded_reporting<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut leaf: impl FnMut(u32, f32, &mut O) -> bool,
+        obs: &mut O,
+    ) -> bool {
         let Some(root) = self.nodes.first() else { return false };
         let (o, inv_d) = lanes(ray);
         if root.entry(o, inv_d, t_max) == f32::INFINITY {
@@ -217,8 +243,9 @@ impl Bvh {
         let mut sp = 0;
         let mut node = root;
         loop {
+            obs.node();
             if node.count() > 0 {
-                if (node.first()..node.first() + node.count()).any(|slot| leaf(slot, t_max)) {
+                if (node.first()..node.first() + node.count()).any(|slot| leaf(slot, t_max, obs)) {
                     return true;
                 }
             } else {

@@ -1,13 +1,17 @@
 //! Acceleration structures: what makes the closest-hit and any-hit queries fast.
 
+mod aggregate;
 mod build;
 mod bvh;
+pub mod query;
 mod sphere_packets;
 mod wide;
 
+pub use aggregate::{Aggregate, LEAF_ITEMS};
+
 pub use build::{BINS, BuildQuality, SPATIAL_BUDGET, triangle_bounds};
 pub use bvh::{Bvh, Node};
-pub use sphere_packets::SpherePackets;
+pub use query::{Leaving, PrimHit};
 pub use wide::{
     AllHits, HitFilter, Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh,
     WideNode,

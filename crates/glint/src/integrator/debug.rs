@@ -5,22 +5,16 @@
 //!
 //! # Cost
 //!
-//! The cost of a ray is what its closest-hit query did: BVH node visits and primitive
-//! tests, a mesh counting the nodes of its own tree and its triangle tests. The
-//! [`CostCounter`] runs the same closest-hit query as [`Scene::intersect`] (the tests
-//! check it finds the same hit) over the library's public pieces: the scene's
-//! primitives, a copy of the scene's BVH built the way the scene builds its own,
-//! traversed by [`Bvh::intersect_observed`], and each mesh's own query,
-//! [`Mesh::intersect_observed`](crate::geometry::Mesh::intersect_observed), whose
-//! traversal (wide or binary, on the CPU's instruction set) reports to a
-//! [`TraversalStats`]. The scene's query itself stays free of counting: its sphere
-//! packets and plane loop are the fast path the cost map is about.
+//! The cost of a ray is what its closest-hit query did: node visits of the scene's tree
+//! and primitive tests (each plane, each sphere of a packet, each other shape), a mesh
+//! counting the nodes of its own tree and its triangle tests. The [`CostCounter`] runs
+//! the scene's own query, [`Scene::intersect_observed`], which is [`Scene::intersect`]
+//! reporting to a [`TraversalStats`]; with `()` as its observer the counting compiles
+//! away, so the fast path is the one counted.
 
-use crate::accel::{Bvh, TraversalStats};
+use crate::accel::TraversalStats;
 use crate::camera::Camera;
 use crate::desc::RenderDesc;
-use crate::geometry::{Hit, NO_PART, Shape};
-use crate::ids::PrimId;
 use crate::integrator::{Counters, Integrator};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampling::SampleStream;
@@ -76,94 +70,24 @@ pub struct DebugSample {
     pub cost: TraversalCost,
 }
 
-/// The counting closest-hit query of [`DebugMode::Cost`], built once per scene.
-#[derive(Clone, Debug)]
-pub struct CostCounter {
-    /// A copy of the scene's BVH over its bounded primitives when the scene has one:
-    /// built from the same bounds in the same order by the same builder, so the same
-    /// tree. `order` maps leaf slots to primitive indices.
-    bvh: Option<Bvh>,
-    /// The primitives tested one by one: the unbounded ones beside a BVH, all of them
-    /// without one.
-    linear: Vec<PrimId>,
-}
+/// The counting closest-hit query of [`DebugMode::Cost`]: the scene's own query,
+/// [`Scene::intersect_observed`], counting into a [`TraversalStats`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CostCounter;
 
 impl CostCounter {
-    /// The counter for `scene`.
-    pub fn new(scene: &Scene) -> CostCounter {
-        let all = (0..scene.primitives.len() as u32).map(PrimId);
-        if !scene.has_bvh() {
-            return CostCounter { bvh: None, linear: all.collect() };
-        }
-        let (mut bounds, mut index, mut linear) = (Vec::new(), Vec::new(), Vec::new());
-        for i in all {
-            match scene.primitives[i.index()].shape.bounds() {
-                Some(b) => {
-                    bounds.push(b);
-                    index.push(i.0);
-                }
-                None => linear.push(i),
-            }
-        }
-        let mut bvh = Bvh::build(&bounds);
-        for slot in &mut bvh.order {
-            *slot = index[*slot as usize];
-        }
-        CostCounter { bvh: Some(bvh), linear }
+    /// The counter for `scene` (it keeps nothing of it: the scene's aggregate counts).
+    pub fn new(_scene: &Scene) -> CostCounter {
+        CostCounter
     }
 
     /// The closest hit of a camera ray (one that leaves no surface) with `0 < t`, and what
     /// finding it cost.
     pub fn intersect(&self, scene: &Scene, ray: &Ray) -> (Option<PrimHit>, TraversalCost) {
-        let mut cost = TraversalCost::default();
-        let mut best: Option<PrimHit> = None;
-        let mut t_max = f32::INFINITY;
-        for &i in &self.linear {
-            if let Some(hit) = prim_hit(scene, i, ray, t_max, &mut cost) {
-                t_max = hit.t;
-                best = Some(PrimHit { prim: i, hit });
-            }
-        }
-        if let Some(bvh) = &self.bvh {
-            let mut nodes = TraversalStats::default();
-            bvh.intersect_observed(
-                ray,
-                t_max,
-                |slot, t_max| {
-                    let i = PrimId(bvh.order[slot as usize]);
-                    let hit = prim_hit(scene, i, ray, t_max, &mut cost)?;
-                    best = Some(PrimHit { prim: i, hit });
-                    Some(hit.t)
-                },
-                &mut nodes,
-            );
-            cost.nodes += nodes.nodes as u32;
-        }
-        (best, cost)
-    }
-}
-
-/// Primitive `i`'s closest hit within `(0, t_max)`, counting its tests into `cost`.
-fn prim_hit(
-    scene: &Scene,
-    i: PrimId,
-    ray: &Ray,
-    t_max: f32,
-    cost: &mut TraversalCost,
-) -> Option<Hit> {
-    match &scene.primitives[i.index()].shape {
-        // The mesh's own query, the one `Scene::intersect` calls, counting as it goes.
-        Shape::Mesh(mesh) => {
-            let mut stats = TraversalStats::default();
-            let hit = mesh.intersect_observed(ray, t_max, NO_PART, &mut stats);
-            cost.nodes += stats.nodes as u32;
-            cost.prims += stats.prims as u32;
-            hit
-        }
-        shape => {
-            cost.prims += 1;
-            shape.intersect(ray, t_max)
-        }
+        let mut stats = TraversalStats::default();
+        let hit = scene.intersect_observed(ray, f32::INFINITY, Leaving::NOTHING, &mut stats);
+        let clamp = |n: u64| u32::try_from(n).unwrap_or(u32::MAX);
+        (hit, TraversalCost { prims: clamp(stats.prims), nodes: clamp(stats.nodes) })
     }
 }
 
@@ -299,6 +223,8 @@ mod tests {
     use super::*;
     use crate::Scene;
     use crate::desc::parse_str;
+    use crate::geometry::Shape;
+    use crate::ids::PrimId;
     use crate::integrator::Whitted;
     use crate::output::srgb_encode;
 
@@ -404,22 +330,29 @@ mod tests {
     }
 
     #[test]
-    fn without_a_bvh_every_primitive_is_tested_once() {
-        // Five spheres: below the scene's BVH threshold, so the plain loop.
+    fn a_small_scene_is_one_leaf_and_every_primitive_is_tested_once() {
+        // Five spheres: at most LEAF_ITEMS, so the tree is one leaf. The ray enters its
+        // box: one node visit (the leaf), then both packets, 4 + 1 spheres.
         let scene = scene(&spheres(5));
-        assert!(!scene.has_bvh());
+        assert_eq!(scene.aggregate().nodes(), 1);
         let counter = CostCounter::new(&scene);
         let ray = Ray::new(Vec3::new(-2.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = counter.intersect(&scene, &ray);
-        assert_eq!(cost, TraversalCost { prims: 5, nodes: 0 });
+        assert_eq!(cost, TraversalCost { prims: 5, nodes: 1 });
         assert_eq!(hit.map(|h| h.prim), Some(PrimId(0)));
         assert!((hit.unwrap().hit.t - 4.6).abs() < 1e-5);
+        // Above every sphere (they reach y = 0.4): the leaf's box is missed, nothing is
+        // tested.
+        let (hit, cost) =
+            counter.intersect(&scene, &Ray::new(Vec3::new(0.0, 1.0, 5.0), Vec3::NEG_Z));
+        assert!(hit.is_none());
+        assert_eq!(cost, TraversalCost::default());
     }
 
     #[test]
     fn with_a_bvh_a_ray_that_misses_every_box_tests_nothing_and_hits_agree() {
         let scene = scene(&spheres(40));
-        assert!(scene.has_bvh());
+        assert!(scene.aggregate().nodes() > 1);
         let counter = CostCounter::new(&scene);
         // Straight up, above every sphere: no box is entered.
         let up = Ray::new(Vec3::new(0.0, 1.0, 0.0), Vec3::Y);
@@ -460,22 +393,31 @@ mod tests {
             [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)],
             [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
         ]);
-        let mut scene_mesh = scene_tri;
-        scene_mesh.primitives[0].shape = Shape::Mesh(std::sync::Arc::new(mesh));
+        // The scene's aggregate is made from the primitives, so the mesh scene is built
+        // anew from the same tables with the triangle replaced.
+        let mut primitives = scene_tri.primitives.clone();
+        primitives[0].shape = Shape::Mesh(std::sync::Arc::new(mesh));
+        let scene_mesh = Scene::new(
+            primitives,
+            scene_tri.materials.clone(),
+            scene_tri.textures.clone(),
+            scene_tri.lights.clone(),
+        );
         let counter = CostCounter::new(&scene_mesh);
         let (hit, cost) = counter.intersect(&scene_mesh, &tri);
-        // The mesh's tree is its root holding one leaf of both triangles: one node whose
-        // child boxes are tested, then both triangles.
+        // The scene's tree is one leaf (one node visit) holding the mesh; the mesh's tree
+        // is its root holding one leaf of both triangles: one node whose child boxes are
+        // tested, then both triangles. 1 + 1 nodes, 2 triangles.
         assert_eq!(hit.map(|h| h.prim), Some(PrimId(0)));
-        assert_eq!(cost, TraversalCost { prims: 2, nodes: 1 });
+        assert_eq!(cost, TraversalCost { prims: 2, nodes: 2 });
         let want = scene_mesh.intersect(&tri, f32::INFINITY, Leaving::NOTHING);
         assert_eq!(hit.map(|h| (h.prim, h.hit)), want.map(|h| (h.prim, h.hit)));
         let miss = Ray::new(Vec3::new(3.0, 0.0, 5.0), Vec3::NEG_Z);
         let (hit, cost) = counter.intersect(&scene_mesh, &miss);
         assert!(hit.is_none());
-        // The root is still visited (the miss is found testing its child's box); no
-        // triangle is tested.
-        assert_eq!(cost, TraversalCost { prims: 0, nodes: 1 });
+        // The scene's leaf box is the mesh's box, which the ray misses: no node visited,
+        // no triangle tested.
+        assert_eq!(cost, TraversalCost { prims: 0, nodes: 0 });
     }
 
     #[test]
@@ -499,8 +441,9 @@ mod tests {
         let mut d = Debug::new(&scene, &camera, DebugMode::Cost, &Whitted);
         d.cost_scale = 10;
         let s = pixel(&d, &scene, &camera, 8, 8);
-        assert_eq!(s.cost.prims, 5);
-        assert_eq!(s.colour, heat(5, 10));
+        // The five spheres are one leaf: its visit and the five sphere tests, 1 + 5.
+        assert_eq!(s.cost, TraversalCost { prims: 5, nodes: 1 });
+        assert_eq!(s.colour, heat(6, 10));
     }
 
     fn scene_camera() -> crate::desc::CameraDesc {

@@ -1,0 +1,698 @@
+//! The scene's aggregate: every primitive of a scene behind one closest-hit and one any-hit
+//! query, for single rays and for packets of up to [`MAX_PACKET_RAYS`].
+//!
+//! The bounded primitives sit in ONE binary tree ([`Bvh`], built by the SAH builder over
+//! their boxes) whose leaves hold typed items: spheres packed four to a SIMD packet
+//! ([`SpherePacket`]), and every other bounded shape one by one, a mesh with its own wide
+//! BVH. Any subtree of at most [`LEAF_ITEMS`] primitives is one leaf, so a small scene (the
+//! lecture's handful of spheres) is a tree of one leaf: a box test, then every sphere four
+//! at a time, which is the plain loop it always was. The unbounded planes are on a side
+//! list, tested first as one tight loop, which also lowers `t_max` before the tree is
+//! entered.
+//!
+//! # Which hit wins a tie
+//!
+//! A hit is taken only when it is strictly closer than the closest so far, so of two
+//! primitives at exactly the same distance the first tested wins: the planes in primitive
+//! order, then the leaves in the order the traversal reaches them (front to back by box
+//! entry), within a leaf the spheres in primitive order (of one packet the lowest lane),
+//! then the leaf's other primitives in primitive order. The packet queries keep that order
+//! within a leaf but may reach the leaves of a packet in another order than a single ray
+//! would, so they agree with the single-ray queries on every hit but exact ties between
+//! primitives in different leaves.
+//!
+//! The leaving rule (skip the surface a ray starts from) is [`admit`]'s, asked for every
+//! kind of item.
+
+use super::bvh::{Bvh, MAX_DEPTH, Node, lanes};
+use super::query::{Admit, Leaving, LeavingKind, PrimHit, admit, blocks_admitted, hit_admitted};
+use super::sphere_packets::{FromLane, LANES, SpherePacket};
+use super::wide::{MAX_PACKET_RAYS, Observer};
+use crate::geometry::{Hit, NO_PART, Plane, Shape, Sphere};
+use crate::ids::PrimId;
+use crate::math::{Aabb, Ray};
+
+/// Most primitives in one leaf: a subtree of this many or fewer becomes a leaf. Eight is
+/// two sphere packets, and the builder's own largest leaf.
+pub const LEAF_ITEMS: usize = 8;
+
+/// A primitive that is neither a sphere nor a plane, in a leaf.
+#[derive(Clone, Debug)]
+struct Item {
+    prim: PrimId,
+    kind: LeavingKind,
+    shape: Shape,
+}
+
+/// One leaf: a range of `spheres` and a range of `items`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Leaf {
+    spheres: (u32, u32),
+    items: (u32, u32),
+}
+
+/// The primitive a ray leaves, if it is a sphere of the tree: its packet, its lane and what
+/// the leaving rule admits of it.
+#[derive(Clone, Copy, Debug)]
+struct FromSphere {
+    packet: usize,
+    lane: usize,
+    admit: Admit,
+}
+
+impl FromSphere {
+    const NONE: FromSphere = FromSphere { packet: usize::MAX, lane: 0, admit: Admit::All };
+
+    #[inline(always)]
+    fn lane_in(&self, packet: usize) -> FromLane {
+        (packet == self.packet).then_some((self.lane, self.admit))
+    }
+}
+
+/// Every primitive of a scene, ready to be intersected; see the module documentation.
+#[derive(Clone, Debug, Default)]
+pub struct Aggregate {
+    /// The tree over the bounded primitives: a leaf node has `count == 1` and `first` is
+    /// its index in `leaves`.
+    tree: Bvh,
+    leaves: Vec<Leaf>,
+    spheres: Vec<SpherePacket>,
+    items: Vec<Item>,
+    /// The unbounded primitives, tested one by one before the tree.
+    planes: Vec<(PrimId, Plane)>,
+    /// For each primitive index, `packet * LANES + lane` of its sphere, or `u32::MAX`: a
+    /// ray leaving a sphere finds its lane with one load.
+    sphere_slot: Vec<u32>,
+}
+
+impl Aggregate {
+    /// The aggregate of `shapes`, where `shapes[i]` is primitive `i`'s. A shape with empty
+    /// or non-finite bounds (an empty mesh) has no place in the tree and is never hit.
+    pub fn new<'a>(shapes: impl IntoIterator<Item = &'a Shape>) -> Aggregate {
+        let shapes: Vec<&Shape> = shapes.into_iter().collect();
+        let mut planes = Vec::new();
+        let (mut bounds, mut index) = (Vec::new(), Vec::new());
+        for (i, shape) in shapes.iter().enumerate() {
+            match (shape, shape.bounds()) {
+                (Shape::Plane(p), _) => planes.push((PrimId(i as u32), p.clone())),
+                (_, Some(b)) => {
+                    bounds.push(b);
+                    index.push(i as u32);
+                }
+                // A bounded shape without bounds: none such today.
+                (_, None) => {}
+            }
+        }
+        let built = Bvh::build(&bounds);
+        let mut agg =
+            Aggregate { planes, sphere_slot: vec![u32::MAX; shapes.len()], ..Aggregate::default() };
+        if built.nodes.is_empty() {
+            return agg;
+        }
+        // Items of each subtree, to find the ones small enough to be a leaf.
+        let mut below = vec![0usize; built.nodes.len()];
+        count_below(&built, 0, &mut below);
+        let mut nodes = vec![Node::default(); 2];
+        agg.emit(&built, &index, &shapes, &below, 0, 0, &mut nodes);
+        let leaves = agg.leaves.len() as u32;
+        agg.tree = Bvh { nodes, order: (0..leaves).collect() };
+        agg
+    }
+
+    /// Writes node `old` of `built` (and what is below it) as node `at` of `nodes`: a
+    /// leaf when at most [`LEAF_ITEMS`] primitives are below it.
+    #[allow(clippy::too_many_arguments)]
+    fn emit(
+        &mut self,
+        built: &Bvh,
+        index: &[u32],
+        shapes: &[&Shape],
+        below: &[usize],
+        old: usize,
+        at: usize,
+        nodes: &mut Vec<Node>,
+    ) {
+        let node = &built.nodes[old];
+        if below[old] <= LEAF_ITEMS || node.count() > 0 {
+            let mut prims = Vec::new();
+            gather(built, old, &mut prims);
+            let mut prims: Vec<u32> =
+                prims.iter().map(|&slot| index[built.order[slot as usize] as usize]).collect();
+            // Primitive order within the leaf: the tie rule of the module documentation.
+            prims.sort_unstable();
+            let leaf = self.leaf(&prims, shapes);
+            nodes[at] = Node::new(node.bounds(), leaf, 1);
+            return;
+        }
+        let first = nodes.len();
+        nodes.push(Node::default());
+        nodes.push(Node::default());
+        nodes[at] = Node::new(node.bounds(), first as u32, 0);
+        let (l, r) = (node.first() as usize, node.first() as usize + 1);
+        self.emit(built, index, shapes, below, l, first, nodes);
+        self.emit(built, index, shapes, below, r, first + 1, nodes);
+    }
+
+    /// Makes the leaf of primitives `prims` (in the order given) and returns its index.
+    fn leaf(&mut self, prims: &[u32], shapes: &[&Shape]) -> u32 {
+        let spheres: Vec<(PrimId, &Sphere)> = prims
+            .iter()
+            .filter_map(|&i| match shapes[i as usize] {
+                Shape::Sphere(s) => Some((PrimId(i), s)),
+                _ => None,
+            })
+            .collect();
+        let first_packet = self.spheres.len() as u32;
+        for chunk in spheres.chunks(LANES) {
+            let packet = self.spheres.len();
+            for (lane, (prim, _)) in chunk.iter().enumerate() {
+                self.sphere_slot[prim.index()] = (packet * LANES + lane) as u32;
+            }
+            self.spheres.push(SpherePacket::new(chunk));
+        }
+        let first_item = self.items.len() as u32;
+        for &i in prims {
+            let shape = shapes[i as usize];
+            if !matches!(shape, Shape::Sphere(_)) {
+                let kind = LeavingKind::of(shape);
+                self.items.push(Item { prim: PrimId(i), kind, shape: shape.clone() });
+            }
+        }
+        self.leaves.push(Leaf {
+            spheres: (first_packet, self.spheres.len() as u32),
+            items: (first_item, self.items.len() as u32),
+        });
+        self.leaves.len() as u32 - 1
+    }
+
+    /// The bounds of the bounded primitives (empty when there are none).
+    pub fn bounds(&self) -> Aabb {
+        self.tree.bounds()
+    }
+
+    /// Nodes of the tree (a scene of a few primitives has one).
+    pub fn nodes(&self) -> usize {
+        // Node 1 is never used (siblings share a cache line from node 2 on).
+        self.tree.nodes.len().saturating_sub(1)
+    }
+
+    /// Leaves of the tree.
+    pub fn leaves(&self) -> usize {
+        self.leaves.len()
+    }
+
+    /// The packet and lane of the sphere a ray leaves, and what the rule admits of it.
+    #[inline(always)]
+    fn from_sphere(&self, from: Leaving) -> FromSphere {
+        match self.sphere_slot.get(from.prim.index()) {
+            Some(&slot) if slot != u32::MAX => FromSphere {
+                packet: slot as usize / LANES,
+                lane: slot as usize % LANES,
+                admit: admit(from, from.prim, LeavingKind::Convex),
+            },
+            _ => FromSphere::NONE,
+        }
+    }
+
+    /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
+    /// `ray.d` must be unit length.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32, from: Leaving) -> Option<PrimHit> {
+        self.intersect_observed(ray, t_max, from, &mut ())
+    }
+
+    /// [`Aggregate::intersect`], telling `obs` of every tree node it visits and every
+    /// primitive it tests (a mesh reports its own nodes and triangles; a sphere packet its
+    /// spheres). `()` compiles to `intersect`.
+    #[inline]
+    pub fn intersect_observed<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        from: Leaving,
+        obs: &mut O,
+    ) -> Option<PrimHit> {
+        let mut best: Option<PrimHit> = None;
+        let mut t_max = t_max;
+        for (i, plane) in &self.planes {
+            obs.prims(1);
+            if admit(from, *i, LeavingKind::Flat) == Admit::All
+                && let Some(hit) = plane.intersect(ray, t_max)
+            {
+                t_max = hit.t;
+                best = Some(PrimHit { prim: *i, hit });
+            }
+        }
+        if self.tree.nodes.is_empty() {
+            return best;
+        }
+        let fs = self.from_sphere(from);
+        self.tree.intersect_reporting(
+            ray,
+            t_max,
+            |leaf, t_max, obs| {
+                let found = self.leaf_closest(leaf, ray, t_max, from, fs, obs)?;
+                let t = found.hit.t;
+                best = Some(found);
+                Some(t)
+            },
+            obs,
+        );
+        best
+    }
+
+    /// The closest hit within `(0, t_max)` of leaf `leaf`'s primitives.
+    #[inline(always)]
+    fn leaf_closest<O: Observer>(
+        &self,
+        leaf: u32,
+        ray: &Ray,
+        mut t_max: f32,
+        from: Leaving,
+        fs: FromSphere,
+        obs: &mut O,
+    ) -> Option<PrimHit> {
+        let leaf = self.leaves[leaf as usize];
+        let mut best = None;
+        for k in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
+            let p = &self.spheres[k];
+            obs.prims(p.len());
+            if let Some((lane, t)) = p.closest(ray, t_max, fs.lane_in(k)) {
+                t_max = t;
+                best = Some(PrimHit { prim: p.prim(lane), hit: Hit::at(t) });
+            }
+        }
+        for item in &self.items[leaf.items.0 as usize..leaf.items.1 as usize] {
+            let rule = admit(from, item.prim, item.kind);
+            let hit = match &item.shape {
+                Shape::Mesh(m) => {
+                    let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                    m.intersect_observed(ray, t_max, skip, obs)
+                }
+                shape => {
+                    obs.prims(1);
+                    hit_admitted(shape, ray, t_max, rule)
+                }
+            };
+            if let Some(hit) = hit {
+                t_max = hit.t;
+                best = Some(PrimHit { prim: item.prim, hit });
+            }
+        }
+        best
+    }
+
+    /// Whether anything lies on the ray with `0 < t < t_max`, leaving out the surface the
+    /// ray starts from; `ray.d` must be unit length.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, t_max: f32, from: Leaving) -> bool {
+        self.occluded_observed(ray, t_max, from, &mut ())
+    }
+
+    /// [`Aggregate::occluded`], telling `obs` of the tree nodes it visits and the
+    /// primitives it tests, as [`Aggregate::intersect_observed`] does.
+    #[inline]
+    pub fn occluded_observed<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        from: Leaving,
+        obs: &mut O,
+    ) -> bool {
+        for (i, plane) in &self.planes {
+            obs.prims(1);
+            if admit(from, *i, LeavingKind::Flat) == Admit::All
+                && plane.intersect(ray, t_max).is_some()
+            {
+                return true;
+            }
+        }
+        if self.tree.nodes.is_empty() {
+            return false;
+        }
+        let fs = self.from_sphere(from);
+        self.tree.occluded_reporting(
+            ray,
+            t_max,
+            |leaf, t_max, obs| self.leaf_blocks(leaf, ray, t_max, from, fs, obs),
+            obs,
+        )
+    }
+
+    /// Whether one of leaf `leaf`'s primitives lies on the ray within `(0, t_max)`.
+    #[inline(always)]
+    fn leaf_blocks<O: Observer>(
+        &self,
+        leaf: u32,
+        ray: &Ray,
+        t_max: f32,
+        from: Leaving,
+        fs: FromSphere,
+        obs: &mut O,
+    ) -> bool {
+        let leaf = self.leaves[leaf as usize];
+        for k in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
+            let p = &self.spheres[k];
+            obs.prims(p.len());
+            if p.blocks(ray, t_max, fs.lane_in(k)) {
+                return true;
+            }
+        }
+        self.items[leaf.items.0 as usize..leaf.items.1 as usize].iter().any(|item| {
+            let rule = admit(from, item.prim, item.kind);
+            match &item.shape {
+                Shape::Mesh(m) => {
+                    let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                    m.occluded_observed(ray, t_max, skip, obs)
+                }
+                shape => {
+                    obs.prims(1);
+                    blocks_admitted(shape, ray, t_max, rule)
+                }
+            }
+        })
+    }
+
+    /// The closest hits of a packet of rays that all leave `from` (camera rays leave
+    /// [`Leaving::NOTHING`]): `hits[k]` for `rays[k]`, within `(0, t_max)`, as
+    /// [`Aggregate::intersect`] finds them (see the module documentation for ties). Up to
+    /// [`MAX_PACKET_RAYS`] rays are traced together; more are done in packets of that
+    /// many. The planes are tested for every ray, the tree is traversed once per packet
+    /// with the mask of the rays still in each box, and a mesh answers all of a leaf's
+    /// rays with its own packet query. Coherent rays (a block of camera rays) gain most.
+    pub fn intersect_packet(
+        &self,
+        rays: &[Ray],
+        t_max: f32,
+        from: Leaving,
+        hits: &mut [Option<PrimHit>],
+    ) {
+        let n = rays.len().min(hits.len());
+        for (r, h) in rays[..n].chunks(MAX_PACKET_RAYS).zip(hits[..n].chunks_mut(MAX_PACKET_RAYS)) {
+            self.intersect_packet16(r, t_max, from, h);
+        }
+    }
+
+    fn intersect_packet16(
+        &self,
+        rays: &[Ray],
+        t_max: f32,
+        from: Leaving,
+        hits: &mut [Option<PrimHit>],
+    ) {
+        let n = rays.len();
+        let mut t = [t_max; MAX_PACKET_RAYS];
+        hits.fill(None);
+        for (i, plane) in &self.planes {
+            if admit(from, *i, LeavingKind::Flat) != Admit::All {
+                continue;
+            }
+            for k in 0..n {
+                if let Some(hit) = plane.intersect(&rays[k], t[k]) {
+                    t[k] = hit.t;
+                    hits[k] = Some(PrimHit { prim: *i, hit });
+                }
+            }
+        }
+        if self.tree.nodes.is_empty() {
+            return;
+        }
+        let fs = self.from_sphere(from);
+        let all = ((1u32 << n) - 1) as u16;
+        self.traverse_packet(rays, all, &t.clone(), |leaf, mask| {
+            let leaf = self.leaves[leaf as usize];
+            for s in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
+                let p = &self.spheres[s];
+                for k in bits(mask) {
+                    if let Some((lane, tk)) = p.closest(&rays[k], t[k], fs.lane_in(s)) {
+                        t[k] = tk;
+                        hits[k] = Some(PrimHit { prim: p.prim(lane), hit: Hit::at(tk) });
+                    }
+                }
+            }
+            for item in &self.items[leaf.items.0 as usize..leaf.items.1 as usize] {
+                let rule = admit(from, item.prim, item.kind);
+                match &item.shape {
+                    Shape::Mesh(m) => {
+                        let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                        // The rays of the mask side by side, under the largest of their
+                        // bounds; a hit beyond a ray's own bound is dropped below.
+                        let mut sub = [Ray::new(rays[0].o, rays[0].d); MAX_PACKET_RAYS];
+                        let mut which = [0usize; MAX_PACKET_RAYS];
+                        let mut m_count = 0;
+                        let mut bound = 0.0f32;
+                        for k in bits(mask) {
+                            sub[m_count] = rays[k];
+                            which[m_count] = k;
+                            bound = bound.max(t[k]);
+                            m_count += 1;
+                        }
+                        let mut found = [None; MAX_PACKET_RAYS];
+                        m.intersect_packet(&sub[..m_count], bound, skip, &mut found[..m_count]);
+                        for (j, hit) in found[..m_count].iter().enumerate() {
+                            let k = which[j];
+                            if let Some(hit) = hit
+                                && hit.t < t[k]
+                            {
+                                t[k] = hit.t;
+                                hits[k] = Some(PrimHit { prim: item.prim, hit: *hit });
+                            }
+                        }
+                    }
+                    shape => {
+                        for k in bits(mask) {
+                            if let Some(hit) = hit_admitted(shape, &rays[k], t[k], rule) {
+                                t[k] = hit.t;
+                                hits[k] = Some(PrimHit { prim: item.prim, hit });
+                            }
+                        }
+                    }
+                }
+            }
+            t
+        });
+    }
+
+    /// Whether each ray of a packet is blocked within `(0, t_max[k])`, leaving out the
+    /// surface `from[k]` it starts from (shadow rays toward a light from the points of a
+    /// block of pixels): `blocked[k]` exactly as [`Aggregate::occluded`] answers. Packets
+    /// of up to [`MAX_PACKET_RAYS`], as [`Aggregate::intersect_packet`]; a ray stops being
+    /// tested at its first blocker.
+    pub fn occluded_packet(
+        &self,
+        rays: &[Ray],
+        t_max: &[f32],
+        from: &[Leaving],
+        blocked: &mut [bool],
+    ) {
+        let n = rays.len().min(t_max.len()).min(from.len()).min(blocked.len());
+        let chunks = rays[..n]
+            .chunks(MAX_PACKET_RAYS)
+            .zip(t_max[..n].chunks(MAX_PACKET_RAYS))
+            .zip(from[..n].chunks(MAX_PACKET_RAYS))
+            .zip(blocked[..n].chunks_mut(MAX_PACKET_RAYS));
+        for (((r, t), f), b) in chunks {
+            self.occluded_packet16(r, t, f, b);
+        }
+    }
+
+    fn occluded_packet16(
+        &self,
+        rays: &[Ray],
+        t_max: &[f32],
+        from: &[Leaving],
+        blocked: &mut [bool],
+    ) {
+        let n = rays.len();
+        blocked.fill(false);
+        let mut open = ((1u32 << n) - 1) as u16;
+        for (i, plane) in &self.planes {
+            for k in bits(open) {
+                if admit(from[k], *i, LeavingKind::Flat) == Admit::All
+                    && plane.intersect(&rays[k], t_max[k]).is_some()
+                {
+                    blocked[k] = true;
+                    open &= !(1 << k);
+                }
+            }
+        }
+        if self.tree.nodes.is_empty() || open == 0 {
+            return;
+        }
+        let mut fs = [FromSphere::NONE; MAX_PACKET_RAYS];
+        for k in 0..n {
+            fs[k] = self.from_sphere(from[k]);
+        }
+        // A blocked ray's bound drops to 0, so that no box takes it in again.
+        let mut bound = [0.0f32; MAX_PACKET_RAYS];
+        for k in bits(open) {
+            bound[k] = t_max[k];
+        }
+        self.traverse_packet(rays, open, &bound.clone(), |leaf, mask| {
+            let leaf = self.leaves[leaf as usize];
+            let mut mask = mask;
+            for s in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
+                let p = &self.spheres[s];
+                for k in bits(mask) {
+                    if p.blocks(&rays[k], t_max[k], fs[k].lane_in(s)) {
+                        mask &= !(1 << k);
+                        blocked[k] = true;
+                        bound[k] = 0.0;
+                    }
+                }
+            }
+            for item in &self.items[leaf.items.0 as usize..leaf.items.1 as usize] {
+                if mask == 0 {
+                    break;
+                }
+                match &item.shape {
+                    Shape::Mesh(m) => {
+                        // The rays that do not leave this mesh, as one packet; those that
+                        // do skip their own triangle, one by one.
+                        let mut sub = [Ray::new(rays[0].o, rays[0].d); MAX_PACKET_RAYS];
+                        let mut sub_t = [0.0f32; MAX_PACKET_RAYS];
+                        let mut which = [0usize; MAX_PACKET_RAYS];
+                        let mut m_count = 0;
+                        for k in bits(mask) {
+                            match admit(from[k], item.prim, item.kind) {
+                                Admit::AllBut(part) => {
+                                    if m.occluded(&rays[k], t_max[k], part) {
+                                        mask &= !(1 << k);
+                                        blocked[k] = true;
+                                        bound[k] = 0.0;
+                                    }
+                                }
+                                _ => {
+                                    sub[m_count] = rays[k];
+                                    sub_t[m_count] = t_max[k];
+                                    which[m_count] = k;
+                                    m_count += 1;
+                                }
+                            }
+                        }
+                        let mut found = [false; MAX_PACKET_RAYS];
+                        if m_count > 0 {
+                            m.occluded_packet(
+                                &sub[..m_count],
+                                &sub_t[..m_count],
+                                NO_PART,
+                                &mut found[..m_count],
+                            );
+                        }
+                        for (j, &hit) in found[..m_count].iter().enumerate() {
+                            if hit {
+                                let k = which[j];
+                                mask &= !(1 << k);
+                                blocked[k] = true;
+                                bound[k] = 0.0;
+                            }
+                        }
+                    }
+                    shape => {
+                        for k in bits(mask) {
+                            let rule = admit(from[k], item.prim, item.kind);
+                            if blocks_admitted(shape, &rays[k], t_max[k], rule) {
+                                mask &= !(1 << k);
+                                blocked[k] = true;
+                                bound[k] = 0.0;
+                            }
+                        }
+                    }
+                }
+            }
+            bound
+        });
+    }
+
+    /// Traverses the tree once for a packet: `leaf(index, mask)` is called for
+    /// every leaf some ray of `mask` enters closer than its bound, with the mask of those
+    /// rays, and returns the rays' bounds after it (lowered by the hits it found). A
+    /// node's box is tested for each ray of its mask as the node is taken off the stack,
+    /// against the ray's bound then, so that a box behind a ray's hit drops that ray.
+    /// Children are visited nearer first along the first ray of the mask.
+    #[inline(always)]
+    fn traverse_packet(
+        &self,
+        rays: &[Ray],
+        mask: u16,
+        bounds: &[f32; MAX_PACKET_RAYS],
+        mut leaf: impl FnMut(u32, u16) -> [f32; MAX_PACKET_RAYS],
+    ) {
+        let mut bound = *bounds;
+        let mut prep = [(glam::Vec4::ZERO, glam::Vec4::ZERO); MAX_PACKET_RAYS];
+        for k in bits(mask) {
+            prep[k] = lanes(&rays[k]);
+        }
+        let nodes = &self.tree.nodes;
+        let mut stack = [(0u32, 0u16); MAX_DEPTH + 4];
+        stack[0] = (0, mask);
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (index, mask) = stack[sp];
+            let node = &nodes[index as usize];
+            let mut inside = 0u16;
+            for k in bits(mask) {
+                if node.entry(prep[k].0, prep[k].1, bound[k]) != f32::INFINITY {
+                    inside |= 1 << k;
+                }
+            }
+            if inside == 0 {
+                continue;
+            }
+            if node.count() > 0 {
+                bound = leaf(node.first(), inside);
+                continue;
+            }
+            let (l, r) = (node.first(), node.first() + 1);
+            let lead = inside.trailing_zeros() as usize;
+            let centre = |i: u32| {
+                let b = nodes[i as usize].bounds();
+                b.min + b.max
+            };
+            // The nearer child goes on top of the stack.
+            let (near, far) =
+                if (centre(r) - centre(l)).dot(rays[lead].d) < 0.0 { (r, l) } else { (l, r) };
+            stack[sp] = (far, inside);
+            stack[sp + 1] = (near, inside);
+            sp += 2;
+        }
+    }
+}
+
+/// The indices of the set bits of `mask`, lowest first.
+#[inline(always)]
+fn bits(mask: u16) -> impl Iterator<Item = usize> {
+    let mut m = mask;
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let k = m.trailing_zeros() as usize;
+            m &= m - 1;
+            k
+        })
+    })
+}
+
+/// `below[i]`: the items in node `i`'s subtree of `bvh`.
+fn count_below(bvh: &Bvh, i: usize, below: &mut [usize]) -> usize {
+    let n = &bvh.nodes[i];
+    let count = if n.count() > 0 {
+        n.count() as usize
+    } else {
+        count_below(bvh, n.first() as usize, below)
+            + count_below(bvh, n.first() as usize + 1, below)
+    };
+    below[i] = count;
+    count
+}
+
+/// The item slots of node `i`'s subtree of `bvh`.
+fn gather(bvh: &Bvh, i: usize, out: &mut Vec<u32>) {
+    let n = &bvh.nodes[i];
+    if n.count() > 0 {
+        out.extend(n.first()..n.first() + n.count());
+    } else {
+        gather(bvh, n.first() as usize, out);
+        gather(bvh, n.first() as usize + 1, out);
+    }
+}
