@@ -214,6 +214,23 @@ impl Aggregate {
         }
     }
 
+    /// For a tree that is one leaf: `Some(Some(leaf))` when the ray enters its box within
+    /// `t_max` (counted as a node visit), `Some(None)` when it misses it. `None` for a
+    /// tree with inner nodes, which [`Bvh`]'s traversal takes.
+    #[inline(always)]
+    fn root_leaf<O: Observer>(&self, ray: &Ray, t_max: f32, obs: &mut O) -> Option<Option<u32>> {
+        let root = self.tree.nodes.first()?;
+        if root.count() == 0 {
+            return None;
+        }
+        let (o, inv_d) = lanes(ray);
+        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+            return Some(None);
+        }
+        obs.node();
+        Some(Some(root.first()))
+    }
+
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
     /// `ray.d` must be unit length.
     #[inline]
@@ -247,6 +264,15 @@ impl Aggregate {
             return best;
         }
         let fs = self.from_sphere(from);
+        if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
+            // A tree of one leaf (a small scene): its box, then its primitives, with no
+            // traversal to set up. `None` from `root_leaf` is a root box missed or a
+            // root with children.
+            return match leaf {
+                Some(leaf) => self.leaf_closest(leaf, ray, t_max, from, fs, obs).or(best),
+                None => best,
+            };
+        }
         self.tree.intersect_reporting(
             ray,
             t_max,
@@ -331,6 +357,9 @@ impl Aggregate {
             return false;
         }
         let fs = self.from_sphere(from);
+        if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
+            return leaf.is_some_and(|leaf| self.leaf_blocks(leaf, ray, t_max, from, fs, obs));
+        }
         self.tree.occluded_reporting(
             ray,
             t_max,
