@@ -725,3 +725,92 @@ fn gather(bvh: &Bvh, i: usize, out: &mut Vec<u32>) {
         gather(bvh, n.first() as usize + 1, out);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::TraversalStats;
+    use crate::math::Vec3;
+
+    /// Five spheres in a row along x (centres x = 0..4, radius 0.4, on y = 0) and the
+    /// plane y = -1.
+    fn row() -> Aggregate {
+        let mut shapes: Vec<Shape> = (0..5)
+            .map(|i| Shape::Sphere(Sphere::new(Vec3::new(i as f32, 0.0, 0.0), 0.4)))
+            .collect();
+        shapes.push(Shape::Plane(Plane::new(Vec3::Y, 1.0)));
+        Aggregate::new(&shapes)
+    }
+
+    #[test]
+    fn a_small_scene_is_one_leaf_and_its_queries_count_what_they_test() {
+        let agg = row();
+        assert_eq!((agg.nodes(), agg.leaves()), (1, 1));
+        // Down the -z axis through sphere 2: the plane, the leaf, its 4 + 1 spheres.
+        let ray = Ray::new(Vec3::new(2.0, 0.0, 5.0), Vec3::NEG_Z);
+        let mut stats = TraversalStats::default();
+        let hit = agg.intersect_observed(&ray, f32::INFINITY, Leaving::NOTHING, &mut stats);
+        assert_eq!(hit.map(|h| h.prim), Some(PrimId(2)));
+        assert!((hit.unwrap().hit.t - 4.6).abs() < 1e-6);
+        assert_eq!(stats, TraversalStats { nodes: 1, prims: 6 });
+        // Any hit: the plane (missed, the ray is parallel to it), the leaf, then the first
+        // packet (spheres 0-3) blocks: 1 + 4 tests, the second packet untested.
+        let mut stats = TraversalStats::default();
+        assert!(agg.occluded_observed(&ray, f32::INFINITY, Leaving::NOTHING, &mut stats));
+        assert_eq!(stats, TraversalStats { nodes: 1, prims: 5 });
+        // Straight down onto the plane between two spheres: it blocks first, before the
+        // tree is entered.
+        let down = Ray::new(Vec3::new(2.5, 3.0, 0.0), Vec3::NEG_Y);
+        let mut stats = TraversalStats::default();
+        assert!(agg.occluded_observed(&down, f32::INFINITY, Leaving::NOTHING, &mut stats));
+        assert_eq!(stats, TraversalStats { nodes: 0, prims: 1 });
+        let hit = agg.intersect(&down, f32::INFINITY, Leaving::NOTHING).unwrap();
+        assert_eq!((hit.prim, hit.hit.t), (PrimId(5), 4.0));
+        // Leaving the plane upward: it is skipped; leaving sphere 2 inward along -z: its
+        // exit, 0.8 further.
+        let from_plane = Leaving { prim: PrimId(5), inward: false, part: 0 };
+        let up = Ray::new(Vec3::new(2.5, -1.0, 0.0), Vec3::Y);
+        assert!(agg.intersect(&up, f32::INFINITY, from_plane).is_none());
+        let into = Ray::new(Vec3::new(2.0, 0.0, 0.4), Vec3::NEG_Z);
+        let from_sphere = Leaving { prim: PrimId(2), inward: true, part: 0 };
+        let exit = agg.intersect(&into, f32::INFINITY, from_sphere).unwrap();
+        assert_eq!(exit.prim, PrimId(2));
+        assert!((exit.hit.t - 0.8).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_large_scene_is_a_tree_of_small_leaves_with_every_primitive_in_one() {
+        // 200 spheres on a grid: more than a leaf holds.
+        let shapes: Vec<Shape> = (0..200)
+            .map(|i| {
+                let c = Vec3::new((i % 20) as f32, (i / 20) as f32, 0.0);
+                Shape::Sphere(Sphere::new(c, 0.3))
+            })
+            .collect();
+        let agg = Aggregate::new(&shapes);
+        assert!(agg.leaves() > 200 / LEAF_ITEMS);
+        let mut seen = vec![0; 200];
+        for leaf in &agg.leaves {
+            let n: u32 =
+                (leaf.spheres.0..leaf.spheres.1).map(|k| agg.spheres[k as usize].len()).sum();
+            assert!(n as usize <= LEAF_ITEMS);
+            for k in leaf.spheres.0..leaf.spheres.1 {
+                for lane in 0..LANES {
+                    let p = agg.spheres[k as usize].prim(lane);
+                    if p != PrimId(u32::MAX) {
+                        seen[p.index()] += 1;
+                    }
+                }
+            }
+        }
+        assert!(seen.iter().all(|&k| k == 1));
+        // Each sphere hit straight on from the front, through the tree.
+        for (i, s) in shapes.iter().enumerate() {
+            let Shape::Sphere(s) = s else { unreachable!() };
+            let ray = Ray::new(s.center + Vec3::Z * 5.0, Vec3::NEG_Z);
+            let hit = agg.intersect(&ray, f32::INFINITY, Leaving::NOTHING).unwrap();
+            assert_eq!(hit.prim, PrimId(i as u32));
+            assert!((hit.hit.t - 4.7).abs() < 1e-5);
+        }
+    }
+}

@@ -543,5 +543,26 @@ mod tests {
         assert_eq!(visits(Vec3::new(0.5, -1.0, 0.5), Vec3::Y, None), 2);
         // Above both: the root's box is missed, nothing is visited.
         assert_eq!(visits(along_x(2.0), Vec3::X, None), 0);
+
+        // The any-hit query counts the same way, and stops at the first blocker.
+        let any_visits = |o: Vec3, d: Vec3, blocks: bool| {
+            let mut stats = TraversalStats::default();
+            let hit = bvh.occluded_reporting(
+                &Ray::new(o, d),
+                f32::INFINITY,
+                |_, _, obs: &mut TraversalStats| {
+                    obs.prims(1);
+                    blocks
+                },
+                &mut stats,
+            );
+            (hit, stats.nodes, stats.prims)
+        };
+        // Nothing blocks: the root and both leaves, one item each.
+        assert_eq!(any_visits(along_x(0.5), Vec3::X, false), (false, 3, 2));
+        // The near box's item blocks: the root and that leaf only.
+        assert_eq!(any_visits(along_x(0.5), Vec3::X, true), (true, 2, 1));
+        // The root's box missed: no item asked, nothing blocks.
+        assert_eq!(any_visits(along_x(2.0), Vec3::X, true), (false, 0, 0));
     }
 }

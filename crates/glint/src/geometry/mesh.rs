@@ -628,14 +628,17 @@ impl Mesh {
         obs: &mut O,
     ) -> bool {
         let rt = RayTri::new(ray);
-        self.bvh.occluded(ray, t_max, |slot, t_max| {
+        // The tree reports its node visits as the closest-hit traversal does, and hands
+        // `obs` to the leaf for the triangle tests.
+        let leaf = |slot: u32, t_max: f32, obs: &mut O| {
             obs.prims(1);
             slot != skip
                 && rt
                     .intersect(&self.tris[slot as usize], t_max, slot)
                     .is_some_and(|h| filter.keep(slot, h.a, h.b))
                 && !self.same_triangle(slot, skip)
-        })
+        };
+        self.bvh.occluded_reporting(ray, t_max, leaf, obs)
     }
 
     /// Position, error bound and normals at a hit found by [`Mesh::intersect`].
