@@ -240,8 +240,9 @@ impl Aggregate {
 
     /// [`Aggregate::intersect`], telling `obs` of every tree node it visits and every
     /// primitive it tests (a mesh reports its own nodes and triangles; a sphere packet its
-    /// spheres). `()` compiles to `intersect`.
-    #[inline]
+    /// spheres). `()` compiles to `intersect`. Inlined like the plain loop it replaces,
+    /// which the shading code's hot loops had inline.
+    #[inline(always)]
     pub fn intersect_observed<O: Observer>(
         &self,
         ray: &Ray,
@@ -337,7 +338,7 @@ impl Aggregate {
 
     /// [`Aggregate::occluded`], telling `obs` of the tree nodes it visits and the
     /// primitives it tests, as [`Aggregate::intersect_observed`] does.
-    #[inline]
+    #[inline(always)]
     pub fn occluded_observed<O: Observer>(
         &self,
         ray: &Ray,
@@ -387,9 +388,9 @@ impl Aggregate {
                 return true;
             }
         }
-        self.items[leaf.items.0 as usize..leaf.items.1 as usize].iter().any(|item| {
+        for item in &self.items[leaf.items.0 as usize..leaf.items.1 as usize] {
             let rule = admit(from, item.prim, item.kind);
-            match &item.shape {
+            let blocks = match &item.shape {
                 Shape::Mesh(m) => {
                     let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
                     m.occluded_observed(ray, t_max, skip, obs)
@@ -398,8 +399,12 @@ impl Aggregate {
                     obs.prims(1);
                     blocks_admitted(shape, ray, t_max, rule)
                 }
+            };
+            if blocks {
+                return true;
             }
-        })
+        }
+        false
     }
 
     /// The closest hits of a packet of rays that all leave `from` (camera rays leave
@@ -653,6 +658,19 @@ impl Aggregate {
             prep[k] = lanes(&rays[k]);
         }
         let nodes = &self.tree.nodes;
+        if nodes[0].count() > 0 {
+            // A tree of one leaf: its box for each ray, then the leaf, no stack.
+            let mut inside = 0u16;
+            for k in bits(mask) {
+                if nodes[0].entry(prep[k].0, prep[k].1, bound[k]) != f32::INFINITY {
+                    inside |= 1 << k;
+                }
+            }
+            if inside != 0 {
+                leaf(nodes[0].first(), inside);
+            }
+            return;
+        }
         let mut stack = [(0u32, 0u16); MAX_DEPTH + 4];
         stack[0] = (0, mask);
         let mut sp = 1;
