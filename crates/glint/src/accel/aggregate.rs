@@ -203,7 +203,7 @@ impl Aggregate {
 
     /// The packet and lane of the sphere a ray leaves, and what the rule admits of it.
     #[inline(always)]
-    fn from_sphere(&self, from: Leaving) -> FromSphere {
+    fn sphere_left(&self, from: Leaving) -> FromSphere {
         match self.sphere_slot.get(from.prim.index()) {
             Some(&slot) if slot != u32::MAX => FromSphere {
                 packet: slot as usize / LANES,
@@ -264,7 +264,7 @@ impl Aggregate {
         if self.tree.nodes.is_empty() {
             return best;
         }
-        let fs = self.from_sphere(from);
+        let fs = self.sphere_left(from);
         if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
             // A tree of one leaf (a small scene): its box, then its primitives, with no
             // traversal to set up. `None` from `root_leaf` is a root box missed or a
@@ -357,7 +357,7 @@ impl Aggregate {
         if self.tree.nodes.is_empty() {
             return false;
         }
-        let fs = self.from_sphere(from);
+        let fs = self.sphere_left(from);
         if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
             return leaf.is_some_and(|leaf| self.leaf_blocks(leaf, ray, t_max, from, fs, obs));
         }
@@ -451,7 +451,7 @@ impl Aggregate {
         if self.tree.nodes.is_empty() {
             return;
         }
-        let fs = self.from_sphere(from);
+        let fs = self.sphere_left(from);
         let all = ((1u32 << n) - 1) as u16;
         self.traverse_packet(rays, all, &t.clone(), |leaf, mask| {
             let leaf = self.leaves[leaf as usize];
@@ -555,7 +555,7 @@ impl Aggregate {
         }
         let mut fs = [FromSphere::NONE; MAX_PACKET_RAYS];
         for k in 0..n {
-            fs[k] = self.from_sphere(from[k]);
+            fs[k] = self.sphere_left(from[k]);
         }
         // A blocked ray's bound drops to 0, so that no box takes it in again.
         let mut bound = [0.0f32; MAX_PACKET_RAYS];
