@@ -264,16 +264,34 @@ impl Aggregate {
         if self.tree.nodes.is_empty() {
             return best;
         }
-        let fs = self.sphere_left(from);
         if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
             // A tree of one leaf (a small scene): its box, then its primitives, with no
             // traversal to set up. `None` from `root_leaf` is a root box missed or a
             // root with children.
             return match leaf {
-                Some(leaf) => self.leaf_closest(leaf, ray, t_max, from, fs, obs).or(best),
+                Some(leaf) => {
+                    let fs = self.sphere_left(from);
+                    self.leaf_closest(leaf, ray, t_max, from, fs, obs).or(best)
+                }
                 None => best,
             };
         }
+        let fs = self.sphere_left(from);
+        self.intersect_tree(ray, t_max, from, fs, obs).or(best)
+    }
+
+    /// The closest hit in a tree with inner nodes. Out of line, so that the small scenes'
+    /// query around it stays lean; a traversal dwarfs the call.
+    #[inline(never)]
+    fn intersect_tree<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        from: Leaving,
+        fs: FromSphere,
+        obs: &mut O,
+    ) -> Option<PrimHit> {
+        let mut best = None;
         self.tree.intersect_reporting(
             ray,
             t_max,
@@ -357,10 +375,26 @@ impl Aggregate {
         if self.tree.nodes.is_empty() {
             return false;
         }
-        let fs = self.sphere_left(from);
         if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
-            return leaf.is_some_and(|leaf| self.leaf_blocks(leaf, ray, t_max, from, fs, obs));
+            return leaf.is_some_and(|leaf| {
+                let fs = self.sphere_left(from);
+                self.leaf_blocks(leaf, ray, t_max, from, fs, obs)
+            });
         }
+        let fs = self.sphere_left(from);
+        self.occluded_tree(ray, t_max, from, fs, obs)
+    }
+
+    /// Any hit in a tree with inner nodes, out of line as [`Aggregate::intersect_tree`].
+    #[inline(never)]
+    fn occluded_tree<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        from: Leaving,
+        fs: FromSphere,
+        obs: &mut O,
+    ) -> bool {
         self.tree.occluded_reporting(
             ray,
             t_max,
