@@ -214,11 +214,11 @@ impl Aggregate {
         }
     }
 
-    /// For a tree that is one leaf: `Some(Some(leaf))` when the ray enters its box within
+    /// For a tree that is one leaf: `Some(Some(()))` when the ray enters its box within
     /// `t_max` (counted as a node visit), `Some(None)` when it misses it. `None` for a
     /// tree with inner nodes, which [`Bvh`]'s traversal takes.
     #[inline(always)]
-    fn root_leaf<O: Observer>(&self, ray: &Ray, t_max: f32, obs: &mut O) -> Option<Option<u32>> {
+    fn root_leaf<O: Observer>(&self, ray: &Ray, t_max: f32, obs: &mut O) -> Option<Option<()>> {
         let root = self.tree.nodes.first()?;
         if root.count() == 0 {
             return None;
@@ -228,7 +228,13 @@ impl Aggregate {
             return Some(None);
         }
         obs.node();
-        Some(Some(root.first()))
+        Some(Some(()))
+    }
+
+    /// Every sphere packet and item: the one leaf of a tree of one leaf.
+    #[inline(always)]
+    fn all(&self) -> Leaf {
+        Leaf { spheres: (0, self.spheres.len() as u32), items: (0, self.items.len() as u32) }
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
@@ -269,9 +275,9 @@ impl Aggregate {
             // traversal to set up. `None` from `root_leaf` is a root box missed or a
             // root with children.
             return match leaf {
-                Some(leaf) => {
+                Some(()) => {
                     let fs = self.sphere_left(from);
-                    self.leaf_closest(leaf, ray, t_max, from, fs, obs).or(best)
+                    self.leaf_closest(self.all(), ray, t_max, from, fs, obs).or(best)
                 }
                 None => best,
             };
@@ -296,7 +302,8 @@ impl Aggregate {
             ray,
             t_max,
             |leaf, t_max, obs| {
-                let found = self.leaf_closest(leaf, ray, t_max, from, fs, obs)?;
+                let found =
+                    self.leaf_closest(self.leaves[leaf as usize], ray, t_max, from, fs, obs)?;
                 let t = found.hit.t;
                 best = Some(found);
                 Some(t)
@@ -310,17 +317,17 @@ impl Aggregate {
     #[inline(always)]
     fn leaf_closest<O: Observer>(
         &self,
-        leaf: u32,
+        leaf: Leaf,
         ray: &Ray,
         mut t_max: f32,
         from: Leaving,
         fs: FromSphere,
         obs: &mut O,
     ) -> Option<PrimHit> {
-        let leaf = self.leaves[leaf as usize];
         let mut best = None;
-        for k in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
-            let p = &self.spheres[k];
+        let first = leaf.spheres.0 as usize;
+        for (j, p) in self.spheres[first..leaf.spheres.1 as usize].iter().enumerate() {
+            let k = first + j;
             obs.prims(p.len());
             if let Some((lane, t)) = p.closest(ray, t_max, fs.lane_in(k)) {
                 t_max = t;
@@ -376,9 +383,9 @@ impl Aggregate {
             return false;
         }
         if let Some(leaf) = self.root_leaf(ray, t_max, obs) {
-            return leaf.is_some_and(|leaf| {
+            return leaf.is_some_and(|()| {
                 let fs = self.sphere_left(from);
-                self.leaf_blocks(leaf, ray, t_max, from, fs, obs)
+                self.leaf_blocks(self.all(), ray, t_max, from, fs, obs)
             });
         }
         let fs = self.sphere_left(from);
@@ -398,7 +405,9 @@ impl Aggregate {
         self.tree.occluded_reporting(
             ray,
             t_max,
-            |leaf, t_max, obs| self.leaf_blocks(leaf, ray, t_max, from, fs, obs),
+            |leaf, t_max, obs| {
+                self.leaf_blocks(self.leaves[leaf as usize], ray, t_max, from, fs, obs)
+            },
             obs,
         )
     }
@@ -407,16 +416,16 @@ impl Aggregate {
     #[inline(always)]
     fn leaf_blocks<O: Observer>(
         &self,
-        leaf: u32,
+        leaf: Leaf,
         ray: &Ray,
         t_max: f32,
         from: Leaving,
         fs: FromSphere,
         obs: &mut O,
     ) -> bool {
-        let leaf = self.leaves[leaf as usize];
-        for k in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
-            let p = &self.spheres[k];
+        let first = leaf.spheres.0 as usize;
+        for (j, p) in self.spheres[first..leaf.spheres.1 as usize].iter().enumerate() {
+            let k = first + j;
             obs.prims(p.len());
             if p.blocks(ray, t_max, fs.lane_in(k)) {
                 return true;
