@@ -477,6 +477,12 @@ impl Aggregate {
         from: Leaving,
         hits: &mut [Option<PrimHit>],
     ) {
+        if !self.packets_pay() {
+            for (ray, hit) in rays.iter().zip(hits) {
+                *hit = self.intersect(ray, t_max, from);
+            }
+            return;
+        }
         let n = rays.len();
         let mut t = [t_max; MAX_PACKET_RAYS];
         hits.fill(None);
@@ -580,6 +586,12 @@ impl Aggregate {
         from: &[Leaving],
         blocked: &mut [bool],
     ) {
+        if !self.packets_pay() {
+            for (((ray, &t), &f), b) in rays.iter().zip(t_max).zip(from).zip(blocked) {
+                *b = self.occluded(ray, t, f);
+            }
+            return;
+        }
         let n = rays.len();
         blocked.fill(false);
         let mut open = ((1u32 << n) - 1) as u16;
@@ -679,6 +691,15 @@ impl Aggregate {
             }
             bound
         });
+    }
+
+    /// Whether tracing rays together can save anything: a tree with inner nodes (whose
+    /// boxes a packet tests once for all its rays) or a mesh (whose own packet query does).
+    /// A tree of one leaf of spheres and simple shapes tests every primitive per ray
+    /// either way, and its packets are answered ray by ray, which measured faster.
+    #[inline(always)]
+    fn packets_pay(&self) -> bool {
+        self.leaves.len() > 1 || self.items.iter().any(|i| matches!(i.shape, Shape::Mesh(_)))
     }
 
     /// Traverses the tree once for a packet: `leaf(index, mask)` is called for
