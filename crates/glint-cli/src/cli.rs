@@ -304,6 +304,13 @@ pub struct RenderArgs {
           value_parser = parse_exposure)]
     pub exposure: Option<f32>,
 
+    /// Trace the Whitted integrator's camera rays, and the shadow rays from where they
+    /// land, as packets of 4x4 pixels. The image is the same bit for bit; it is off by
+    /// default because on the scenes measured so far it is slower (see the README's
+    /// "Speed"). The path tracer always traces one ray at a time.
+    #[arg(long)]
+    pub packets: bool,
+
     /// Render only tile I of N (rows y with y % N == I, I from 0) and write it as an
     /// OpenEXR part for `glint merge`. `auto/N` takes I from $SLURM_ARRAY_TASK_ID or
     /// $JOB_COMPLETION_INDEX. A run of # in the output name is replaced by I.

@@ -109,7 +109,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             (line, stats)
         }
         None => {
-            let options = RenderOptions { threads: args.threads, progress: Some(&report) };
+            let options = RenderOptions {
+                threads: args.threads,
+                progress: Some(&report),
+                packets: args.packets,
+            };
             let rendered = glint::render(&scene, &camera, &desc.render, &options);
             progress.finish();
             let (film, stats) = rendered?;

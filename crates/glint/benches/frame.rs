@@ -18,7 +18,9 @@ fn main() {
 
     let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| panic!("{e}"));
     let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
-    let options = glint::RenderOptions { threads, progress: None };
+    // `GLINT_PACKETS=1`: Whitted's packet path (the same image), to compare the two.
+    let packets = std::env::var_os("GLINT_PACKETS").is_some_and(|v| v != "0");
+    let options = glint::RenderOptions { threads, progress: None, packets };
     // Warm-up: page in the film and start the threads.
     let (_, stats) =
         glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();

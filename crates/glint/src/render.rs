@@ -37,6 +37,10 @@ pub struct RenderOptions<'a> {
     pub threads: Option<usize>,
     /// Called from worker threads as tiles finish, with (pixels done, pixels in all).
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+    /// Trace Whitted's camera rays, and the shadow rays from where they land, as packets
+    /// of 4x4 pixels ([`Whitted::radiance_packet`]). The image is the same bit for bit;
+    /// off by default because on the scenes measured it is slower (README, "Speed").
+    pub packets: bool,
 }
 
 /// What a render cost.
@@ -70,12 +74,16 @@ pub fn render(
     settings: &RenderDesc,
     options: &RenderOptions,
 ) -> Result<(Film, RenderStats), RenderError> {
-    Ok(Renderer::new(options.threads)?.render(scene, camera, settings, options.progress))
+    let mut renderer = Renderer::new(options.threads)?;
+    renderer.packets = options.packets;
+    Ok(renderer.render(scene, camera, settings, options.progress))
 }
 
 /// A pool of render threads, kept across frames by a viewer.
 pub struct Renderer {
     pool: rayon::ThreadPool,
+    /// Whitted's packet path ([`RenderOptions::packets`]); off unless set.
+    pub packets: bool,
 }
 
 impl Renderer {
@@ -85,7 +93,7 @@ impl Renderer {
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| RenderError(e.to_string()))?;
-        Ok(Renderer { pool })
+        Ok(Renderer { pool, packets: false })
     }
 
     pub fn threads(&self) -> usize {
@@ -103,7 +111,7 @@ impl Renderer {
         let start = Instant::now();
         let mut film = Film::new(camera.width, camera.height);
         let stats = self.for_each_tile(camera, &mut film.pixels, progress, |pixels, stats, out| {
-            pixel_mean_packet(scene, camera, settings, pixels, stats, out)
+            pixel_mean_block(scene, camera, settings, self.packets, pixels, stats, out)
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
@@ -122,7 +130,7 @@ impl Renderer {
         let start = Instant::now();
         let mut pass = vec![Rgb::ZERO; sum.len()];
         let stats = self.for_each_tile(camera, &mut pass, None, |pixels, stats, out| {
-            sample_packet(scene, camera, settings, pixels, sample_index, stats, out)
+            sample_block(scene, camera, settings, self.packets, pixels, sample_index, stats, out)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
             // A running f32 sum of huge samples saturates at f32::MAX instead of
@@ -255,14 +263,16 @@ pub fn sample(
     finite_or_counted(l, stats)
 }
 
-/// [`sample`] for up to [`PACKET_PIXELS`] pixels at once, into `out[k]` for `pixels[k]`,
-/// bit for bit the same values: Whitted traces their camera rays, and the shadow rays
-/// from where they land, as packets ([`Whitted::radiance_packet`]); the path tracer,
-/// whose paths part at the first bounce, traces them one by one.
-pub fn sample_packet(
+/// [`sample`] for up to [`PACKET_PIXELS`] pixels, into `out[k]` for `pixels[k]`, bit for
+/// bit the same values. With `packets`, Whitted traces their camera rays, and the shadow
+/// rays from where they land, as packets ([`Whitted::radiance_packet`]); otherwise, and
+/// always for the path tracer (whose paths part at the first bounce), one by one.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_block(
     scene: &Scene,
     camera: &Camera,
     settings: &RenderDesc,
+    packets: bool,
     pixels: &[(u32, u32)],
     s: u32,
     stats: &mut TileStats,
@@ -270,7 +280,7 @@ pub fn sample_packet(
 ) {
     let n = pixels.len();
     assert!(n <= PACKET_PIXELS && out.len() == n, "one result for each of at most 16 pixels");
-    if settings.integrator != IntegratorKind::Whitted {
+    if !packets || settings.integrator != IntegratorKind::Whitted {
         for (o, &(x, y)) in out.iter_mut().zip(pixels) {
             *o = sample(scene, camera, settings, x, y, s, stats);
         }
@@ -293,7 +303,7 @@ pub fn sample_packet(
 /// is at most the largest of them, so the `f64` sum gives it finite. The `f32` sum stays
 /// the answer otherwise: it is what the viewer's sample passes add up to, bit for bit, and
 /// what a farm tile ([`crate::tiles`]) must reproduce, so both call this one function
-/// (or [`pixel_mean_packet`], which gives the same values).
+/// (or [`pixel_mean_block`], which gives the same values).
 #[inline]
 pub fn pixel_mean(
     scene: &Scene,
@@ -319,11 +329,12 @@ fn mean(sum: Rgb, sum64: glam::DVec3, samples: u32) -> Rgb {
 }
 
 /// [`pixel_mean`] of up to [`PACKET_PIXELS`] pixels, into `out[k]` for `pixels[k]`, bit for
-/// bit the same values, each sample of them all traced as one packet ([`sample_packet`]).
-pub fn pixel_mean_packet(
+/// bit the same values, each sample of them all traced together ([`sample_block`]).
+pub fn pixel_mean_block(
     scene: &Scene,
     camera: &Camera,
     settings: &RenderDesc,
+    packets: bool,
     pixels: &[(u32, u32)],
     stats: &mut TileStats,
     out: &mut [Rgb],
@@ -335,7 +346,7 @@ pub fn pixel_mean_packet(
     let mut l = [Rgb::ZERO; PACKET_PIXELS];
     let samples = settings.samples;
     for s in 0..samples {
-        sample_packet(scene, camera, settings, pixels, s, stats, &mut l[..n]);
+        sample_block(scene, camera, settings, packets, pixels, s, stats, &mut l[..n]);
         for k in 0..n {
             sum[k] += l[k];
             sum64[k] += l[k].as_dvec3();

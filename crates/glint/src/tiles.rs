@@ -13,7 +13,7 @@
 use crate::camera::Camera;
 use crate::desc::RenderDesc;
 use crate::math::Rgb;
-use crate::render::{PACKET_PIXELS, RenderStats, TileStats, pixel_mean_packet};
+use crate::render::{RenderStats, TileStats, pixel_mean};
 use crate::scene::Scene;
 use rayon::prelude::*;
 use std::fmt;
@@ -147,22 +147,13 @@ pub fn render_rows(
             .enumerate()
             .map(|(chunk, out)| {
                 let mut stats = TileStats::default();
-                // Runs of up to 16 pixels of one row, each a packet. `pixel_mean_packet`
-                // gives each pixel exactly `Renderer::render`'s value, however the pixels
-                // are grouped: that is what makes a part bit-identical to the whole image.
-                let mut start = 0;
-                while start < out.len() {
-                    let k0 = chunk * CHUNK + start;
-                    let n = (width - k0 % width).min(PACKET_PIXELS).min(out.len() - start);
-                    let mut coords = [(0, 0); PACKET_PIXELS];
-                    for (i, c) in coords[..n].iter_mut().enumerate() {
-                        let k = k0 + i;
-                        *c = ((k % width) as u32, rows[k / width]);
-                        debug_assert!(c.1 < height, "row {} outside the image", c.1);
-                    }
-                    let values = &mut out[start..start + n];
-                    pixel_mean_packet(scene, camera, settings, &coords[..n], &mut stats, values);
-                    start += n;
+                for (i, p) in out.iter_mut().enumerate() {
+                    let k = chunk * CHUNK + i;
+                    let (x, y) = ((k % width) as u32, rows[k / width]);
+                    debug_assert!(y < height, "row {y} outside the image");
+                    // `Renderer::render`'s own per-pixel function: that is what makes a part
+                    // bit-identical to the whole image.
+                    *p = pixel_mean(scene, camera, settings, x, y, &mut stats);
                 }
                 if let Some(progress) = progress {
                     let n = out.len() as u64;

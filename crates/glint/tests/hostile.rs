@@ -30,7 +30,7 @@ fn render_text(text: &str) -> (Film, glint::RenderStats) {
         &scene,
         &glint::Camera::of(&desc),
         &desc.render,
-        &RenderOptions { threads: Some(2), progress: None },
+        &RenderOptions { threads: Some(2), ..Default::default() },
     )
     .unwrap()
 }
@@ -287,7 +287,7 @@ fn sample_sums_near_f32_max_stay_finite() {
         &scene,
         &glint::Camera::of(&desc),
         &desc.render,
-        &RenderOptions { threads: Some(2), progress: None },
+        &RenderOptions { threads: Some(2), ..Default::default() },
     )
     .unwrap();
     assert_eq!(stats.non_finite, 0);
@@ -583,7 +583,7 @@ fn reflectances_above_one_are_refused_and_texels_above_one_clamped() {
                     intensity = [1, 1, 1]\n[[objects]]\ntype = \"mesh\"\npath = \"q.obj\"\n";
         let desc = parse_str(text, &dir.path("scene.toml")).unwrap();
         let scene = Scene::build(&desc).unwrap();
-        let options = RenderOptions { threads: Some(1), progress: None };
+        let options = RenderOptions { threads: Some(1), ..Default::default() };
         let (film, _) = render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
         film.pixels
     };

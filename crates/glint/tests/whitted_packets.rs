@@ -1,6 +1,6 @@
-//! Whitted's packet path (camera rays of 4x4 pixels traced together, and the shadow rays
-//! of each light from where they land) against the one-ray path it replaces in renders:
-//! every pixel must be the same bits. The reference is `render::pixel_mean`, which traces
+//! Whitted's packet path (`RenderOptions::packets`: camera rays of 4x4 pixels traced
+//! together, and the shadow rays of each light from where they land) against the one-ray
+//! path: every pixel must be the same bits. The reference is `render::pixel_mean`, which traces
 //! each camera ray alone with `Scene::intersect` and each shadow ray with
 //! `Scene::occluded`, so the comparison checks the packet queries and the regrouped
 //! direct light together.
@@ -22,7 +22,9 @@ fn packets_match_single_rays(scene_file: &str, area_lights: bool) {
     desc.render.area_lights = area_lights;
     let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
     let camera = glint::Camera::of(&desc);
-    let (film, stats) = Renderer::new(Some(2)).unwrap().render(&scene, &camera, &desc.render, None);
+    let mut renderer = Renderer::new(Some(2)).unwrap();
+    renderer.packets = true;
+    let (film, stats) = renderer.render(&scene, &camera, &desc.render, None);
     let mut single = TileStats::default();
     let mut differ = Vec::new();
     for y in 0..camera.height {

@@ -66,7 +66,9 @@ fn settings(w: u32, h: u32, integrator: IntegratorKind, samples: u32) -> RenderD
 
 fn shoot(scene: &Scene, camera: &CameraDesc, settings: &RenderDesc) -> Film {
     let cam = Camera::new(camera, settings.width, settings.height);
-    render(scene, &cam, settings, &RenderOptions { threads: Some(1), progress: None }).unwrap().0
+    render(scene, &cam, settings, &RenderOptions { threads: Some(1), ..Default::default() })
+        .unwrap()
+        .0
 }
 
 /// The 2 x 2 quad at z = -2 facing the camera at the origin (u along +x), filling an

@@ -79,7 +79,7 @@ fn build_and_render(mut desc: glint::SceneDesc) {
     desc.render.max_depth = desc.render.max_depth.min(12);
     let Ok(scene) = glint::Scene::build(&desc) else { return };
     let start = Instant::now();
-    let options = glint::RenderOptions { threads: Some(1), progress: None };
+    let options = glint::RenderOptions { threads: Some(1), ..Default::default() };
     let (film, stats) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options)
         .expect("a one-thread pool");
     let took = start.elapsed();
