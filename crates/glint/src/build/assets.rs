@@ -370,6 +370,35 @@ mod tests {
     use crate::texture::TexCoord;
     use glam::Vec4;
 
+    /// The first texture of a test asset: image 0, uv set 0, untransformed, clamped.
+    const IMAGE_0: TextureRef =
+        TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+
+    /// The glint materials (and their texture table) of a one-triangle asset with these
+    /// materials and one 2 x 1 RGBA image of `texels`.
+    fn one_triangle(
+        materials: Vec<AssetMaterial>,
+        texels: [f32; 8],
+    ) -> (Vec<Material>, Vec<Texture>) {
+        let image = AssetImage {
+            name: String::new(),
+            width: 2,
+            height: 1,
+            channels: 4,
+            data: texels.to_vec(),
+        };
+        let tri = AssetMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            triangles: vec![[0, 1, 2]],
+            materials: vec![0],
+            ..AssetMesh::default()
+        };
+        let asset = Asset { meshes: vec![tri], materials, images: vec![image], ..Asset::default() };
+        let mut textures = Vec::new();
+        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
+        (parts.materials, textures)
+    }
+
     /// A glTF material with a 2 x 1 metallic-roughness texture (left texel: G 0.25,
     /// B 1; right: G 0.75, B 0) and factors metallic 0.5, roughness 0.8 becomes one
     /// `GltfPbr` whose lobe, read at each texel's centre, has metallic = B x 0.5 and
@@ -377,41 +406,20 @@ mod tests {
     /// the classic mapping (Lambert for `Kd` alone).
     #[test]
     fn metallic_and_roughness_are_read_per_texel() {
-        let image = AssetImage {
-            name: String::new(),
-            width: 2,
-            height: 1,
-            channels: 4,
-            data: vec![0.0, 0.25, 1.0, 1.0, 0.0, 0.75, 0.0, 1.0],
-        };
-        let texture =
-            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let texels = [0.0, 0.25, 1.0, 1.0, 0.0, 0.75, 0.0, 1.0];
         let gltf = AssetMaterial {
             base_color: Vec4::new(0.5, 0.4, 0.3, 1.0),
             metallic: 0.5,
             roughness: 0.8,
-            metallic_roughness_texture: Some(texture),
+            metallic_roughness_texture: Some(IMAGE_0),
             ..AssetMaterial::default()
         };
         let mtl = AssetMaterial { metallic: 0.0, from_mtl: true, ..AssetMaterial::default() };
-        let tri = AssetMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            triangles: vec![[0, 1, 2]],
-            materials: vec![0],
-            ..AssetMesh::default()
-        };
-        let asset = Asset {
-            meshes: vec![tri],
-            materials: vec![gltf, mtl],
-            images: vec![image],
-            ..Asset::default()
-        };
-        let mut textures = Vec::new();
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
+        let (materials, textures) = one_triangle(vec![gltf, mtl], texels);
         let frame = Frame::from_z(Vec3::Z);
         let lobe_at = |u: f32| {
             let tc = TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
-            parts.materials[0].bsdf(&textures, frame, &tc, true).unwrap().lobe
+            materials[0].bsdf(&textures, frame, &tc, true).unwrap().lobe
         };
         for (u, metallic, g) in [(0.25, 0.5, 0.25f32), (0.75, 0.0, 0.75)] {
             let Lobe::GltfPbr(l) = lobe_at(u) else { panic!("{:?}", lobe_at(u)) };
@@ -421,7 +429,7 @@ mod tests {
             assert_eq!(l.base(), Rgb::new(0.5, 0.4, 0.3));
             assert!((l.f0 - 0.04).abs() < 1e-7);
         }
-        assert!(matches!(parts.materials[1], Material::Diffuse { .. }));
+        assert!(matches!(materials[1], Material::Diffuse { .. }));
     }
 
     /// An emissive glTF material with a base colour keeps its reflection (`GltfPbr` with
@@ -430,37 +438,16 @@ mod tests {
     /// ((0.5 + 0.055) / 1.055)^2.4), from its front only (not double-sided).
     #[test]
     fn an_emissive_gltf_material_glows_per_texel_and_reflects() {
-        let image = AssetImage {
-            name: String::new(),
-            width: 2,
-            height: 1,
-            channels: 4,
-            data: vec![1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 1.0],
-        };
-        let texture =
-            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let texels = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 1.0];
         let m = AssetMaterial {
             base_color: Vec4::new(0.5, 0.4, 0.3, 1.0),
             metallic: 0.0,
             emissive: Rgb::new(4.0, 2.0, 1.0),
-            emissive_texture: Some(texture),
+            emissive_texture: Some(IMAGE_0),
             ..AssetMaterial::default()
         };
-        let tri = AssetMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            triangles: vec![[0, 1, 2]],
-            materials: vec![0],
-            ..AssetMesh::default()
-        };
-        let asset = Asset {
-            meshes: vec![tri],
-            materials: vec![m],
-            images: vec![image],
-            ..Asset::default()
-        };
-        let mut textures = Vec::new();
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
-        let material = &parts.materials[0];
+        let (materials, textures) = one_triangle(vec![m.clone()], texels);
+        let material = &materials[0];
         let tc = |u: f32| TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
         let Lobe::GltfPbr(l) =
             material.bsdf(&textures, Frame::from_z(Vec3::Z), &tc(0.25), true).unwrap().lobe
@@ -476,11 +463,8 @@ mod tests {
             assert_eq!(material.emission(&textures, &tc(u), false), Some(Rgb::ZERO));
         }
         // An emissive factor of 0 emits nothing, whatever the texture.
-        let mut dark = asset.materials[0].clone();
-        dark.emissive = Rgb::ZERO;
-        let asset = Asset { materials: vec![dark], ..asset };
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut Vec::new());
-        assert!(matches!(parts.materials[0], Material::GltfPbr { emission: None, .. }));
+        let (dark, _) = one_triangle(vec![AssetMaterial { emissive: Rgb::ZERO, ..m }], texels);
+        assert!(matches!(dark[0], Material::GltfPbr { emission: None, .. }));
     }
 
     /// KHR_materials_transmission per texel: factor 0.8 times the texture's R channel
@@ -489,39 +473,18 @@ mod tests {
     /// with `ior` entering through the front and `1 / ior` leaving through the back.
     #[test]
     fn transmission_is_read_per_texel_into_the_gltf_lobe() {
-        let image = AssetImage {
-            name: String::new(),
-            width: 2,
-            height: 1,
-            channels: 4,
-            data: vec![1.0, 0.0, 0.0, 1.0, 0.25, 1.0, 1.0, 1.0],
-        };
-        let texture =
-            TextureRef { image: 0, tex_coord: 0, transform: UvTransform::IDENTITY, repeat: false };
+        let texels = [1.0, 0.0, 0.0, 1.0, 0.25, 1.0, 1.0, 1.0];
         let m = AssetMaterial {
             base_color: Vec4::new(0.9, 0.8, 0.7, 1.0),
             metallic: 0.0,
             roughness: 0.4,
             ior: 1.4,
             transmission: 0.8,
-            transmission_texture: Some(texture),
+            transmission_texture: Some(IMAGE_0),
             ..AssetMaterial::default()
         };
-        let tri = AssetMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            triangles: vec![[0, 1, 2]],
-            materials: vec![0],
-            ..AssetMesh::default()
-        };
-        let asset = Asset {
-            meshes: vec![tri],
-            materials: vec![m],
-            images: vec![image],
-            ..Asset::default()
-        };
-        let mut textures = Vec::new();
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut textures);
-        let material = &parts.materials[0];
+        let (materials, textures) = one_triangle(vec![m.clone()], texels);
+        let material = &materials[0];
         for (u, t) in [(0.25f32, 0.8f32), (0.75, 0.2)] {
             for (front, eta) in [(true, 1.4f32), (false, 1.0 / 1.4)] {
                 let tc = TexCoord { uv: Vec2::new(u, 0.5), width: 0.0 };
@@ -534,10 +497,7 @@ mod tests {
             }
         }
         // Factor 0: no transmission at all, whatever the texture.
-        let mut opaque = asset.materials[0].clone();
-        opaque.transmission = 0.0;
-        let asset = Asset { materials: vec![opaque], ..asset };
-        let parts = to_glint(&asset, &MeshTransform::IDENTITY, false, &mut Vec::new());
-        assert!(matches!(parts.materials[0], Material::GltfPbr { transmission: None, .. }));
+        let (opaque, _) = one_triangle(vec![AssetMaterial { transmission: 0.0, ..m }], texels);
+        assert!(matches!(opaque[0], Material::GltfPbr { transmission: None, .. }));
     }
 }
