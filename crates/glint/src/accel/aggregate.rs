@@ -338,7 +338,7 @@ impl Aggregate {
             let rule = admit(from, item.prim, item.kind);
             let hit = match &item.shape {
                 Shape::Mesh(m) => {
-                    let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                    let skip = rule.skipped_part();
                     m.intersect_observed(ray, t_max, skip, obs)
                 }
                 shape => {
@@ -435,7 +435,7 @@ impl Aggregate {
             let rule = admit(from, item.prim, item.kind);
             let blocks = match &item.shape {
                 Shape::Mesh(m) => {
-                    let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                    let skip = rule.skipped_part();
                     m.occluded_observed(ray, t_max, skip, obs)
                 }
                 shape => {
@@ -517,7 +517,7 @@ impl Aggregate {
                 let rule = admit(from, item.prim, item.kind);
                 match &item.shape {
                     Shape::Mesh(m) => {
-                        let skip = if let Admit::AllBut(part) = rule { part } else { NO_PART };
+                        let skip = rule.skipped_part();
                         // The rays of the mask side by side, under the largest of their
                         // bounds; a hit beyond a ray's own bound is dropped below.
                         let mut sub = [Ray::new(rays[0].o, rays[0].d); MAX_PACKET_RAYS];

@@ -78,6 +78,15 @@ pub enum Admit {
     Own(bool),
 }
 
+impl Admit {
+    /// The mesh part a query under this rule leaves out: the triangle the ray leaves, or
+    /// [`NO_PART`] (a mesh is only ever `All` or `AllBut`).
+    #[inline(always)]
+    pub fn skipped_part(self) -> u32 {
+        if let Admit::AllBut(part) = self { part } else { NO_PART }
+    }
+}
+
 /// The leaving rule, for a ray leaving `from` and primitive `prim` of kind `kind`: the one
 /// place it is stated. The aggregate asks it for every kind of item (the sphere lanes, the
 /// planes, the meshes, the other shapes), once per query for the primitive left.

@@ -266,6 +266,26 @@ fn half_area(b: &Aabb) -> f32 {
     e.x * e.y + e.y * e.z + e.z * e.x
 }
 
+/// Runs traversal `$name` on the widest instruction set `$isa` allows and the CPU has:
+/// `x86::$name_avx512`, `_avx2` or `_sse41` (each compiled with its features), else the
+/// portable `$portable`. One dispatch for every traversal, single rays and packets.
+macro_rules! by_isa {
+    ($isa:expr, $avx512:ident, $avx2:ident, $sse41:ident, ($($arg:expr),*), $portable:expr) => {{
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            // SAFETY: each path runs only where `Isa::supported` found its features.
+            match $isa {
+                Isa::Avx512 if $isa.supported() => return unsafe { x86::$avx512($($arg),*) },
+                Isa::Avx2 if $isa.supported() => return unsafe { x86::$avx2($($arg),*) },
+                Isa::Sse41 if $isa.supported() => return unsafe { x86::$sse41($($arg),*) },
+                _ => {}
+            }
+        }
+        let _ = $isa;
+        $portable
+    }};
+}
+
 impl<const N: usize> WideBvh<N> {
     /// Collapses `bvh`, whose slots are the triangles `tris` (in slot order), into `N`-wide
     /// nodes. `None` when the result would not fit the traversal's limits (deeper than 64
@@ -406,24 +426,14 @@ impl<const N: usize> WideBvh<N> {
         filter: &F,
         obs: &mut O,
     ) -> Option<Hit> {
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            // SAFETY: each path runs only where `Isa::supported` found its features.
-            match isa {
-                Isa::Avx512 if isa.supported() => {
-                    return unsafe { x86::closest_avx512(self, ray, t_max, skip, filter, obs) };
-                }
-                Isa::Avx2 if isa.supported() => {
-                    return unsafe { x86::closest_avx2(self, ray, t_max, skip, filter, obs) };
-                }
-                Isa::Sse41 if isa.supported() => {
-                    return unsafe { x86::closest_sse41(self, ray, t_max, skip, filter, obs) };
-                }
-                _ => {}
-            }
-        }
-        let _ = isa;
-        closest::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+        by_isa!(
+            isa,
+            closest_avx512,
+            closest_avx2,
+            closest_sse41,
+            (self, ray, t_max, skip, filter, obs),
+            closest::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+        )
     }
 
     /// Whether any triangle but the one at `skip` lies on the ray within `(0, t_max)`.
@@ -450,24 +460,14 @@ impl<const N: usize> WideBvh<N> {
         filter: &F,
         obs: &mut O,
     ) -> bool {
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            // SAFETY: as in `intersect`.
-            match isa {
-                Isa::Avx512 if isa.supported() => {
-                    return unsafe { x86::any_avx512(self, ray, t_max, skip, filter, obs) };
-                }
-                Isa::Avx2 if isa.supported() => {
-                    return unsafe { x86::any_avx2(self, ray, t_max, skip, filter, obs) };
-                }
-                Isa::Sse41 if isa.supported() => {
-                    return unsafe { x86::any_sse41(self, ray, t_max, skip, filter, obs) };
-                }
-                _ => {}
-            }
-        }
-        let _ = isa;
-        any::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+        by_isa!(
+            isa,
+            any_avx512,
+            any_avx2,
+            any_sse41,
+            (self, ray, t_max, skip, filter, obs),
+            any::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+        )
     }
 }
 
@@ -1364,29 +1364,14 @@ impl<const N: usize> WideBvh<N> {
                 return;
             }
         };
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            // SAFETY: each path runs only where `Isa::supported` found its features.
-            match isa {
-                Isa::Avx512 if isa.supported() => {
-                    return unsafe {
-                        x86::closest_packet_avx512(self, &packet, t_max, skip, filter, hits)
-                    };
-                }
-                Isa::Avx2 if isa.supported() => {
-                    return unsafe {
-                        x86::closest_packet_avx2(self, &packet, t_max, skip, filter, hits)
-                    };
-                }
-                Isa::Sse41 if isa.supported() => {
-                    return unsafe {
-                        x86::closest_packet_sse41(self, &packet, t_max, skip, filter, hits)
-                    };
-                }
-                _ => {}
-            }
-        }
-        closest_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, hits);
+        by_isa!(
+            isa,
+            closest_packet_avx512,
+            closest_packet_avx2,
+            closest_packet_sse41,
+            (self, &packet, t_max, skip, filter, hits),
+            closest_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, hits)
+        )
     }
 
     /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
@@ -1426,29 +1411,14 @@ impl<const N: usize> WideBvh<N> {
                 return;
             }
         };
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            // SAFETY: as in `intersect_packet_filtered`.
-            match isa {
-                Isa::Avx512 if isa.supported() => {
-                    return unsafe {
-                        x86::any_packet_avx512(self, &packet, t_max, skip, filter, blocked)
-                    };
-                }
-                Isa::Avx2 if isa.supported() => {
-                    return unsafe {
-                        x86::any_packet_avx2(self, &packet, t_max, skip, filter, blocked)
-                    };
-                }
-                Isa::Sse41 if isa.supported() => {
-                    return unsafe {
-                        x86::any_packet_sse41(self, &packet, t_max, skip, filter, blocked)
-                    };
-                }
-                _ => {}
-            }
-        }
-        any_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, blocked);
+        by_isa!(
+            isa,
+            any_packet_avx512,
+            any_packet_avx2,
+            any_packet_sse41,
+            (self, &packet, t_max, skip, filter, blocked),
+            any_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, blocked)
+        )
     }
 }
 
