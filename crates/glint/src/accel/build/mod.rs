@@ -26,6 +26,46 @@ pub(crate) const MAX_LEAF: u32 = 8;
 /// SAH cost of one traversal step relative to one item test.
 const TRAVERSAL_COST: f32 = 1.0;
 
+/// How the SAH prices a leaf's items: they are tested `block` at a time, so a leaf of one
+/// item costs what a leaf of `block` does. Triangles are tested a [`PACKET`] at a time by
+/// the wide traversal, and pricing them one by one (as a scalar traversal would) gave
+/// leaves of two triangles on average, half-empty packets and three times the nodes
+/// (`glint bench` on the bunny: 12,594 wide nodes and 8.8 MiB, against 4,353 and 3.9 MiB
+/// priced by packet, and 5-10% more rays per second).
+///
+/// [`PACKET`]: crate::accel::PACKET
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Costs {
+    block: u32,
+}
+
+impl Costs {
+    /// One item per test: boxes of the scene's shapes, each tested on its own.
+    pub(crate) const ITEMS: Costs = Costs { block: 1 };
+    /// Triangles, tested a packet at a time.
+    pub(crate) const PACKETS: Costs = Costs { block: crate::accel::PACKET as u32 };
+
+    /// The price of testing `n` items of one leaf, in item tests.
+    #[inline(always)]
+    fn items(self, n: u32) -> f32 {
+        n.div_ceil(self.block) as f32
+    }
+
+    /// Whether splitting a node of `count` items and half area `area` at the price
+    /// `split` (both sides, without the traversal step) costs less than a leaf.
+    #[inline(always)]
+    fn pays(self, split: f32, count: usize, area: f32) -> bool {
+        split + TRAVERSAL_COST * area < self.items(count as u32) * area
+    }
+
+    /// Whether a node of `count` items whose best split costs `split` becomes a leaf:
+    /// when splitting would not pay and the leaf is small enough.
+    fn leaf(self, count: usize, split: Option<f32>, area: f32) -> bool {
+        count <= 1
+            || (count <= MAX_LEAF as usize && split.is_none_or(|c| !self.pays(c, count, area)))
+    }
+}
+
 /// Nodes with at least this many items bin in parallel chunks and build their two
 /// children as parallel tasks; smaller ones are not worth a task.
 const PARALLEL_ITEMS: usize = 4096;
@@ -86,16 +126,17 @@ impl Bvh {
     pub fn build_with(bounds: &[Aabb], quality: BuildQuality) -> Bvh {
         let mut items = Vec::with_capacity(bounds.len());
         items.extend(bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)));
-        sah_build(items, quality)
+        sah_build(items, quality, Costs::ITEMS)
     }
 
     /// The hierarchy over triangles. With [`BuildQuality::Spatial`], [`Bvh::order`] may
     /// name a triangle more than once (in different leaves, each leaf's box holding the
     /// part of the triangle that lies in it); every triangle with finite vertices is named
-    /// at least once. Triangles with a non-finite vertex are left out.
+    /// at least once. Triangles with a non-finite vertex are left out. Leaves are priced
+    /// by the packet, as the wide traversal tests them ([`Costs::PACKETS`]).
     pub fn build_triangles(tris: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
         match quality {
-            BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET),
+            BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET, Costs::PACKETS),
             _ => {
                 // One pass from vertices to items, without a vector of boxes between.
                 let items = tris.iter().enumerate().filter_map(|(i, t)| {
@@ -106,14 +147,15 @@ impl Bvh {
                 // would grow by copying (a tenth of a build's instructions).
                 let mut all = Vec::with_capacity(tris.len());
                 all.extend(items);
-                sah_build(all, quality)
+                sah_build(all, quality, Costs::PACKETS)
             }
         }
     }
 
     /// The SAH cost of the tree, in units of one item test for a ray that hits the root
     /// box: traversal steps and item tests weighted by the chance (surface area ratio) of
-    /// reaching each node. The measure both builders minimise, for comparing trees.
+    /// reaching each node, items priced one by one ([`Costs::ITEMS`]), for comparing
+    /// trees.
     pub fn sah_cost(&self) -> f32 {
         let Some(root) = self.nodes.first() else { return 0.0 };
         let root_area = half_area(&root.bounds());
@@ -137,10 +179,10 @@ impl Bvh {
     }
 }
 
-fn sah_build(items: Vec<Prim>, quality: BuildQuality) -> Bvh {
+fn sah_build(items: Vec<Prim>, quality: BuildQuality, costs: Costs) -> Bvh {
     match quality {
-        BuildQuality::Fast => sah::build::<FAST_BINS>(items),
-        BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(items),
+        BuildQuality::Fast => sah::build::<FAST_BINS>(items, costs),
+        BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(items, costs),
     }
 }
 
@@ -342,9 +384,9 @@ impl<const N: usize> Bins<N> {
     }
 
     /// The cheapest split "bins `< bin` left" over the three axes, with its cost
-    /// `sum(count * half_area)` of the two sides; `None` when every axis has all items
+    /// `sum(costs.items(count) * half_area)` of the two sides; `None` when every axis has all items
     /// in one bin. Ties go to the first axis and plane, so the choice is deterministic.
-    fn best(&self, binning: &Binning) -> Option<ObjectSplit> {
+    fn best(&self, binning: &Binning, costs: Costs) -> Option<ObjectSplit> {
         // (cost, axis, bin); the boxes of the winner are gathered at the end.
         let mut best: Option<(f32, usize, usize)> = None;
         let n_bins = binning.n;
@@ -361,13 +403,13 @@ impl<const N: usize> Bins<N> {
             for k in (1..n_bins).rev() {
                 acc = acc.union(bounds[k]);
                 n += counts[k];
-                right_cost[k] = half_area(&acc) * n as f32;
+                right_cost[k] = half_area(&acc) * costs.items(n);
             }
             let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
             for k in 1..n_bins {
                 acc = acc.union(bounds[k - 1]);
                 n += counts[k - 1];
-                let cost = half_area(&acc) * n as f32 + right_cost[k];
+                let cost = half_area(&acc) * costs.items(n) + right_cost[k];
                 if n > 0 && n < total && best.is_none_or(|b| cost < b.0) {
                     best = Some((cost, axis, k));
                 }
@@ -388,24 +430,32 @@ impl<const N: usize> Bins<N> {
 /// and filling, moving and sweeping the unused bins of an `N = 16` array was a third of
 /// the build's time (callgrind, bunny). Only the first `binning.n` bins ever hold items,
 /// so the split, and the tree, are the same as with the full array.
-fn best_split<const N: usize>(items: &[Prim], binning: &Binning) -> Option<ObjectSplit> {
+fn best_split<const N: usize>(
+    items: &[Prim],
+    binning: &Binning,
+    costs: Costs,
+) -> Option<ObjectSplit> {
     match binning.n {
-        n if n <= 4 => best_split_in::<4>(items, binning),
-        n if n <= 8 => best_split_in::<8>(items, binning),
-        _ => best_split_in::<N>(items, binning),
+        n if n <= 4 => best_split_in::<4>(items, binning, costs),
+        n if n <= 8 => best_split_in::<8>(items, binning, costs),
+        _ => best_split_in::<N>(items, binning, costs),
     }
 }
 
 /// [`best_split`] with `M` bins, filled where they lie: a node's bins are never moved
 /// or returned (each move was a memcpy of up to 1.6 KiB, per node).
 #[inline(always)]
-fn best_split_in<const M: usize>(items: &[Prim], binning: &Binning) -> Option<ObjectSplit> {
+fn best_split_in<const M: usize>(
+    items: &[Prim],
+    binning: &Binning,
+    costs: Costs,
+) -> Option<ObjectSplit> {
     if parallel(items.len()) {
-        return Bins::<M>::of(items, binning).best(binning);
+        return Bins::<M>::of(items, binning).best(binning, costs);
     }
     let mut bins = Bins::<M>::empty();
     bins.add(items, binning);
-    bins.best(binning)
+    bins.best(binning, costs)
 }
 
 /// A split of the items by centroid bin.
@@ -414,7 +464,7 @@ struct ObjectSplit {
     axis: usize,
     /// Items in bins `< bin` go left.
     bin: usize,
-    /// `sum(count * half_area)` of the two sides.
+    /// `sum(costs.items(count) * half_area)` of the two sides.
     cost: f32,
     /// Bounds and item counts of the two sides.
     left: (Aabb, u32),
@@ -442,18 +492,6 @@ fn partition(items: &mut [Prim], binning: &Binning, split: &ObjectSplit) -> (usi
         left += goes_left as usize;
     }
     (left, lc, rc)
-}
-
-/// Whether a node of `count` items with a best split of cost `split_cost` (both sides,
-/// without the traversal step) becomes a leaf: when splitting would not pay and the leaf
-/// is small enough.
-fn make_leaf(count: usize, split_cost: Option<f32>, node_area: f32) -> bool {
-    if count <= 1 {
-        return true;
-    }
-    let leaf_cost = count as f32 * node_area;
-    count <= MAX_LEAF as usize
-        && split_cost.is_none_or(|c| c + TRAVERSAL_COST * node_area >= leaf_cost)
 }
 
 /// Adds `nodes` (a subtree built into a vector of its own, child indices relative to

@@ -9,20 +9,20 @@
 //! and build their children as two rayon tasks.
 
 use super::{
-    Binning, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split, bounds_of,
-    half_area, make_leaf, parallel, partition, relocate,
+    Binning, Bvh, Costs, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split, bounds_of,
+    half_area, parallel, partition, relocate,
 };
 use crate::math::Aabb;
 
-/// The tree over `items` (their indices name the input boxes).
-pub(super) fn build<const N: usize>(mut items: Vec<Prim>) -> Bvh {
+/// The tree over `items` (their indices name the input boxes), leaves priced by `costs`.
+pub(super) fn build<const N: usize>(mut items: Vec<Prim>, costs: Costs) -> Bvh {
     if items.is_empty() {
         return Bvh::default();
     }
     let (b, cb) = bounds_of(&items);
     let mut nodes = Vec::with_capacity(node_capacity(items.len()));
     nodes.extend([Node::default(); 2]);
-    let root = node::<N>(&mut items, 0, b, cb, 0, &mut nodes);
+    let root = node::<N>(&mut items, 0, b, cb, 0, costs, &mut nodes);
     nodes[0] = root;
     let order = items.iter().map(Prim::index).collect();
     Bvh { nodes, order }
@@ -43,6 +43,7 @@ fn node<const N: usize>(
     bounds: Aabb,
     cb: Aabb,
     depth: usize,
+    costs: Costs,
     out: &mut Vec<Node>,
 ) -> Node {
     let count = items.len();
@@ -52,17 +53,14 @@ fn node<const N: usize>(
     }
     let area = half_area(&bounds);
     let binning = Binning::new::<N>(&cb, count);
-    let split = best_split::<N>(items, &binning);
-    if make_leaf(count, split.map(|s| s.cost), area) {
+    let split = best_split::<N>(items, &binning, costs);
+    if costs.leaf(count, split.map(|s| s.cost), area) {
         return leaf;
     }
     // Split by the SAH when it pays, or when the leaf would be too big; in the middle of
     // the range when no plane separates the centroids.
     let (left_count, lb, lcb, rb, rcb) = match split {
-        Some(s)
-            if s.cost + super::TRAVERSAL_COST * area < count as f32 * area
-                || count > MAX_LEAF as usize =>
-        {
+        Some(s) if costs.pays(s.cost, count, area) || count > MAX_LEAF as usize => {
             let (n, lcb, rcb) = partition(items, &binning, &s);
             (n, s.left.0, lcb, s.right.0, rcb)
         }
@@ -82,11 +80,11 @@ fn node<const N: usize>(
         let ((l, lnodes), (r, rnodes)) = rayon::join(
             || {
                 let mut v = Vec::with_capacity(node_capacity(l_items.len()));
-                (node::<N>(l_items, first, lb, lcb, depth + 1, &mut v), v)
+                (node::<N>(l_items, first, lb, lcb, depth + 1, costs, &mut v), v)
             },
             || {
                 let mut v = Vec::with_capacity(node_capacity(r_items.len()));
-                (node::<N>(r_items, right_first, rb, rcb, depth + 1, &mut v), v)
+                (node::<N>(r_items, right_first, rb, rcb, depth + 1, costs, &mut v), v)
             },
         );
         out.extend([Node::default(); 2]);
@@ -96,8 +94,8 @@ fn node<const N: usize>(
         out[pair as usize + 1] = relocate(&r, ro, 0);
     } else {
         out.extend([Node::default(); 2]);
-        out[pair as usize] = node::<N>(l_items, first, lb, lcb, depth + 1, out);
-        out[pair as usize + 1] = node::<N>(r_items, right_first, rb, rcb, depth + 1, out);
+        out[pair as usize] = node::<N>(l_items, first, lb, lcb, depth + 1, costs, out);
+        out[pair as usize + 1] = node::<N>(r_items, right_first, rb, rcb, depth + 1, costs, out);
     }
     Node::new(bounds, pair, 0)
 }

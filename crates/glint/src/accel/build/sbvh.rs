@@ -16,8 +16,8 @@
 //! box widened by their rounding error, so a box never misses a point of its part.
 
 use super::{
-    BINS, Binning, Bvh, MAX_DEPTH, MAX_LEAF, Node, Prim, TRAVERSAL_COST, append_relocated,
-    best_split, half_area, intersection, is_empty, make_leaf, partition, relocate,
+    BINS, Binning, Bvh, Costs, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split,
+    half_area, intersection, is_empty, partition, relocate,
 };
 use crate::math::{Aabb, Vec3};
 
@@ -31,6 +31,7 @@ struct Ctx<'a> {
     tris: &'a [[Vec3; 3]],
     /// `MIN_OVERLAP` times the root's half area.
     min_overlap: f32,
+    costs: Costs,
 }
 
 /// What a subtree built into vectors of its own hands back.
@@ -40,7 +41,7 @@ struct Subtree {
     order: Vec<u32>,
 }
 
-pub(super) fn build(tris: &[[Vec3; 3]], budget: f32) -> Bvh {
+pub(super) fn build(tris: &[[Vec3; 3]], budget: f32, costs: Costs) -> Bvh {
     let bounds = super::triangle_bounds(tris);
     let refs: Vec<Prim> =
         bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)).collect();
@@ -48,7 +49,7 @@ pub(super) fn build(tris: &[[Vec3; 3]], budget: f32) -> Bvh {
         return Bvh::default();
     }
     let (b, cb) = super::bounds_of(&refs);
-    let ctx = Ctx { tris, min_overlap: MIN_OVERLAP * half_area(&b) };
+    let ctx = Ctx { tris, min_overlap: MIN_OVERLAP * half_area(&b), costs };
     let extra = ((budget.max(1.0) - 1.0) * refs.len() as f32) as usize;
     let mut nodes = Vec::with_capacity(2 * refs.len());
     nodes.extend([Node::default(); 2]);
@@ -85,7 +86,7 @@ fn node(
     }
     let area = half_area(&bounds);
     let binning = Binning::new::<BINS>(&cb, count);
-    let object = best_split::<BINS>(&refs, &binning);
+    let object = best_split::<BINS>(&refs, &binning, ctx.costs);
     let overlap = object.map_or(f32::INFINITY, |s| {
         let o = intersection(&s.left.0, &s.right.0);
         if is_empty(&o) { 0.0 } else { half_area(&o) }
@@ -99,10 +100,10 @@ fn node(
         (Some(o), Some(s)) => Some(o.cost.min(s.cost)),
         (o, s) => o.map(|o| o.cost).or(s.map(|s| s.cost)),
     };
-    if make_leaf(count, best_cost, area) {
+    if ctx.costs.leaf(count, best_cost, area) {
         return leaf(order, &refs);
     }
-    let pays = |cost: f32| cost + TRAVERSAL_COST * area < count as f32 * area;
+    let pays = |cost: f32| ctx.costs.pays(cost, count, area);
     let mut sides = None;
     if let Some(s) = spatial
         && object.is_none_or(|o| s.cost < o.cost)
@@ -231,7 +232,7 @@ fn best_spatial(ctx: &Ctx, refs: &[Prim], bounds: &Aabb) -> Option<SpatialSplit>
             if n == 0 || rn == 0 {
                 continue;
             }
-            let cost = half_area(&acc) * n as f32 + half_area(&rb) * rn as f32;
+            let cost = half_area(&acc) * ctx.costs.items(n) + half_area(&rb) * ctx.costs.items(rn);
             if best.as_ref().is_none_or(|b| cost < b.cost) {
                 let plane = plane(bounds, axis, k);
                 best = Some(SpatialSplit { axis, plane, cost, left: (acc, n), right: (rb, rn) });

@@ -287,8 +287,8 @@ fn narrow_bin_arrays_find_the_split_of_the_full_array() {
             .collect();
         let (_, cb) = bounds_of(&items);
         let binning = Binning::new::<BINS>(&cb, count);
-        let narrow = best_split::<BINS>(&items, &binning);
-        let full = Bins::<BINS>::of(&items, &binning).best(&binning);
+        let narrow = best_split::<BINS>(&items, &binning, Costs::ITEMS);
+        let full = Bins::<BINS>::of(&items, &binning).best(&binning, Costs::ITEMS);
         let key = |s: Option<ObjectSplit>| {
             s.map(|s| (s.axis, s.bin, s.cost.to_bits(), s.left.1, s.right.1, s.left.0, s.right.0))
         };
