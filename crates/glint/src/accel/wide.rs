@@ -1,5 +1,5 @@
 //! Wide BVHs over triangles: BVH4 and BVH8 collapsed from the binary [`Bvh`], with the
-//! triangles of each leaf packed four to a [`TriPacket`].
+//! triangles of each leaf packed eight to a [`TriPacket`].
 //!
 //! A [`WideNode`] keeps the boxes of its `N` children as structure-of-arrays (`lo[axis]`,
 //! `hi[axis]`, `N` lanes each), so that one pass of `N`-lane arithmetic tests the ray
@@ -11,11 +11,11 @@
 //! The collapse (as Embree and tinybvh do it) takes a binary node and opens, again and
 //! again, the child of largest surface area among those that are inner nodes, until `N`
 //! children are gathered or only leaves are left. Leaves keep the binary tree's leaves:
-//! their triangles (consecutive slots) are packed into packets of four, vertex
+//! their triangles (consecutive slots) are packed into packets of eight, vertex
 //! coordinates as structure-of-arrays, padded with NaN vertices that no ray hits.
 //!
-//! The triangle test is the watertight test of [`RayTri`](crate::geometry::RayTri), four
-//! lanes at a time, computing the same numbers in the same order (no fused multiply-add,
+//! The triangle test is the watertight test of [`RayTri`](crate::geometry::RayTri), eight
+//! lanes at a time (AVX; SSE and NEON test a packet in two halves of four), computing the same numbers in the same order (no fused multiply-add,
 //! the same `f64` recomputation of edge functions that are exactly zero): the wide
 //! traversal finds the same hits as the binary one, bit for bit, and keeps its
 //! watertightness.
@@ -32,8 +32,11 @@ use crate::geometry::{Hit, Shear};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use std::mem::MaybeUninit;
 
-/// Triangles per packet.
-pub const PACKET: usize = 4;
+/// Triangles per packet: one AVX vector of 8 lanes (two SSE vectors). Eight rather than
+/// four since the build prices leaves by the packet: leaves of up to 8 triangles are one
+/// test, and `glint bench` ran 5-10% more rays per second on the bunny (3,556 BVH8 nodes
+/// instead of 4,353, the same 3.9 MiB).
+pub const PACKET: usize = 8;
 
 /// Deepest wide node a traversal can meet; a deeper collapse is refused (the binary
 /// build stops at depth 61, so this never happens with it).
@@ -84,7 +87,7 @@ impl<const N: usize> WideNode<N> {
     }
 }
 
-/// Four triangles: `v[3 * vertex + axis][lane]`, and the mesh slot of each lane
+/// Eight triangles: `v[3 * vertex + axis][lane]`, and the mesh slot of each lane
 /// (`u32::MAX` for padding, whose vertices are NaN).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
@@ -593,53 +596,214 @@ mod x86 {
         }
     }
 
-    /// The packet test, as `super::packet` computes it, with an early exit when no lane
-    /// passes the edge test.
+    /// The `f32` vectors of one instruction set, as the triangle test uses them: one
+    /// test written once for 4 lanes (SSE) and 8 (AVX). `unsafe`: callable only where
+    /// the set is enabled.
+    trait Lanes: Copy {
+        /// Lanes per vector.
+        const W: usize;
+        unsafe fn splat(x: f32) -> Self;
+        unsafe fn load(from: &[f32]) -> Self;
+        unsafe fn store(self, to: &mut [f32]);
+        unsafe fn add(self, b: Self) -> Self;
+        unsafe fn sub(self, b: Self) -> Self;
+        unsafe fn mul(self, b: Self) -> Self;
+        unsafe fn div(self, b: Self) -> Self;
+        unsafe fn eq(self, b: Self) -> Self;
+        unsafe fn ne(self, b: Self) -> Self;
+        unsafe fn lt(self, b: Self) -> Self;
+        unsafe fn gt(self, b: Self) -> Self;
+        unsafe fn and(self, b: Self) -> Self;
+        unsafe fn or(self, b: Self) -> Self;
+        /// `!self & b`.
+        unsafe fn andnot(self, b: Self) -> Self;
+        /// One bit per lane, lane 0 lowest.
+        unsafe fn mask(self) -> u32;
+        /// The lanes whose slot is `slot`.
+        unsafe fn slot_is(slots: &[u32], slot: u32) -> Self;
+    }
+
+    macro_rules! lanes {
+        ($v:ty, $w:literal, $set1:ident, $loadu:ident, $storeu:ident, $add:ident,
+         $sub:ident, $mul:ident, $div:ident, $cmp:ident, $and:ident, $or:ident,
+         $andnot:ident, $movemask:ident, $loadi:ident, $set1i:ident, $cmpeqi:ident,
+         $casti:ident) => {
+            impl Lanes for $v {
+                const W: usize = $w;
+                #[inline(always)]
+                unsafe fn splat(x: f32) -> Self {
+                    unsafe { $set1(x) }
+                }
+                #[inline(always)]
+                unsafe fn load(from: &[f32]) -> Self {
+                    debug_assert!(from.len() >= $w);
+                    unsafe { $loadu(from.as_ptr()) }
+                }
+                #[inline(always)]
+                unsafe fn store(self, to: &mut [f32]) {
+                    debug_assert!(to.len() >= $w);
+                    unsafe { $storeu(to.as_mut_ptr(), self) }
+                }
+                #[inline(always)]
+                unsafe fn add(self, b: Self) -> Self {
+                    unsafe { $add(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn sub(self, b: Self) -> Self {
+                    unsafe { $sub(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn mul(self, b: Self) -> Self {
+                    unsafe { $mul(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn div(self, b: Self) -> Self {
+                    unsafe { $div(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn eq(self, b: Self) -> Self {
+                    unsafe { $cmp::<_CMP_EQ_OQ>(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn ne(self, b: Self) -> Self {
+                    unsafe { $cmp::<_CMP_NEQ_UQ>(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn lt(self, b: Self) -> Self {
+                    unsafe { $cmp::<_CMP_LT_OQ>(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn gt(self, b: Self) -> Self {
+                    unsafe { $cmp::<_CMP_GT_OQ>(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn and(self, b: Self) -> Self {
+                    unsafe { $and(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn or(self, b: Self) -> Self {
+                    unsafe { $or(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn andnot(self, b: Self) -> Self {
+                    unsafe { $andnot(self, b) }
+                }
+                #[inline(always)]
+                unsafe fn mask(self) -> u32 {
+                    unsafe { $movemask(self) as u32 }
+                }
+                #[inline(always)]
+                unsafe fn slot_is(slots: &[u32], slot: u32) -> Self {
+                    debug_assert!(slots.len() >= $w);
+                    unsafe {
+                        let v = $loadi(slots.as_ptr().cast());
+                        $casti($cmpeqi(v, $set1i(slot as i32)))
+                    }
+                }
+            }
+        };
+    }
+
+    /// SSE's compares by predicate, in the form AVX's `_mm256_cmp_ps` takes, so that one
+    /// macro serves both (SSE4.1 has no `_mm_cmp_ps`; these are its `cmpps` forms).
     #[inline(always)]
-    unsafe fn packet4(
+    unsafe fn sse_cmp<const P: i32>(a: __m128, b: __m128) -> __m128 {
+        unsafe {
+            match P {
+                _CMP_EQ_OQ => _mm_cmpeq_ps(a, b),
+                _CMP_NEQ_UQ => _mm_cmpneq_ps(a, b),
+                _CMP_LT_OQ => _mm_cmplt_ps(a, b),
+                _ => _mm_cmpgt_ps(a, b),
+            }
+        }
+    }
+
+    lanes!(
+        __m128,
+        4,
+        _mm_set1_ps,
+        _mm_loadu_ps,
+        _mm_storeu_ps,
+        _mm_add_ps,
+        _mm_sub_ps,
+        _mm_mul_ps,
+        _mm_div_ps,
+        sse_cmp,
+        _mm_and_ps,
+        _mm_or_ps,
+        _mm_andnot_ps,
+        _mm_movemask_ps,
+        _mm_loadu_si128,
+        _mm_set1_epi32,
+        _mm_cmpeq_epi32,
+        _mm_castsi128_ps
+    );
+    lanes!(
+        __m256,
+        8,
+        _mm256_set1_ps,
+        _mm256_loadu_ps,
+        _mm256_storeu_ps,
+        _mm256_add_ps,
+        _mm256_sub_ps,
+        _mm256_mul_ps,
+        _mm256_div_ps,
+        _mm256_cmp_ps,
+        _mm256_and_ps,
+        _mm256_or_ps,
+        _mm256_andnot_ps,
+        _mm256_movemask_ps,
+        _mm256_loadu_si256,
+        _mm256_set1_epi32,
+        _mm256_cmpeq_epi32,
+        _mm256_castsi256_ps
+    );
+
+    /// The packet test of lanes `at..at + V::W`, as `super::packet` computes it, with an
+    /// early exit when no lane passes the edge test: the hit lanes' bits (shifted to
+    /// `at`), their `t` and barycentrics written to `out` at `at`.
+    #[inline(always)]
+    unsafe fn packet_lanes<V: Lanes>(
         pk: &TriPacket,
+        at: usize,
         p: &Prep,
         t_max: f32,
         skip: u32,
-    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        out: &mut ([f32; PACKET], [f32; PACKET], [f32; PACKET]),
+    ) -> u32 {
         unsafe {
             let [kx, ky, kz] = p.shear.k;
             let [sx, sy, sz] = p.shear.s;
-            let (nsx, nsy, sz) = (_mm_set1_ps(-sx), _mm_set1_ps(-sy), _mm_set1_ps(sz));
-            let (ox, oy, oz) = (_mm_set1_ps(p.o[kx]), _mm_set1_ps(p.o[ky]), _mm_set1_ps(p.o[kz]));
-            let ld = |i: usize| _mm_load_ps(pk.v[i].as_ptr());
-            let shear = |vertex: usize| {
-                let qx = _mm_sub_ps(ld(3 * vertex + kx), ox);
-                let qy = _mm_sub_ps(ld(3 * vertex + ky), oy);
-                let qz = _mm_sub_ps(ld(3 * vertex + kz), oz);
-                (
-                    _mm_add_ps(qx, _mm_mul_ps(nsx, qz)),
-                    _mm_add_ps(qy, _mm_mul_ps(nsy, qz)),
-                    _mm_mul_ps(sz, qz),
-                )
-            };
-            let (ax, ay, az) = shear(0);
-            let (bx, by, bz) = shear(1);
-            let (cx, cy, cz) = shear(2);
-            let mut u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
-            let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
-            let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
-            let zero = _mm_setzero_ps();
-            let zeros = _mm_or_ps(
-                _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
-                _mm_cmpeq_ps(w, zero),
-            );
-            let zeros = _mm_movemask_ps(zeros) as u32;
+            let (nsx, nsy, sz) = (V::splat(-sx), V::splat(-sy), V::splat(sz));
+            let (ox, oy, oz) = (V::splat(p.o[kx]), V::splat(p.o[ky]), V::splat(p.o[kz]));
+            // Macros, not closures: a closure is a function of its own, compiled without
+            // the instruction set of the traversal it sits in, and LLVM may leave it (and
+            // every intrinsic in it) out of line (an 8-lane test ran at a third of the
+            // speed so).
+            macro_rules! shear {
+                ($vertex:expr) => {{
+                    let qx = V::load(&pk.v[3 * $vertex + kx][at..]).sub(ox);
+                    let qy = V::load(&pk.v[3 * $vertex + ky][at..]).sub(oy);
+                    let qz = V::load(&pk.v[3 * $vertex + kz][at..]).sub(oz);
+                    (qx.add(nsx.mul(qz)), qy.add(nsy.mul(qz)), sz.mul(qz))
+                }};
+            }
+            let (ax, ay, az) = shear!(0);
+            let (bx, by, bz) = shear!(1);
+            let (cx, cy, cz) = shear!(2);
+            let mut u = cx.mul(by).sub(cy.mul(bx));
+            let mut v = ax.mul(cy).sub(ay.mul(cx));
+            let mut w = bx.mul(ay).sub(by.mul(ax));
+            let zero = V::splat(0.0);
+            let zeros = u.eq(zero).or(v.eq(zero)).or(w.eq(zero)).mask();
             if zeros != 0 {
                 // Rare: exact products for the lanes on an edge or a vertex.
-                let st = |x: __m128| {
-                    let mut a = [0.0f32; PACKET];
-                    _mm_storeu_ps(a.as_mut_ptr(), x);
-                    a
-                };
-                let (ax, ay, bx, by, cx, cy) = (st(ax), st(ay), st(bx), st(by), st(cx), st(cy));
-                let (mut uu, mut vv, mut ww) = (st(u), st(v), st(w));
-                for l in 0..PACKET {
+                let mut a = [[0.0f32; PACKET]; 9];
+                for (x, to) in [ax, ay, bx, by, cx, cy, u, v, w].into_iter().zip(&mut a) {
+                    x.store(to);
+                }
+                let [ax, ay, bx, by, cx, cy, mut uu, mut vv, mut ww] = a;
+                for l in 0..V::W {
                     if zeros & (1 << l) != 0 {
                         let e = |px: f32, py: f32, qx: f32, qy: f32| {
                             (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
@@ -649,42 +813,50 @@ mod x86 {
                         ww[l] = e(bx[l], by[l], ax[l], ay[l]);
                     }
                 }
-                u = _mm_loadu_ps(uu.as_ptr());
-                v = _mm_loadu_ps(vv.as_ptr());
-                w = _mm_loadu_ps(ww.as_ptr());
+                u = V::load(&uu);
+                v = V::load(&vv);
+                w = V::load(&ww);
             }
-            let neg = _mm_or_ps(
-                _mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)),
-                _mm_cmplt_ps(w, zero),
-            );
-            let pos = _mm_or_ps(
-                _mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)),
-                _mm_cmpgt_ps(w, zero),
-            );
-            let inside = _mm_andnot_ps(_mm_and_ps(neg, pos), _mm_castsi128_ps(_mm_set1_epi32(-1)));
-            if _mm_movemask_ps(inside) == 0 {
-                return (0, [0.0; PACKET], [0.0; PACKET], [0.0; PACKET]);
+            let neg = u.lt(zero).or(v.lt(zero)).or(w.lt(zero));
+            let pos = u.gt(zero).or(v.gt(zero)).or(w.gt(zero));
+            let inside = neg.and(pos).andnot(zero.eq(zero));
+            if inside.mask() == 0 {
+                return 0;
             }
-            let det = _mm_add_ps(_mm_add_ps(u, v), w);
-            let ts =
-                _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
-            let inv = _mm_div_ps(_mm_set1_ps(1.0), det);
-            let t = _mm_mul_ps(ts, inv);
-            let slots = _mm_loadu_si128(pk.slot.as_ptr().cast());
-            let skipped = _mm_castsi128_ps(_mm_cmpeq_epi32(slots, _mm_set1_epi32(skip as i32)));
-            let ok = _mm_and_ps(
-                _mm_and_ps(inside, _mm_cmpneq_ps(det, zero)),
-                _mm_and_ps(_mm_cmpgt_ps(t, zero), _mm_cmplt_ps(t, _mm_set1_ps(t_max))),
-            );
-            let mask = _mm_movemask_ps(_mm_andnot_ps(skipped, ok)) as u32;
-            let mut out = ([0.0f32; PACKET], [0.0f32; PACKET], [0.0f32; PACKET]);
+            let det = u.add(v).add(w);
+            let ts = u.mul(az).add(v.mul(bz)).add(w.mul(cz));
+            let inv = V::splat(1.0).div(det);
+            let t = ts.mul(inv);
+            let skipped = V::slot_is(&pk.slot[at..], skip);
+            let ok = inside.and(det.ne(zero)).and(t.gt(zero).and(t.lt(V::splat(t_max))));
+            let mask = skipped.andnot(ok).mask();
             if mask != 0 {
-                _mm_storeu_ps(out.0.as_mut_ptr(), t);
-                _mm_storeu_ps(out.1.as_mut_ptr(), _mm_mul_ps(v, inv));
-                _mm_storeu_ps(out.2.as_mut_ptr(), _mm_mul_ps(w, inv));
+                t.store(&mut out.0[at..]);
+                v.mul(inv).store(&mut out.1[at..]);
+                w.mul(inv).store(&mut out.2[at..]);
             }
-            (mask, out.0, out.1, out.2)
+            mask << at
         }
+    }
+
+    /// The packet test in `V`'s lanes, a vector at a time; a vector whose first slot is
+    /// padding is not tested (padding fills a packet from its end).
+    #[inline(always)]
+    unsafe fn packet_in<V: Lanes>(
+        pk: &TriPacket,
+        p: &Prep,
+        t_max: f32,
+        skip: u32,
+    ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
+        let mut out = ([0.0f32; PACKET], [0.0f32; PACKET], [0.0f32; PACKET]);
+        let mut mask = 0;
+        let mut at = 0;
+        while at < PACKET && pk.slot[at] != u32::MAX {
+            // SAFETY: the caller has `V`'s instruction set.
+            mask |= unsafe { packet_lanes::<V>(pk, at, p, t_max, skip, &mut out) };
+            at += V::W;
+        }
+        (mask, out.0, out.1, out.2)
     }
 
     impl Kernels for Sse {
@@ -711,7 +883,7 @@ mod x86 {
             t_max: f32,
             skip: u32,
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-            unsafe { packet4(pk, p, t_max, skip) }
+            unsafe { packet_in::<__m128>(pk, p, t_max, skip) }
         }
     }
 
@@ -761,7 +933,7 @@ mod x86 {
             t_max: f32,
             skip: u32,
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-            unsafe { packet4(pk, p, t_max, skip) }
+            unsafe { packet_in::<__m256>(pk, p, t_max, skip) }
         }
     }
 }
@@ -1549,11 +1721,11 @@ mod tests {
         // Collapsing shrinks the node count, though by less than the width: with leaves
         // priced by the packet the binary tree ends in leaves of 4-8 triangles, and the
         // greedy collapse leaves the subtrees of a few leaves in nodes of their own (this
-        // soup: 744 binary inner nodes, 346 BVH4 and 270 BVH8 nodes).
+        // soup: 459 binary inner nodes, 240 BVH4 and 93 BVH8 nodes).
         let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
         let (n4, n8) = (w4.nodes.len(), w8.nodes.len());
-        assert!(n4 * 2 < binary_inner, "BVH4 {n4}, binary {binary_inner}");
-        assert!(n8 * 5 < binary_inner * 2, "BVH8 {n8}, binary {binary_inner}");
+        assert!(n4 * 3 < binary_inner * 2, "BVH4 {n4}, binary {binary_inner}");
+        assert!(n8 * 4 < binary_inner, "BVH8 {n8}, binary {binary_inner}");
     }
 
     /// A leaf larger than a leaf code holds (the binary build makes one out of many
