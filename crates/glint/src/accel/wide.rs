@@ -21,7 +21,8 @@
 //! watertightness.
 //!
 //! The code is written once, generic over the width, in plain lane loops; [`Isa`]
-//! instantiates it inside functions compiled for SSE4.1, AVX2+FMA and AVX-512, chosen at
+//! instantiates it inside functions compiled for SSE4.1, AVX2+FMA (with POPCNT, BMI1/2 and
+//! LZCNT, which every AVX2 CPU has) and AVX-512, chosen at
 //! run time with `is_x86_feature_detected!` (the compiler vectorises the lane loops for
 //! each), and for the build's baseline everywhere else (SSE2 on x86_64, NEON on aarch64).
 //! Fused multiply-adds are never formed by the compiler on its own, so every path gives
@@ -211,9 +212,15 @@ impl Isa {
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Isa::Sse41 => std::arch::is_x86_feature_detected!("sse4.1"),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            // Every CPU with AVX2 and FMA (Intel Haswell, AMD Zen and later) also has the
+            // bit instructions, which count and find the hit children in one instruction.
             Isa::Avx2 => {
                 std::arch::is_x86_feature_detected!("avx2")
                     && std::arch::is_x86_feature_detected!("fma")
+                    && std::arch::is_x86_feature_detected!("popcnt")
+                    && std::arch::is_x86_feature_detected!("bmi1")
+                    && std::arch::is_x86_feature_detected!("bmi2")
+                    && std::arch::is_x86_feature_detected!("lzcnt")
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Isa::Avx512 => {
@@ -540,17 +547,22 @@ mod x86 {
     }
 
     packet_paths!(closest_packet_sse41, any_packet_sse41, Sse, "sse4.1");
-    packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma");
+    packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
     packet_paths!(
         closest_packet_avx512,
         any_packet_avx512,
         Avx,
-        "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"
+        "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt,bmi1,bmi2,lzcnt"
     );
 
     paths!(closest_sse41, any_sse41, Sse, "sse4.1");
-    paths!(closest_avx2, any_avx2, Avx, "avx2,fma");
-    paths!(closest_avx512, any_avx512, Avx, "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma");
+    paths!(closest_avx2, any_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
+    paths!(
+        closest_avx512,
+        any_avx512,
+        Avx,
+        "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt,bmi1,bmi2,lzcnt"
+    );
 
     #[cfg(target_arch = "x86")]
     use std::arch::x86::*;
@@ -1154,6 +1166,17 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
                 0 => {}
                 1 => {
                     code = node.child[mask.trailing_zeros() as usize];
+                    continue;
+                }
+                2 => {
+                    // The commonest case after one: visit the nearer, push the farther.
+                    let i = mask.trailing_zeros() as usize;
+                    let j = (mask & (mask - 1)).trailing_zeros() as usize;
+                    let (a, b) = (key(near[i], node.child[i]), key(near[j], node.child[j]));
+                    let (first, then) = if b < a { (b, a) } else { (a, b) };
+                    stack[sp] = MaybeUninit::new(then);
+                    sp += 1;
+                    code = first as u32;
                     continue;
                 }
                 k => {

@@ -91,16 +91,20 @@ pub struct Shear {
 impl Shear {
     #[inline]
     pub fn new(d: Vec3) -> Shear {
-        let a = d.abs();
-        let kz = if a.x > a.y {
-            if a.x > a.z { 0 } else { 2 }
-        } else if a.y > a.z {
+        // An array, not the vector: `Vec3`'s indexing by a run-time axis is a match, three
+        // branches per component read, and this runs once per ray of every traversal.
+        let d = d.to_array();
+        let a = [d[0].abs(), d[1].abs(), d[2].abs()];
+        let kz = if a[0] > a[1] {
+            if a[0] > a[2] { 0 } else { 2 }
+        } else if a[1] > a[2] {
             1
         } else {
             2
         };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
+        let next = |k: usize| if k == 2 { 0 } else { k + 1 };
+        let mut kx = next(kz);
+        let mut ky = next(kx);
         // Keep the winding: a negative z would mirror the sheared space.
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
