@@ -23,6 +23,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         camera: args.camera.map(|c| (Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))),
         light: args.light.map(Vec3::from),
         traversal: args.traversal,
+        quality: args.quality,
         ftz: args.ftz,
         stats: args.stats,
     };
@@ -94,7 +95,8 @@ fn text_report(name: &str, r: &BenchReport) -> String {
     );
     let _ = writeln!(
         out,
-        "BVH: built in {:.1} ms (median of 3), {} nodes, {:.2} MiB (mesh with triangles {:.2} MiB)",
+        "BVH ({}): built in {:.1} ms (median of 3), {} nodes, {:.2} MiB (mesh with triangles {:.2} MiB)",
+        format!("{:?}", r.quality).to_lowercase(),
         r.build_s * 1e3,
         r.bvh_nodes,
         mib(r.bvh_bytes),
@@ -184,7 +186,7 @@ fn json(name: &str, r: &BenchReport) -> String {
     format!(
         "{{\"mesh\": {}, \"triangles\": {}, \"width\": {}, \"height\": {}, \"fov\": {}, \
          \"camera\": {{\"position\": {}, \"target\": {}}}, \"light\": {}, \
-         \"bvh\": {{\"build_ms\": {:.3}, \"nodes\": {}, \"bytes\": {}, \"mesh_bytes\": {}}}, \
+         \"bvh\": {{\"quality\": {}, \"build_ms\": {:.3}, \"nodes\": {}, \"bytes\": {}, \"mesh_bytes\": {}}}, \
          \"traversal\": {}, \"wide\": {{\"nodes\": {}, \"bytes\": {}}}, \"stats\": {}, \
          \"threads\": {}, \"frames\": {}, \"primary\": {}, \"shadow\": {}, \"diffuse\": {}, \
          \"primary_packets\": {}, \"shadow_packets\": {}, \
@@ -199,6 +201,7 @@ fn json(name: &str, r: &BenchReport) -> String {
         v(s.pos),
         v(s.target),
         v(s.light),
+        json_str(&format!("{:?}", r.quality).to_lowercase()),
         r.build_s * 1e3,
         r.bvh_nodes,
         r.bvh_bytes,

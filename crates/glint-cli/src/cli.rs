@@ -191,9 +191,26 @@ pub struct BenchArgs {
     #[arg(long)]
     pub ftz: bool,
 
+    /// How good a BVH to build: fast (binned SAH, 8 bins at big nodes), sah (16 bins, the
+    /// default, as for every mesh of a scene) or spatial (spatial splits, SBVH: a slower
+    /// build and fewer triangle tests on meshes of long thin triangles such as Sponza).
+    #[arg(long, value_name = "QUALITY", value_parser = parse_quality, default_value = "sah")]
+    pub quality: glint::accel::BuildQuality,
+
     /// Also print node visits and triangle tests per ray of each kind.
     #[arg(long)]
     pub stats: bool,
+}
+
+/// A build quality by name.
+fn parse_quality(text: &str) -> Result<glint::accel::BuildQuality, String> {
+    use glint::accel::BuildQuality;
+    match text {
+        "fast" => Ok(BuildQuality::Fast),
+        "sah" => Ok(BuildQuality::Sah),
+        "spatial" => Ok(BuildQuality::Spatial),
+        _ => Err(format!("unknown quality {text:?} (fast, sah, spatial)")),
+    }
 }
 
 /// A traversal name, one this CPU can run.

@@ -9,7 +9,7 @@
 //! writes it, without fused multiply-adds; the helpers below spell the order out rather
 //! than trust a vector library's `dot` or `length`.
 
-use crate::accel::{Observer, TraversalStats};
+use crate::accel::{BuildQuality, Observer, TraversalStats};
 use crate::geometry::{Hit, Mesh, NO_PART, Traversal};
 use crate::math::{Aabb, Ray, Vec3};
 use crate::obj::ObjMesh;
@@ -32,6 +32,8 @@ pub struct BenchOptions {
     pub light: Option<Vec3>,
     /// The mesh's traversal; `None`: the fastest this CPU runs ([`Traversal::best`]).
     pub traversal: Option<Traversal>,
+    /// How good a tree to build (the default: binned SAH, as every mesh of a scene).
+    pub quality: BuildQuality,
     /// Run the worker threads with flush-to-zero and denormals-are-zero
     /// ([`crate::fp::enable_ftz_daz`]).
     pub ftz: bool,
@@ -49,6 +51,7 @@ impl Default for BenchOptions {
             camera: None,
             light: None,
             traversal: None,
+            quality: BuildQuality::Sah,
             ftz: false,
             stats: false,
         }
@@ -225,10 +228,15 @@ pub struct Checksums {
 
 /// The mesh of the benchmark: only `v` and `f` count, triangles keep file order.
 pub fn bench_mesh(obj: &ObjMesh) -> Mesh {
+    bench_mesh_with(obj, BuildQuality::Sah)
+}
+
+/// [`bench_mesh`] with a tree of the given quality.
+pub fn bench_mesh_with(obj: &ObjMesh, quality: BuildQuality) -> Mesh {
     let at = |i: u32| obj.positions.get(i as usize).copied().unwrap_or(Vec3::NAN);
     let tris: Vec<[Vec3; 3]> =
         obj.triangles.iter().map(|t| [at(t[0].v), at(t[1].v), at(t[2].v)]).collect();
-    Mesh::from_triangles(&tris)
+    Mesh::from_triangles_with(&tris, quality)
 }
 
 /// Bounds of every vertex (used or not), as the page frames the camera.
@@ -447,6 +455,8 @@ pub struct BenchReport {
     pub checksums: Checksums,
     /// The traversal timed.
     pub traversal: Traversal,
+    /// The quality the tree was built at.
+    pub quality: BuildQuality,
     /// Bytes and nodes of its wide tree (0 for the binary one).
     pub wide_bytes: usize,
     pub wide_nodes: usize,
@@ -488,7 +498,7 @@ pub fn run(
     let builds: Vec<(f64, Mesh)> = (0..3)
         .map(|_| {
             let start = Instant::now();
-            let mesh = pool.install(|| bench_mesh(obj));
+            let mesh = pool.install(|| bench_mesh_with(obj, options.quality));
             (start.elapsed().as_secs_f64(), mesh)
         })
         .collect();
@@ -579,6 +589,7 @@ pub fn run(
         shadow_packets: packet_timings[1],
         packet_checksums: (packet_sums[0].0, packet_sums[0].1, packet_sums[1].0),
         traversal: mesh.traversal(),
+        quality: options.quality,
         wide_bytes: mesh.wide_memory(),
         wide_nodes: mesh.wide_nodes(),
         stats: options.stats.then(|| traversal_stats(&mesh, &setup, &hits)),

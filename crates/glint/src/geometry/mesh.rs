@@ -13,7 +13,7 @@
 use super::alpha_mask::{AlphaMask, MaskFilter};
 use super::{Hit, RayTri, SurfacePoint};
 use crate::accel::{
-    AllHits, BuildQuality, Bvh, HitFilter, Isa, MAX_PACKET_RAYS, Observer, WideBvh,
+    AllHits, BuildQuality, Bvh, HitFilter, Isa, MAX_PACKET_RAYS, Observer, TriPacket, WideBvh,
 };
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
@@ -85,6 +85,11 @@ pub struct Mesh {
     /// How `intersect` and `occluded` traverse, and the wide tree they use.
     traversal: Traversal,
     wide: Wide,
+    /// Per slot, the first slot of the same triangle, where spatial splits name some
+    /// triangles in several leaves (empty otherwise): the wide tree's packets name every
+    /// copy by its first slot, so that skipping the triangle a ray leaves skips all its
+    /// copies.
+    first_copy: Vec<u32>,
     /// An alpha cut-out (glTF MASK, MTL `map_d`): hits on its holes do not count. `None`
     /// for nearly every mesh, whose queries then run the unfiltered traversal.
     alpha: Option<Arc<AlphaMask>>,
@@ -252,6 +257,7 @@ impl Mesh {
             area,
             traversal: Traversal::Binary,
             wide: Wide::None,
+            first_copy: Vec::new(),
             alpha: None,
         };
         mesh.set_traversal(Traversal::best());
@@ -262,17 +268,28 @@ impl Mesh {
     /// wide tree. One the CPU cannot run, or whose tree does not fit the traversal's
     /// limits, falls back to the binary one; returns the traversal in use.
     pub fn set_traversal(&mut self, traversal: Traversal) -> Traversal {
-        // A spatial-split tree names some triangles in several leaves; the wide leaves
-        // skip only the slot a ray leaves, not the other copies of its triangle, so such
-        // a tree keeps the binary traversal (which checks `same_triangle`).
-        let isa_ok = |i: Isa| i.supported() && self.tris.len() == self.triangles;
+        // A spatial-split tree names some triangles in several leaves. The wide leaves
+        // compare slots only, so their packets name each copy by the triangle's first
+        // slot (every copy has the same vertices, normals and uvs), the hits they report
+        // are first slots, and a skipped slot is turned into its first slot
+        // (`Mesh::wide_skip`): a ray leaving a triangle skips every copy of it.
+        if self.first_copy.is_empty() && self.tris.len() > self.triangles {
+            self.first_copy = first_copies(&self.file_index);
+        }
+        let first = &self.first_copy;
         let (traversal, wide) = match traversal {
-            Traversal::Bvh4(i) if isa_ok(i) => match WideBvh::collapse(&self.bvh, &self.tris) {
-                Some(w) => (traversal, Wide::W4(w)),
+            Traversal::Bvh4(i) if i.supported() => match WideBvh::collapse(&self.bvh, &self.tris) {
+                Some(mut w) => {
+                    name_first_copies(&mut w.packets, first);
+                    (traversal, Wide::W4(w))
+                }
                 None => (Traversal::Binary, Wide::None),
             },
-            Traversal::Bvh8(i) if isa_ok(i) => match WideBvh::collapse(&self.bvh, &self.tris) {
-                Some(w) => (traversal, Wide::W8(w)),
+            Traversal::Bvh8(i) if i.supported() => match WideBvh::collapse(&self.bvh, &self.tris) {
+                Some(mut w) => {
+                    name_first_copies(&mut w.packets, first);
+                    (traversal, Wide::W8(w))
+                }
                 None => (Traversal::Binary, Wide::None),
             },
             _ => (Traversal::Binary, Wide::None),
@@ -285,6 +302,12 @@ impl Mesh {
     /// The traversal in use.
     pub fn traversal(&self) -> Traversal {
         self.traversal
+    }
+
+    /// The slot the wide tree's leaves skip for `skip`: its triangle's first slot.
+    #[inline(always)]
+    fn wide_skip(&self, skip: u32) -> u32 {
+        self.first_copy.get(skip as usize).copied().unwrap_or(skip)
     }
 
     /// Cuts the mesh out where `mask` (looked up at each hit's [`Mesh::uv`]) is below its
@@ -413,10 +436,10 @@ impl Mesh {
     ) -> Option<Hit> {
         match (&self.wide, self.traversal) {
             (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                w.intersect_filtered(isa, ray, t_max, skip, filter, obs)
+                w.intersect_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
             }
             (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                w.intersect_filtered(isa, ray, t_max, skip, filter, obs)
+                w.intersect_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
             }
             _ => self.intersect_binary_with(ray, t_max, skip, filter, obs),
         }
@@ -456,10 +479,10 @@ impl Mesh {
     ) -> bool {
         match (&self.wide, self.traversal) {
             (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                w.occluded_filtered(isa, ray, t_max, skip, filter, obs)
+                w.occluded_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
             }
             (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                w.occluded_filtered(isa, ray, t_max, skip, filter, obs)
+                w.occluded_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
             }
             _ => self.occluded_binary_with(ray, t_max, skip, filter, obs),
         }
@@ -492,13 +515,14 @@ impl Mesh {
         hits: &mut [Option<Hit>],
     ) {
         let n = rays.len().min(hits.len());
+        let wide_skip = self.wide_skip(skip);
         for (r, h) in rays[..n].chunks(MAX_PACKET_RAYS).zip(hits[..n].chunks_mut(MAX_PACKET_RAYS)) {
             match (&self.wide, self.traversal) {
                 (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                    w.intersect_packet_filtered(isa, r, t_max, skip, filter, h)
+                    w.intersect_packet_filtered(isa, r, t_max, wide_skip, filter, h)
                 }
                 (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                    w.intersect_packet_filtered(isa, r, t_max, skip, filter, h)
+                    w.intersect_packet_filtered(isa, r, t_max, wide_skip, filter, h)
                 }
                 _ => {
                     for (r, h) in r.iter().zip(h) {
@@ -534,13 +558,14 @@ impl Mesh {
             .chunks(MAX_PACKET_RAYS)
             .zip(t_max[..n].chunks(MAX_PACKET_RAYS))
             .zip(blocked[..n].chunks_mut(MAX_PACKET_RAYS));
+        let wide_skip = self.wide_skip(skip);
         for ((r, t), b) in chunks {
             match (&self.wide, self.traversal) {
                 (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                    w.occluded_packet_filtered(isa, r, t, skip, filter, b)
+                    w.occluded_packet_filtered(isa, r, t, wide_skip, filter, b)
                 }
                 (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                    w.occluded_packet_filtered(isa, r, t, skip, filter, b)
+                    w.occluded_packet_filtered(isa, r, t, wide_skip, filter, b)
                 }
                 _ => {
                     for ((r, t), b) in r.iter().zip(t).zip(b) {
@@ -718,6 +743,24 @@ impl Mesh {
     }
 }
 
+/// Per slot, the first slot whose file index is the same (see [`Mesh::first_copy`]).
+fn first_copies(file_index: &[u32]) -> Vec<u32> {
+    let mut first = std::collections::HashMap::with_capacity(file_index.len());
+    file_index.iter().enumerate().map(|(slot, &i)| *first.entry(i).or_insert(slot as u32)).collect()
+}
+
+/// Renames the packets' slots to their triangles' first slots (`first` empty: none to do).
+fn name_first_copies(packets: &mut [TriPacket], first: &[u32]) {
+    if first.is_empty() {
+        return;
+    }
+    for slot in packets.iter_mut().flat_map(|p| p.slot.iter_mut()) {
+        if let Some(&f) = first.get(*slot as usize) {
+            *slot = f;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -827,9 +870,9 @@ mod tests {
             let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 3.0 + rng.next() * 3.0);
             tris.push([o, o + Vec3::new(0.4, 0.0, 0.1), o + Vec3::new(0.0, 0.4, -0.1)]);
         }
-        let mesh = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
-        assert_eq!(mesh.len(), tris.len());
-        assert!(mesh.slots() > tris.len(), "no triangle was cut");
+        let spatial = Mesh::from_triangles_with(&tris, BuildQuality::Spatial);
+        assert_eq!(spatial.len(), tris.len());
+        assert!(spatial.slots() > tris.len(), "no triangle was cut");
         let brute = |ray: &Ray, skip: Option<u32>| {
             let rt = RayTri::new(ray);
             let mut best: Option<(f32, u32)> = None;
@@ -840,30 +883,42 @@ mod tests {
             }
             best
         };
-        let mut bounces = 0;
-        for _ in 0..3000 {
-            let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 9.0);
-            let d = (Vec3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) - Vec3::Z).normalize();
-            let ray = Ray::new(o, d);
-            let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART);
-            let expected = brute(&ray, None);
-            assert_eq!(hit.map(|h| h.t), expected.map(|e| e.0));
-            assert_eq!(mesh.occluded(&ray, f32::INFINITY, NO_PART), expected.is_some());
-            let Some(h) = hit else { continue };
-            // Onward from the hit point in the same direction, leaving that triangle: it
-            // is not hit again through another of its slots.
-            let file = mesh.file_index(h.part);
-            let onward = Ray::new(ray.at(h.t), d);
-            let next = mesh.intersect(&onward, f32::INFINITY, h.part);
-            assert!(next.is_none_or(|n| mesh.file_index(n.part) != file));
-            assert_eq!(next.map(|n| n.t), brute(&onward, Some(file)).map(|e| e.0));
-            assert_eq!(
-                mesh.occluded(&onward, f32::INFINITY, h.part),
-                brute(&onward, Some(file)).is_some()
-            );
-            bounces += 1;
+        // Every traversal: the wide ones name a cut triangle's copies by its first slot.
+        for traversal in Traversal::supported() {
+            let mut mesh = spatial.clone();
+            assert_eq!(mesh.set_traversal(traversal), traversal);
+            let mut bounces = 0;
+            for _ in 0..3000 {
+                let o = Vec3::new(rng.next() * 10.0, rng.next() * 10.0, 9.0);
+                let d = (Vec3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) - Vec3::Z).normalize();
+                let ray = Ray::new(o, d);
+                let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART);
+                let expected = brute(&ray, None);
+                assert_eq!(hit.map(|h| h.t), expected.map(|e| e.0));
+                assert_eq!(mesh.occluded(&ray, f32::INFINITY, NO_PART), expected.is_some());
+                let Some(h) = hit else { continue };
+                // Onward from the hit point in the same direction, leaving that triangle: it
+                // is not hit again through another of its slots.
+                let file = mesh.file_index(h.part);
+                let onward = Ray::new(ray.at(h.t), d);
+                let expected = brute(&onward, Some(file));
+                // Whichever of the triangle's slots the ray is said to leave.
+                for skip in (0..mesh.slots() as u32).filter(|&s| mesh.file_index(s) == file) {
+                    let next = mesh.intersect(&onward, f32::INFINITY, skip);
+                    assert!(next.is_none_or(|n| mesh.file_index(n.part) != file), "{traversal:?}");
+                    assert_eq!(next.map(|n| n.t), expected.map(|e| e.0), "{traversal:?}");
+                    assert_eq!(mesh.occluded(&onward, f32::INFINITY, skip), expected.is_some());
+                    let mut hits = [None; 3];
+                    mesh.intersect_packet(&[onward; 3], f32::INFINITY, skip, &mut hits);
+                    assert!(hits.iter().all(|h| h.map(|n| n.t) == expected.map(|e| e.0)));
+                    let mut blocked = [false; 3];
+                    mesh.occluded_packet(&[onward; 3], &[f32::INFINITY; 3], skip, &mut blocked);
+                    assert!(blocked.iter().all(|&b| b == expected.is_some()));
+                }
+                bounces += 1;
+            }
+            assert!(bounces > 1000, "{bounces}");
         }
-        assert!(bounces > 1000, "{bounces}");
     }
 
     fn quad_obj(text_extra: &str) -> ObjMesh {
