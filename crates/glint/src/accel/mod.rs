@@ -3,6 +3,7 @@
 mod aggregate;
 mod build;
 mod bvh;
+mod collapse;
 pub mod query;
 mod sphere_packets;
 mod wide;

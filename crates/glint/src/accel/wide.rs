@@ -1,4 +1,4 @@
-//! Wide BVHs over triangles: BVH4 and BVH8 collapsed from the binary [`Bvh`], with the
+//! Wide BVHs over triangles: BVH4 and BVH8 collapsed from the binary [`Bvh`](super::Bvh), with the
 //! triangles of each leaf packed four to a [`TriPacket`].
 //!
 //! A [`WideNode`] keeps the boxes of its `N` children as structure-of-arrays (`lo[axis]`,
@@ -8,11 +8,8 @@
 //! and sorted there, the nearest on top; a popped entry whose distance is beyond the
 //! closest hit found since is skipped.
 //!
-//! The collapse (as Embree and tinybvh do it) takes a binary node and opens, again and
-//! again, the child of largest surface area among those that are inner nodes, until `N`
-//! children are gathered or only leaves are left. Leaves keep the binary tree's leaves:
-//! their triangles (consecutive slots) are packed into packets of four, vertex
-//! coordinates as structure-of-arrays, padded with NaN vertices that no ray hits.
+//! The collapse from the binary tree, and the packing of the leaves' triangles, are in
+//! `accel/collapse.rs`.
 //!
 //! The triangle test is the watertight test of [`RayTri`](crate::geometry::RayTri), four
 //! lanes at a time, computing the same numbers in the same order (no fused multiply-add,
@@ -27,9 +24,8 @@
 //! Fused multiply-adds are never formed by the compiler on its own, so every path gives
 //! the same results.
 
-use super::bvh::Bvh;
 use crate::geometry::{Hit, Shear};
-use crate::math::{Aabb, Ray, Vec3, gamma};
+use crate::math::{Aabb, Ray, gamma};
 use std::mem::MaybeUninit;
 
 /// Triangles per packet.
@@ -37,24 +33,24 @@ pub const PACKET: usize = 4;
 
 /// Deepest wide node a traversal can meet; a deeper collapse is refused (the binary
 /// build stops at depth 61, so this never happens with it).
-const MAX_WIDE_DEPTH: usize = 64;
+pub(super) const MAX_WIDE_DEPTH: usize = 64;
 
 /// Traversal stack entries: at most `N` per level on the way down, `N <= 8`.
 const STACK: usize = MAX_WIDE_DEPTH * 8;
 
 /// Child code of an unused lane.
-const EMPTY: u32 = LEAF;
+pub(super) const EMPTY: u32 = LEAF;
 /// Set in the child code of a leaf: bits 28..31 hold its packet count (1..=7), bits
 /// 0..28 its first packet.
-const LEAF: u32 = 1 << 31;
-const LEAF_PACKETS_SHIFT: u32 = 28;
-const MAX_LEAF_PACKETS: usize = 7;
-const MAX_PACKETS: usize = 1 << LEAF_PACKETS_SHIFT;
+pub(super) const LEAF: u32 = 1 << 31;
+pub(super) const LEAF_PACKETS_SHIFT: u32 = 28;
+pub(super) const MAX_LEAF_PACKETS: usize = 7;
+pub(super) const MAX_PACKETS: usize = 1 << LEAF_PACKETS_SHIFT;
 /// Most wide nodes: a packet traversal names a leaf by its parent and lane, `parent << 3 |
 /// lane`, below [`LEAF`].
-const MAX_NODES: usize = 1 << 28;
+pub(super) const MAX_NODES: usize = 1 << 28;
 
-/// The conservative rounding of the slab test's exit distance, as in [`Bvh`].
+/// The conservative rounding of the slab test's exit distance, as in [`Bvh`](super::Bvh).
 const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
 
 /// An inner node of `N` children: their boxes as structure-of-arrays and their codes
@@ -69,13 +65,13 @@ pub struct WideNode<const N: usize> {
 }
 
 impl<const N: usize> WideNode<N> {
-    const EMPTY: WideNode<N> = WideNode {
+    pub(super) const EMPTY: WideNode<N> = WideNode {
         lo: [[f32::INFINITY; N]; 3],
         hi: [[f32::NEG_INFINITY; N]; 3],
         child: [EMPTY; N],
     };
 
-    fn set(&mut self, lane: usize, b: &Aabb, code: u32) {
+    pub(super) fn set(&mut self, lane: usize, b: &Aabb, code: u32) {
         for axis in 0..3 {
             self.lo[axis][lane] = b.min[axis];
             self.hi[axis][lane] = b.max[axis];
@@ -260,12 +256,6 @@ pub struct WideBvh<const N: usize> {
     pub packets: Vec<TriPacket>,
 }
 
-/// Half the surface area, for choosing which child to open.
-fn half_area(b: &Aabb) -> f32 {
-    let e = (b.max - b.min).max(Vec3::ZERO);
-    e.x * e.y + e.y * e.z + e.z * e.x
-}
-
 /// Runs traversal `$name` on the widest instruction set `$isa` allows and the CPU has:
 /// `x86::$name_avx512`, `_avx2` or `_sse41` (each compiled with its features), else the
 /// portable `$portable`. One dispatch for every traversal, single rays and packets.
@@ -287,113 +277,6 @@ macro_rules! by_isa {
 }
 
 impl<const N: usize> WideBvh<N> {
-    /// Collapses `bvh`, whose slots are the triangles `tris` (in slot order), into `N`-wide
-    /// nodes. `None` when the result would not fit the traversal's limits (deeper than 64
-    /// levels, or over 2^28 packets).
-    pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
-        assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
-        let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
-        if bvh.nodes.is_empty() {
-            return Some(out);
-        }
-        out.nodes.push(WideNode::EMPTY);
-        // (wide node to fill, binary node it stands for, depth)
-        let mut todo = vec![(0usize, 0u32, 1usize)];
-        while let Some((w, b, depth)) = todo.pop() {
-            if depth > MAX_WIDE_DEPTH {
-                return None;
-            }
-            let node = &bvh.nodes[b as usize];
-            let mut kids: Vec<u32> =
-                if node.count() > 0 { vec![b] } else { vec![node.first(), node.first() + 1] };
-            while kids.len() < N {
-                let open = kids
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, k)| bvh.nodes[**k as usize].count() == 0)
-                    .max_by(|a, b| {
-                        half_area(&bvh.nodes[*a.1 as usize].bounds())
-                            .total_cmp(&half_area(&bvh.nodes[*b.1 as usize].bounds()))
-                    })
-                    .map(|(i, _)| i);
-                let Some(i) = open else { break };
-                let first = bvh.nodes[kids[i] as usize].first();
-                kids[i] = first;
-                kids.push(first + 1);
-            }
-            for (lane, &k) in kids.iter().enumerate() {
-                let kn = &bvh.nodes[k as usize];
-                let code = if kn.count() > 0 {
-                    out.leaf(&kn.bounds(), kn.first() as usize, kn.count() as usize, tris, depth)?
-                } else {
-                    let index = out.nodes.len();
-                    if index >= MAX_NODES {
-                        return None;
-                    }
-                    out.nodes.push(WideNode::EMPTY);
-                    todo.push((index, k, depth + 1));
-                    index as u32
-                };
-                out.nodes[w].set(lane, &kn.bounds(), code);
-            }
-        }
-        Some(out)
-    }
-
-    /// The child code of a leaf of slots `first..first + count`: its packets, or, when
-    /// it has more than a leaf code holds, a node of leaves with the same bounds.
-    fn leaf(
-        &mut self,
-        bounds: &Aabb,
-        first: usize,
-        count: usize,
-        tris: &[[Vec3; 3]],
-        depth: usize,
-    ) -> Option<u32> {
-        let per_leaf = MAX_LEAF_PACKETS * PACKET;
-        if count <= per_leaf {
-            let start = self.packets.len();
-            let packets = count.div_ceil(PACKET);
-            if start + packets > MAX_PACKETS {
-                return None;
-            }
-            for p in 0..packets {
-                let mut packet = TriPacket { v: [[f32::NAN; PACKET]; 9], slot: [u32::MAX; PACKET] };
-                for lane in 0..PACKET {
-                    let slot = first + p * PACKET + lane;
-                    if slot >= first + count {
-                        break;
-                    }
-                    let t = tris.get(slot)?;
-                    for (vertex, v) in t.iter().enumerate() {
-                        for axis in 0..3 {
-                            packet.v[3 * vertex + axis][lane] = v[axis];
-                        }
-                    }
-                    packet.slot[lane] = slot as u32;
-                }
-                self.packets.push(packet);
-            }
-            return Some(LEAF | ((packets as u32) << LEAF_PACKETS_SHIFT) | start as u32);
-        }
-        if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= MAX_NODES {
-            return None;
-        }
-        let index = self.nodes.len();
-        self.nodes.push(WideNode::EMPTY);
-        let chunk = count.div_ceil(N).max(1);
-        for lane in 0..N {
-            let lo = lane * chunk;
-            if lo >= count {
-                break;
-            }
-            let n = chunk.min(count - lo);
-            let code = self.leaf(bounds, first + lo, n, tris, depth + 1)?;
-            self.nodes[index].set(lane, bounds, code);
-        }
-        Some(index as u32)
-    }
-
     /// Bytes of the nodes and packets.
     pub fn memory(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<WideNode<N>>()
@@ -844,7 +727,7 @@ fn min(a: f32, b: f32) -> f32 {
 
 /// The slab test of all children: bit `i` set where child `i`'s box is entered before
 /// `t_max` and left after it is entered, with the entry distances (never below 0) in
-/// `near`. As [`Bvh`]'s: the exit distance rounded up by `1 + 2 gamma(3)`.
+/// `near`. As [`Bvh`](super::Bvh)'s: the exit distance rounded up by `1 + 2 gamma(3)`.
 #[inline(always)]
 fn boxes<const N: usize>(node: &WideNode<N>, p: &Prep, t_max: f32, near: &mut [f32; N]) -> u32 {
     let pick = |axis: usize, far: bool| {
@@ -942,7 +825,7 @@ fn key(dist: f32, code: u32) -> u64 {
 }
 
 #[inline(always)]
-fn leaf_packets(code: u32) -> std::ops::Range<usize> {
+pub(super) fn leaf_packets(code: u32) -> std::ops::Range<usize> {
     let first = (code & (MAX_PACKETS as u32 - 1)) as usize;
     let count = ((code & !LEAF) >> LEAF_PACKETS_SHIFT) as usize;
     first..first + count
@@ -1423,12 +1306,13 @@ impl<const N: usize> WideBvh<N> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::geometry::{Mesh, NO_PART, Traversal};
+    use crate::math::Vec3;
     use crate::test_rng::Rng;
 
-    fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
+    pub(crate) fn soup(rng: &mut Rng, n: usize, spread: f32, size: f32) -> Vec<[Vec3; 3]> {
         (0..n)
             .map(|_| {
                 let c = rng.vec(spread);
@@ -1489,96 +1373,6 @@ mod tests {
                     assert!(stats.nodes >= rays.len() as u64, "{tr:?} {stats:?}");
                 }
             }
-        }
-    }
-
-    /// The collapse keeps every triangle exactly once, inside the box of its lane, and
-    /// fills the nodes: no wide node of a tree this size has fewer than 2 children.
-    #[test]
-    fn collapse_keeps_every_triangle_in_its_boxes() {
-        let mut rng = Rng(99);
-        let tris = soup(&mut rng, 3000, 10.0, 0.5);
-        let mesh = Mesh::from_triangles(&tris);
-        let slot_tris: Vec<[Vec3; 3]> =
-            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
-        fn check<const N: usize>(w: &WideBvh<N>, tris: &[[Vec3; 3]]) {
-            let mut seen = vec![0u32; tris.len()];
-            let mut todo = vec![0usize];
-            let mut inner = 0;
-            while let Some(i) = todo.pop() {
-                let node = &w.nodes[i];
-                let used = node.child.iter().filter(|&&c| c != EMPTY).count();
-                assert!(used >= 2 || w.nodes.len() == 1, "node {i}: {used} children");
-                inner += 1;
-                for lane in 0..N {
-                    let c = node.child[lane];
-                    if c == EMPTY {
-                        continue;
-                    }
-                    let lo = Vec3::new(node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]);
-                    let hi = Vec3::new(node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]);
-                    if c & LEAF == 0 {
-                        todo.push(c as usize);
-                        continue;
-                    }
-                    for pk in &w.packets[leaf_packets(c)] {
-                        for l in 0..PACKET {
-                            if pk.slot[l] == u32::MAX {
-                                assert!(pk.v.iter().all(|a| a[l].is_nan()));
-                                continue;
-                            }
-                            let t = &tris[pk.slot[l] as usize];
-                            seen[pk.slot[l] as usize] += 1;
-                            for (k, v) in t.iter().enumerate() {
-                                assert!(v.cmpge(lo).all() && v.cmple(hi).all());
-                                for axis in 0..3 {
-                                    assert_eq!(pk.v[3 * k + axis][l], v[axis]);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            assert_eq!(inner, w.nodes.len(), "every node reachable once");
-            assert!(seen.iter().all(|&k| k == 1));
-        }
-        let w4 = WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap();
-        let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
-        check(&w4, &slot_tris);
-        check(&w8, &slot_tris);
-        // Collapsing shrinks the node count, though by less than the width: with leaves
-        // priced by the packet the binary tree ends in leaves of 4-8 triangles, and the
-        // greedy collapse leaves the subtrees of a few leaves in nodes of their own (this
-        // soup: 744 binary inner nodes, 346 BVH4 and 270 BVH8 nodes).
-        let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
-        let (n4, n8) = (w4.nodes.len(), w8.nodes.len());
-        assert!(n4 * 2 < binary_inner, "BVH4 {n4}, binary {binary_inner}");
-        assert!(n8 * 5 < binary_inner * 2, "BVH8 {n8}, binary {binary_inner}");
-    }
-
-    /// A leaf larger than a leaf code holds (the binary build makes one out of many
-    /// triangles with a single centroid, beyond its depth limit) is split into leaves
-    /// under extra nodes, and still found.
-    #[test]
-    fn oversized_leaves_are_split() {
-        // A stack of 100 triangles as one binary leaf, made by hand.
-        let tri = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
-        let tris: Vec<[Vec3; 3]> =
-            (0..100).map(|k| tri.map(|v| v + Vec3::Z * (k as f32 * 0.01))).collect();
-        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.99) };
-        let leaf = super::super::bvh::Node::leaf_for_tests(bounds, 0, 100);
-        let bvh = Bvh { nodes: vec![leaf, Default::default()], order: (0..100).collect() };
-        let w = WideBvh::<4>::collapse(&bvh, &tris).unwrap();
-        assert!(w.nodes.len() > 1);
-        let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), -Vec3::Z);
-        for isa in Isa::ALL.into_iter().filter(|i| i.supported()) {
-            let h = w.intersect(isa, &ray, f32::INFINITY, NO_PART, &mut ()).unwrap();
-            // The top triangle, at z = 0.99.
-            assert_eq!(h.part, 99, "{isa:?}");
-            assert!((h.t - (5.0 - 0.99)).abs() < 1e-5);
-            let mut stats = TraversalStats::default();
-            assert!(w.occluded(isa, &ray, f32::INFINITY, NO_PART, &mut stats));
-            assert!(stats.prims >= 1);
         }
     }
 
