@@ -1,77 +1,223 @@
 //! Collapsing the binary [`Bvh`] into a [`WideBvh`] of `N`-child nodes, with the triangles
 //! of each leaf packed a [`PACKET`] at a time into [`TriPacket`]s.
 //!
-//! The collapse (as Embree and tinybvh do it) takes a binary node and opens, again and
-//! again, the child of largest surface area among those that are inner nodes, until `N`
-//! children are gathered or only leaves are left. Leaves keep the binary tree's leaves:
-//! their triangles (consecutive slots) are packed into packets, vertex coordinates as
-//! structure-of-arrays, padded with NaN vertices that no ray hits.
+//! The collapse is the SAH-optimal one of Ylitie, Karras and Laine (2017, "Efficient
+//! Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", section 4.1), by
+//! dynamic programming over the binary tree, bottom-up: for every binary node and every
+//! `j` in `1..=N`, the least SAH cost of standing for its subtree by `j` wide children.
+//! One child is the subtree as a wide leaf (when its triangles fit one) or as a wide
+//! node; `j` children are a distribution of them between the node's two binary
+//! children. A greedy collapse (open the largest child until `N` are gathered) used 3.7
+//! of 8 lanes on average and kept small subtrees as nodes of two or three leaves; the
+//! plan fills the lanes where that pays and turns subtrees of up to
+//! [`MAX_LEAF_PACKETS`] packets into single leaves.
+//!
+//! The binary tree stays the reference: the wide tree holds exactly its triangles, each
+//! leaf a range of consecutive slots, packed into packets (vertex coordinates as
+//! structure-of-arrays, padded with NaN vertices that no ray hits).
 
 use super::bvh::Bvh;
 use super::wide::{
-    LEAF, LEAF_PACKETS_SHIFT, MAX_LEAF_PACKETS, MAX_NODES, MAX_PACKETS, MAX_WIDE_DEPTH, PACKET,
-    TriPacket, WideBvh, WideNode,
+    EMPTY, LEAF, LEAF_PACKETS_SHIFT, MAX_LEAF_PACKETS, MAX_NODES, MAX_PACKETS, MAX_WIDE_DEPTH,
+    PACKET, TriPacket, WideBvh, WideNode,
 };
 use crate::math::{Aabb, Vec3};
 
-/// Half the surface area, for choosing which child to open.
+/// The SAH cost of visiting a wide node (one `N`-lane box test), relative to testing one
+/// packet of triangles.
+const NODE_COST: f32 = 1.0;
+
+/// The SAH cost of testing one packet.
+const PACKET_COST: f32 = 1.0;
+
+/// Most binary levels the plan descends: a wide level stands for at most three binary
+/// ones at `N = 8`, so a deeper binary tree would be refused by the wide depth limit
+/// anyway (the binary build stops at depth 61).
+const MAX_PLAN_DEPTH: usize = 3 * MAX_WIDE_DEPTH;
+
+/// Set in [`Choice::roots`]`[0]` when the subtree is best one wide leaf.
+const AS_LEAF: u8 = 0x80;
+
+/// What the plan chose for one binary node.
+#[derive(Clone, Copy, Debug)]
+struct Choice<const N: usize> {
+    /// `roots[j - 1]` for `j` wide children: `k` (`1..j`) to give the left binary child
+    /// `k` of them and the right one `j - k`, or 0 for fewer (as for `j - 1`). `roots[0]`
+    /// is [`AS_LEAF`] for a wide leaf, or else the `k` of the best `N` children, which
+    /// the node's own wide node holds.
+    roots: [u8; N],
+    /// The subtree's slots, `first..first + count`; `count` is `u32::MAX` where they are
+    /// not consecutive (never in a tree of the builds), which keeps the subtree from
+    /// becoming one leaf.
+    first: u32,
+    count: u32,
+}
+
+impl<const N: usize> Choice<N> {
+    const NONE: Choice<N> = Choice { roots: [0; N], first: 0, count: u32::MAX };
+}
+
+/// Half the surface area: the SAH compares areas only.
 fn half_area(b: &Aabb) -> f32 {
     let e = (b.max - b.min).max(Vec3::ZERO);
     e.x * e.y + e.y * e.z + e.z * e.x
 }
 
+/// The SAH cost of a wide leaf of `count` triangles and half area `area`.
+fn leaf_cost(count: u32, area: f32) -> f32 {
+    area * count.div_ceil(PACKET as u32) as f32 * PACKET_COST
+}
+
+/// The plan of a collapse: a [`Choice`] per binary node.
+struct Plan<'a, const N: usize> {
+    bvh: &'a Bvh,
+    choice: Vec<Choice<N>>,
+}
+
+impl<const N: usize> Plan<'_, N> {
+    /// Plans the subtree of binary node `n` at binary depth `depth`; returns its costs
+    /// for `1..=N` wide children. `None` for a tree too deep or with indices out of
+    /// range.
+    fn node(&mut self, n: u32, depth: usize) -> Option<[f32; N]> {
+        let node = *self.bvh.nodes.get(n as usize)?;
+        let area = half_area(&node.bounds());
+        if node.count() > 0 {
+            // A binary leaf stays one wide leaf (split by `WideBvh::leaf` if too big).
+            let c = leaf_cost(node.count(), area);
+            *self.choice.get_mut(n as usize)? =
+                Choice { roots: [AS_LEAF; N], first: node.first(), count: node.count() };
+            return Some([c; N]);
+        }
+        if depth >= MAX_PLAN_DEPTH {
+            return None;
+        }
+        let (l, r) = (node.first(), node.first().checked_add(1)?);
+        let lc = self.node(l, depth + 1)?;
+        let rc = self.node(r, depth + 1)?;
+        let (lch, rch) = (self.choice[l as usize], self.choice[r as usize]);
+        let count = match (lch.count, rch.count) {
+            (a, b)
+                if a != u32::MAX
+                    && b != u32::MAX
+                    && lch.first.checked_add(a) == Some(rch.first) =>
+            {
+                a.checked_add(b).filter(|&c| c != u32::MAX).unwrap_or(u32::MAX)
+            }
+            _ => u32::MAX,
+        };
+        // dist[j - 1]: the best `j` children split between the two sides, `j >= 2`.
+        let mut dist = [f32::INFINITY; N];
+        let mut split = [0u8; N];
+        for j in 2..=N {
+            for k in 1..j {
+                let c = lc[k - 1] + rc[j - k - 1];
+                // (`split` is never left 0, even where every cost is infinite.)
+                if c < dist[j - 1] || split[j - 1] == 0 {
+                    dist[j - 1] = c;
+                    split[j - 1] = k as u8;
+                }
+            }
+        }
+        let inner = area * NODE_COST + dist[N - 1];
+        let leaf = if count as usize <= MAX_LEAF_PACKETS * PACKET {
+            leaf_cost(count, area)
+        } else {
+            f32::INFINITY
+        };
+        let mut cost = [0.0f32; N];
+        let mut roots = [0u8; N];
+        // Ties go to the leaf: fewer nodes for the same cost.
+        (cost[0], roots[0]) =
+            if leaf <= inner { (leaf, AS_LEAF | split[N - 1]) } else { (inner, split[N - 1]) };
+        for j in 2..=N {
+            (cost[j - 1], roots[j - 1]) = if dist[j - 1] < cost[j - 2] {
+                (dist[j - 1], split[j - 1])
+            } else {
+                (cost[j - 2], 0)
+            };
+        }
+        self.choice[n as usize] = Choice { roots, first: lch.first, count };
+        Some(cost)
+    }
+
+    /// The binary nodes that stand for the subtree of `n` as `j` wide children, appended
+    /// to `out`.
+    fn roots(&self, n: u32, j: usize, out: &mut [u32; N], len: &mut usize) {
+        let node = &self.bvh.nodes[n as usize];
+        if j <= 1 || node.count() > 0 {
+            out[*len] = n;
+            *len += 1;
+            return;
+        }
+        match self.choice[n as usize].roots[j - 1] as usize {
+            0 => self.roots(n, j - 1, out, len),
+            k => {
+                self.roots(node.first(), k, out, len);
+                self.roots(node.first() + 1, j - k, out, len);
+            }
+        }
+    }
+}
+
 impl<const N: usize> WideBvh<N> {
     /// Collapses `bvh`, whose slots are the triangles `tris` (in slot order), into `N`-wide
-    /// nodes. `None` when the result would not fit the traversal's limits (deeper than 64
-    /// levels, or over 2^28 packets).
+    /// nodes, SAH-optimally (see the module). `None` when the result would not fit the
+    /// traversal's limits (deeper than 64 levels, or over 2^28 packets), or `bvh` is not
+    /// a tree the builds make (indices out of range).
     pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
         assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
         let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
         if bvh.nodes.is_empty() {
             return Some(out);
         }
-        out.nodes.push(WideNode::EMPTY);
-        // (wide node to fill, binary node it stands for, depth)
-        let mut todo = vec![(0usize, 0u32, 1usize)];
-        while let Some((w, b, depth)) = todo.pop() {
-            if depth > MAX_WIDE_DEPTH {
-                return None;
-            }
-            let node = &bvh.nodes[b as usize];
-            let mut kids: Vec<u32> =
-                if node.count() > 0 { vec![b] } else { vec![node.first(), node.first() + 1] };
-            while kids.len() < N {
-                let open = kids
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, k)| bvh.nodes[**k as usize].count() == 0)
-                    .max_by(|a, b| {
-                        half_area(&bvh.nodes[*a.1 as usize].bounds())
-                            .total_cmp(&half_area(&bvh.nodes[*b.1 as usize].bounds()))
-                    })
-                    .map(|(i, _)| i);
-                let Some(i) = open else { break };
-                let first = bvh.nodes[kids[i] as usize].first();
-                kids[i] = first;
-                kids.push(first + 1);
-            }
-            for (lane, &k) in kids.iter().enumerate() {
-                let kn = &bvh.nodes[k as usize];
-                let code = if kn.count() > 0 {
-                    out.leaf(&kn.bounds(), kn.first() as usize, kn.count() as usize, tris, depth)?
-                } else {
-                    let index = out.nodes.len();
-                    if index >= MAX_NODES {
-                        return None;
-                    }
-                    out.nodes.push(WideNode::EMPTY);
-                    todo.push((index, k, depth + 1));
-                    index as u32
-                };
-                out.nodes[w].set(lane, &kn.bounds(), code);
-            }
+        let mut plan = Plan { bvh, choice: vec![Choice::<N>::NONE; bvh.nodes.len()] };
+        let cost = plan.node(0, 0)?;
+        let root = &bvh.nodes[0];
+        let whole = plan.choice[0];
+        // The root is a wide node either way: one lane for the whole tree as a leaf, when
+        // that costs no more than the best `N` children (`cost[N - 1]`, which is then a
+        // distribution: the costs fall with the count of children, and the leaf is the
+        // only one-child choice not dearer than the node of `N`).
+        if whole.roots[0] & AS_LEAF != 0 && cost[0] <= cost[N - 1] {
+            out.nodes.push(WideNode::EMPTY);
+            let code =
+                out.leaf(&root.bounds(), whole.first as usize, whole.count as usize, tris, 1)?;
+            out.nodes[0].set(0, &root.bounds(), code);
+            return Some(out);
         }
+        out.node(&plan, 0, tris, 1)?;
         Some(out)
+    }
+
+    /// Adds the wide node of binary node `n` (planned as one) at wide depth `depth`, and
+    /// below it its subtree, depth first in lane order; returns its index.
+    fn node(&mut self, plan: &Plan<N>, n: u32, tris: &[[Vec3; 3]], depth: usize) -> Option<u32> {
+        let index = self.nodes.len();
+        if depth > MAX_WIDE_DEPTH || index >= MAX_NODES {
+            return None;
+        }
+        self.nodes.push(WideNode::EMPTY);
+        let node = &plan.bvh.nodes[n as usize];
+        let k = (plan.choice[n as usize].roots[0] & !AS_LEAF) as usize;
+        let (mut kids, mut len) = ([0u32; N], 0);
+        plan.roots(node.first(), k, &mut kids, &mut len);
+        plan.roots(node.first() + 1, N - k, &mut kids, &mut len);
+        for (lane, &c) in kids[..len].iter().enumerate() {
+            let b = plan.bvh.nodes[c as usize].bounds();
+            let ch = &plan.choice[c as usize];
+            let code = if ch.roots[0] & AS_LEAF != 0 {
+                self.leaf(&b, ch.first as usize, ch.count as usize, tris, depth)?
+            } else {
+                self.node(plan, c, tris, depth + 1)?
+            };
+            self.nodes[index].set(lane, &b, code);
+        }
+        Some(index as u32)
+    }
+    /// Children in use over all nodes (leaves and inner nodes): divided by the node count,
+    /// how well the nodes fill their `N` lanes.
+    pub fn children(&self) -> usize {
+        self.nodes.iter().map(|n| n.child.iter().filter(|&&c| c != EMPTY).count()).sum()
     }
 
     /// The child code of a leaf of slots `first..first + count`: its packets, or, when
@@ -132,7 +278,7 @@ impl<const N: usize> WideBvh<N> {
 #[cfg(test)]
 mod tests {
     use super::super::wide::tests::soup;
-    use super::super::wide::{EMPTY, Isa, TraversalStats, leaf_packets};
+    use super::super::wide::{Isa, TraversalStats, leaf_packets};
     use super::*;
     use crate::geometry::{Mesh, NO_PART};
     use crate::math::Ray;
@@ -192,14 +338,125 @@ mod tests {
         let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
         check(&w4, &slot_tris);
         check(&w8, &slot_tris);
-        // Collapsing shrinks the node count, though by less than the width: with leaves
-        // priced by the packet the binary tree ends in leaves of 4-8 triangles, and the
-        // greedy collapse leaves the subtrees of a few leaves in nodes of their own (this
-        // soup: 744 binary inner nodes, 346 BVH4 and 270 BVH8 nodes).
+        // The plan fills the lanes and makes leaves of small subtrees: this soup has 744
+        // binary inner nodes, 304 BVH4 nodes of 3.4 children on average and 159 BVH8 nodes
+        // of 5.7 (the greedy collapse made 346 and 270, the BVH8 ones of 3.7 children).
+        // These are measured, not guaranteed: what the plan guarantees is the least SAH
+        // cost, checked by `collapse_is_sah_optimal`.
         let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
         let (n4, n8) = (w4.nodes.len(), w8.nodes.len());
+        let used = |w: &[WideNode<8>]| {
+            w.iter().map(|n| n.child.iter().filter(|&&c| c != EMPTY).count()).sum::<usize>()
+        };
         assert!(n4 * 2 < binary_inner, "BVH4 {n4}, binary {binary_inner}");
-        assert!(n8 * 5 < binary_inner * 2, "BVH8 {n8}, binary {binary_inner}");
+        assert!(n8 * 4 < binary_inner, "BVH8 {n8}, binary {binary_inner}");
+        assert!(used(&w8.nodes) > 5 * n8, "BVH8 {} children in {n8} nodes", used(&w8.nodes));
+        assert_eq!(w8.children(), used(&w8.nodes));
+    }
+
+    /// The SAH cost of a wide tree in the collapse's model, walked from its root: each wide
+    /// node the half area of its box (the root's: the union of its lanes) times
+    /// `NODE_COST`, each leaf the half area of its lane's box times its packets.
+    fn wide_cost<const N: usize>(w: &WideBvh<N>) -> f32 {
+        let lane = |n: &WideNode<N>, l: usize| Aabb {
+            min: Vec3::new(n.lo[0][l], n.lo[1][l], n.lo[2][l]),
+            max: Vec3::new(n.hi[0][l], n.hi[1][l], n.hi[2][l]),
+        };
+        let root = (0..N).filter(|&l| w.nodes[0].child[l] != EMPTY);
+        let root_box = root.fold(Aabb::EMPTY, |b, l| b.union(lane(&w.nodes[0], l)));
+        let mut todo = vec![(0usize, half_area(&root_box))];
+        let mut cost = 0.0;
+        while let Some((i, area)) = todo.pop() {
+            cost += area * NODE_COST;
+            for l in 0..N {
+                let (c, a) = (w.nodes[i].child[l], half_area(&lane(&w.nodes[i], l)));
+                if c == EMPTY {
+                } else if c & LEAF != 0 {
+                    cost += a * leaf_packets(c).len() as f32 * PACKET_COST;
+                } else {
+                    todo.push((c as usize, a));
+                }
+            }
+        }
+        cost
+    }
+
+    /// Triangles under binary node `n`.
+    fn triangles(bvh: &Bvh, n: u32) -> u32 {
+        let node = &bvh.nodes[n as usize];
+        match node.count() {
+            0 => triangles(bvh, node.first()) + triangles(bvh, node.first() + 1),
+            c => c,
+        }
+    }
+
+    /// Every way of standing for the subtree of binary node `n` by at most `N` wide
+    /// children (each a leaf or a node), as (children, cost): all of them, enumerated.
+    fn cuts<const N: usize>(bvh: &Bvh, n: u32) -> Vec<(usize, f32)> {
+        let node = &bvh.nodes[n as usize];
+        let mut all = vec![(1, as_child::<N>(bvh, n))];
+        if node.count() == 0 {
+            for (a, ca) in cuts::<N>(bvh, node.first()) {
+                for (b, cb) in cuts::<N>(bvh, node.first() + 1) {
+                    if a + b <= N {
+                        all.push((a + b, ca + cb));
+                    }
+                }
+            }
+        }
+        all
+    }
+
+    /// The least cost of the subtree of `n` as one wide child: a leaf where its triangles
+    /// fit one (a binary leaf always is one), or a node over the best cut below it.
+    fn as_child<const N: usize>(bvh: &Bvh, n: u32) -> f32 {
+        let node = &bvh.nodes[n as usize];
+        let area = half_area(&node.bounds());
+        let tris = triangles(bvh, n);
+        let leaf = area * tris.div_ceil(PACKET as u32) as f32 * PACKET_COST;
+        if node.count() > 0 {
+            return leaf;
+        }
+        let below = |k: u32| cuts::<N>(bvh, k);
+        let mut best = f32::INFINITY;
+        for (a, ca) in below(node.first()) {
+            for (b, cb) in below(node.first() + 1) {
+                if a + b <= N {
+                    best = best.min(ca + cb);
+                }
+            }
+        }
+        let inner = area * NODE_COST + best;
+        if tris as usize <= MAX_LEAF_PACKETS * PACKET { leaf.min(inner) } else { inner }
+    }
+
+    /// On small trees, where every collapse can be enumerated, the plan's wide tree costs
+    /// exactly the least of them, at every width.
+    #[test]
+    fn collapse_is_sah_optimal() {
+        fn case<const N: usize>(bvh: &Bvh, tris: &[[Vec3; 3]]) {
+            let w = WideBvh::<N>::collapse(bvh, tris).unwrap();
+            let root_area = half_area(&bvh.nodes[0].bounds());
+            let best = cuts::<N>(bvh, 0).iter().map(|c| c.1).fold(f32::INFINITY, f32::min);
+            let want = root_area * NODE_COST + best;
+            let got = wide_cost(&w);
+            assert!((got - want).abs() <= 1e-4 * want, "N = {N}: {got} against {want}");
+        }
+        let mut rng = Rng(0x5a4_0017);
+        let mut shapes = 0;
+        for n in [1, 3, 9, 20, 33, 50, 70, 90] {
+            for spread in [2.0, 10.0] {
+                let mesh = Mesh::from_triangles(&soup(&mut rng, n, spread, 0.7));
+                let slot_tris: Vec<[Vec3; 3]> =
+                    (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+                shapes += mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
+                case::<2>(mesh.bvh(), &slot_tris);
+                case::<4>(mesh.bvh(), &slot_tris);
+                case::<8>(mesh.bvh(), &slot_tris);
+            }
+        }
+        // Trees with inner nodes to plan, not only single leaves.
+        assert!(shapes > 40, "{shapes} inner nodes in all");
     }
 
     /// A leaf larger than a leaf code holds (the binary build makes one out of many
