@@ -102,9 +102,10 @@ fn text_report(name: &str, r: &BenchReport) -> String {
     );
     let _ = writeln!(
         out,
-        "traversal {}: {} wide nodes, {:.2} MiB with triangle packets",
+        "traversal {}: {} wide nodes of {:.2} children on average, {:.2} MiB with triangle packets",
         r.traversal.name(),
         r.wide_nodes,
+        r.wide_children as f64 / r.wide_nodes.max(1) as f64,
         mib(r.wide_bytes)
     );
     let _ = writeln!(out, "{} threads, median of {} frames after 1 warm-up:", r.threads, r.frames);
@@ -185,7 +186,7 @@ fn json(name: &str, r: &BenchReport) -> String {
         "{{\"mesh\": {}, \"triangles\": {}, \"width\": {}, \"height\": {}, \"fov\": {}, \
          \"camera\": {{\"position\": {}, \"target\": {}}}, \"light\": {}, \
          \"bvh\": {{\"build_ms\": {:.3}, \"nodes\": {}, \"bytes\": {}, \"mesh_bytes\": {}}}, \
-         \"traversal\": {}, \"wide\": {{\"nodes\": {}, \"bytes\": {}}}, \"stats\": {}, \
+         \"traversal\": {}, \"wide\": {{\"nodes\": {}, \"children\": {}, \"bytes\": {}}}, \"stats\": {}, \
          \"threads\": {}, \"frames\": {}, \"primary\": {}, \"shadow\": {}, \"diffuse\": {}, \
          \"primary_packets\": {}, \"shadow_packets\": {}, \
          \"packet_checksums\": {{\"primary_hits\": {}, \"primary_id_sum\": {}, \"occluded\": {}}}, \
@@ -205,6 +206,7 @@ fn json(name: &str, r: &BenchReport) -> String {
         r.mesh_bytes,
         json_str(&r.traversal.name()),
         r.wide_nodes,
+        r.wide_children,
         r.wide_bytes,
         stats,
         r.threads,

@@ -450,6 +450,8 @@ pub struct BenchReport {
     /// Bytes and nodes of its wide tree (0 for the binary one).
     pub wide_bytes: usize,
     pub wide_nodes: usize,
+    /// Children in use over all its nodes (divided by `wide_nodes`: the node fill).
+    pub wide_children: usize,
     /// Primary and shadow rays traced as packets of 4x4 pixels ([`cast_packets`]).
     pub primary_packets: KindTiming,
     pub shadow_packets: KindTiming,
@@ -581,6 +583,7 @@ pub fn run(
         traversal: mesh.traversal(),
         wide_bytes: mesh.wide_memory(),
         wide_nodes: mesh.wide_nodes(),
+        wide_children: mesh.wide_children(),
         stats: options.stats.then(|| traversal_stats(&mesh, &setup, &hits)),
     })
 }

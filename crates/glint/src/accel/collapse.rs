@@ -22,6 +22,8 @@ use super::wide::{
     PACKET, TriPacket, WideBvh, WideNode,
 };
 use crate::math::{Aabb, Vec3};
+use std::sync::atomic::AtomicU64;
+use std::sync::atomic::Ordering::Relaxed;
 
 /// The SAH cost of visiting a wide node (one `N`-lane box test), relative to testing one
 /// packet of triangles.
@@ -38,6 +40,15 @@ const MAX_PLAN_DEPTH: usize = 3 * MAX_WIDE_DEPTH;
 /// Set in [`Choice::roots`]`[0]` when the subtree is best one wide leaf.
 const AS_LEAF: u8 = 0x80;
 
+/// Meshes with at least this many slots plan and emit their top subtrees as parallel
+/// tasks (when there is more than one thread); smaller ones are not worth a task.
+const PARALLEL_SLOTS: usize = 8192;
+
+/// Binary levels whose two children the plan computes as parallel tasks (up to 32
+/// tasks), and wide levels whose inner children are emitted as parallel tasks.
+const PARALLEL_PLAN_DEPTH: usize = 5;
+const PARALLEL_EMIT_DEPTH: usize = 2;
+
 /// What the plan chose for one binary node.
 #[derive(Clone, Copy, Debug)]
 struct Choice<const N: usize> {
@@ -53,10 +64,6 @@ struct Choice<const N: usize> {
     count: u32,
 }
 
-impl<const N: usize> Choice<N> {
-    const NONE: Choice<N> = Choice { roots: [0; N], first: 0, count: u32::MAX };
-}
-
 /// Half the surface area: the SAH compares areas only.
 fn half_area(b: &Aabb) -> f32 {
     let e = (b.max - b.min).max(Vec3::ZERO);
@@ -68,33 +75,55 @@ fn leaf_cost(count: u32, area: f32) -> f32 {
     area * count.div_ceil(PACKET as u32) as f32 * PACKET_COST
 }
 
-/// The plan of a collapse: a [`Choice`] per binary node.
+/// The plan of a collapse: a [`Choice`] per binary node, kept in atomics so that
+/// subtrees can be planned on several threads (each node is written once, by the task
+/// that plans it, and read after the task has joined; relaxed loads and stores are
+/// plain moves).
 struct Plan<'a, const N: usize> {
     bvh: &'a Bvh,
-    choice: Vec<Choice<N>>,
+    /// `roots`, a byte per `j` (`N <= 8`).
+    roots: Vec<AtomicU64>,
+    /// `first << 32 | count`.
+    span: Vec<AtomicU64>,
+    parallel: bool,
 }
 
 impl<const N: usize> Plan<'_, N> {
+    fn choice(&self, n: u32) -> Choice<N> {
+        let (r, s) = (self.roots[n as usize].load(Relaxed), self.span[n as usize].load(Relaxed));
+        let roots = std::array::from_fn(|j| (r >> (8 * j)) as u8);
+        Choice { roots, first: (s >> 32) as u32, count: s as u32 }
+    }
+
+    fn set(&self, n: u32, c: &Choice<N>) {
+        let r = c.roots.iter().enumerate().fold(0u64, |r, (j, &b)| r | u64::from(b) << (8 * j));
+        self.roots[n as usize].store(r, Relaxed);
+        self.span[n as usize].store(u64::from(c.first) << 32 | u64::from(c.count), Relaxed);
+    }
+
     /// Plans the subtree of binary node `n` at binary depth `depth`; returns its costs
-    /// for `1..=N` wide children. `None` for a tree too deep or with indices out of
-    /// range.
-    fn node(&mut self, n: u32, depth: usize) -> Option<[f32; N]> {
+    /// for `1..=N` wide children, and its [`Choice`]. `None` for a tree too deep or with
+    /// indices out of range.
+    fn node(&self, n: u32, depth: usize) -> Option<([f32; N], Choice<N>)> {
         let node = *self.bvh.nodes.get(n as usize)?;
         let area = half_area(&node.bounds());
         if node.count() > 0 {
             // A binary leaf stays one wide leaf (split by `WideBvh::leaf` if too big).
             let c = leaf_cost(node.count(), area);
-            *self.choice.get_mut(n as usize)? =
-                Choice { roots: [AS_LEAF; N], first: node.first(), count: node.count() };
-            return Some([c; N]);
+            let ch = Choice { roots: [AS_LEAF; N], first: node.first(), count: node.count() };
+            self.set(n, &ch);
+            return Some(([c; N], ch));
         }
         if depth >= MAX_PLAN_DEPTH {
             return None;
         }
         let (l, r) = (node.first(), node.first().checked_add(1)?);
-        let lc = self.node(l, depth + 1)?;
-        let rc = self.node(r, depth + 1)?;
-        let (lch, rch) = (self.choice[l as usize], self.choice[r as usize]);
+        let ((lc, lch), (rc, rch)) = if self.parallel && depth < PARALLEL_PLAN_DEPTH {
+            let (a, b) = rayon::join(|| self.node(l, depth + 1), || self.node(r, depth + 1));
+            (a?, b?)
+        } else {
+            (self.node(l, depth + 1)?, self.node(r, depth + 1)?)
+        };
         let count = match (lch.count, rch.count) {
             (a, b)
                 if a != u32::MAX
@@ -136,8 +165,9 @@ impl<const N: usize> Plan<'_, N> {
                 (cost[j - 2], 0)
             };
         }
-        self.choice[n as usize] = Choice { roots, first: lch.first, count };
-        Some(cost)
+        let ch = Choice { roots, first: lch.first, count };
+        self.set(n, &ch);
+        Some((cost, ch))
     }
 
     /// The binary nodes that stand for the subtree of `n` as `j` wide children, appended
@@ -149,7 +179,7 @@ impl<const N: usize> Plan<'_, N> {
             *len += 1;
             return;
         }
-        match self.choice[n as usize].roots[j - 1] as usize {
+        match self.choice(n).roots[j - 1] as usize {
             0 => self.roots(n, j - 1, out, len),
             k => {
                 self.roots(node.first(), k, out, len);
@@ -164,16 +194,25 @@ impl<const N: usize> WideBvh<N> {
     /// nodes, SAH-optimally (see the module). `None` when the result would not fit the
     /// traversal's limits (deeper than 64 levels, or over 2^28 packets), or `bvh` is not
     /// a tree the builds make (indices out of range).
+    ///
+    /// Big trees are planned and emitted on several threads; the layout is the same on
+    /// any number (a subtree emitted on its own is appended where the sequential walk,
+    /// depth first in lane order, would have written it).
     pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
         assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
         let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
         if bvh.nodes.is_empty() {
             return Some(out);
         }
-        let mut plan = Plan { bvh, choice: vec![Choice::<N>::NONE; bvh.nodes.len()] };
-        let cost = plan.node(0, 0)?;
+        let atomics = || (0..bvh.nodes.len()).map(|_| AtomicU64::new(0)).collect();
+        let plan = Plan {
+            bvh,
+            roots: atomics(),
+            span: atomics(),
+            parallel: tris.len() >= PARALLEL_SLOTS && rayon::current_num_threads() > 1,
+        };
+        let (cost, whole) = plan.node(0, 0)?;
         let root = &bvh.nodes[0];
-        let whole = plan.choice[0];
         // The root is a wide node either way: one lane for the whole tree as a leaf, when
         // that costs no more than the best `N` children (`cost[N - 1]`, which is then a
         // distribution: the costs fall with the count of children, and the leaf is the
@@ -185,8 +224,20 @@ impl<const N: usize> WideBvh<N> {
             out.nodes[0].set(0, &root.bounds(), code);
             return Some(out);
         }
+        // Room for about what the bunny and Sponza need (a wide node per 24 triangles, a
+        // packet per 3.9), so that the vectors rarely grow by copying; the spare room is
+        // handed back at the end.
+        out.reserve(tris.len());
         out.node(&plan, 0, tris, 1)?;
+        out.nodes.shrink_to_fit();
+        out.packets.shrink_to_fit();
         Some(out)
+    }
+
+    /// Reserves room for the nodes and packets of about `slots` triangles.
+    fn reserve(&mut self, slots: usize) {
+        self.nodes.reserve(slots / 16 + 1);
+        self.packets.reserve(slots / PACKET + slots / 16 + 1);
     }
 
     /// Adds the wide node of binary node `n` (planned as one) at wide depth `depth`, and
@@ -198,15 +249,38 @@ impl<const N: usize> WideBvh<N> {
         }
         self.nodes.push(WideNode::EMPTY);
         let node = &plan.bvh.nodes[n as usize];
-        let k = (plan.choice[n as usize].roots[0] & !AS_LEAF) as usize;
+        let k = (plan.choice(n).roots[0] & !AS_LEAF) as usize;
         let (mut kids, mut len) = ([0u32; N], 0);
         plan.roots(node.first(), k, &mut kids, &mut len);
         plan.roots(node.first() + 1, N - k, &mut kids, &mut len);
-        for (lane, &c) in kids[..len].iter().enumerate() {
+        let kids = &kids[..len];
+        // The inner children's subtrees, each emitted on its own, at the top levels of a
+        // big tree.
+        let mut subtrees: Vec<Option<WideBvh<N>>> = Vec::new();
+        if plan.parallel && depth <= PARALLEL_EMIT_DEPTH {
+            use rayon::prelude::*;
+            subtrees = kids
+                .par_iter()
+                .map(|&c| {
+                    let ch = plan.choice(c);
+                    if ch.roots[0] & AS_LEAF != 0 {
+                        return Ok(None);
+                    }
+                    let mut w = WideBvh { nodes: Vec::new(), packets: Vec::new() };
+                    // (`count` is `u32::MAX` for slots that are not consecutive.)
+                    w.reserve((ch.count as usize).min(tris.len()));
+                    w.node(plan, c, tris, depth + 1).map(|_| Some(w)).ok_or(())
+                })
+                .collect::<Result<Vec<_>, ()>>()
+                .ok()?;
+        }
+        for (lane, &c) in kids.iter().enumerate() {
             let b = plan.bvh.nodes[c as usize].bounds();
-            let ch = &plan.choice[c as usize];
+            let ch = plan.choice(c);
             let code = if ch.roots[0] & AS_LEAF != 0 {
                 self.leaf(&b, ch.first as usize, ch.count as usize, tris, depth)?
+            } else if let Some(sub) = subtrees.get_mut(lane) {
+                self.append(sub.take()?)?
             } else {
                 self.node(plan, c, tris, depth + 1)?
             };
@@ -214,6 +288,31 @@ impl<const N: usize> WideBvh<N> {
         }
         Some(index as u32)
     }
+
+    /// Appends a subtree emitted on its own (its root at its node 0), its child codes
+    /// shifted to where its nodes and packets land; returns the code of its root.
+    fn append(&mut self, sub: WideBvh<N>) -> Option<u32> {
+        let (node_offset, packet_offset) = (self.nodes.len(), self.packets.len());
+        if node_offset + sub.nodes.len() > MAX_NODES
+            || packet_offset + sub.packets.len() > MAX_PACKETS
+        {
+            return None;
+        }
+        self.nodes.extend(sub.nodes.into_iter().map(|mut n| {
+            for c in &mut n.child {
+                // Inner nodes and leaves alike: an offset added to the index or to the
+                // first packet (in the low bits, which the checks above keep from
+                // overflowing into the packet count); empty lanes stay empty.
+                if *c != EMPTY {
+                    *c += if *c & LEAF != 0 { packet_offset } else { node_offset } as u32;
+                }
+            }
+            n
+        }));
+        self.packets.extend_from_slice(&sub.packets);
+        Some(node_offset as u32)
+    }
+
     /// Children in use over all nodes (leaves and inner nodes): divided by the node count,
     /// how well the nodes fill their `N` lanes.
     pub fn children(&self) -> usize {
@@ -457,6 +556,34 @@ mod tests {
         }
         // Trees with inner nodes to plan, not only single leaves.
         assert!(shapes > 40, "{shapes} inner nodes in all");
+    }
+
+    /// A tree big enough to be collapsed by parallel tasks comes out the same on one
+    /// thread and on several, node for node and packet for packet, and holds every
+    /// triangle.
+    #[test]
+    fn collapse_is_the_same_on_any_number_of_threads() {
+        let mut rng = Rng(0x7ee5);
+        let tris = soup(&mut rng, 3 * PARALLEL_SLOTS, 30.0, 0.5);
+        let mesh = Mesh::from_triangles(&tris);
+        let slot_tris: Vec<[Vec3; 3]> =
+            (0..mesh.len() as u32).map(|s| *mesh.triangle(s).unwrap()).collect();
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                (
+                    WideBvh::<4>::collapse(mesh.bvh(), &slot_tris).unwrap(),
+                    WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap(),
+                )
+            })
+        };
+        let (one, four) = (on(1), on(4));
+        assert!(one == four, "BVH4 or BVH8 differs between 1 and 4 threads");
+        let slots =
+            |w: &[TriPacket]| w.iter().flat_map(|p| p.slot).filter(|&s| s != u32::MAX).count();
+        assert_eq!(slots(&four.0.packets), tris.len());
+        assert_eq!(slots(&four.1.packets), tris.len());
+        assert!(four.1.nodes.len() > 100);
     }
 
     /// A leaf larger than a leaf code holds (the binary build makes one out of many

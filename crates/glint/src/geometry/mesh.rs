@@ -233,7 +233,15 @@ impl Mesh {
         let reorder = |idx: Option<Vec<[u32; 3]>>| -> Vec<[u32; 3]> {
             idx.map_or_else(Vec::new, |idx| bvh.order.iter().map(|&i| idx[i as usize]).collect())
         };
-        let slot_tris: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
+        // The triangles in slot order, gathered on every thread for a big mesh (the
+        // same vector either way).
+        let slot_tris: Vec<[Vec3; 3]> =
+            if bvh.order.len() >= 8192 && rayon::current_num_threads() > 1 {
+                use rayon::prelude::*;
+                bvh.order.par_iter().map(|&i| tris[i as usize]).collect()
+            } else {
+                bvh.order.iter().map(|&i| tris[i as usize]).collect()
+            };
         // Over the distinct triangles in the tree: those with finite vertices.
         let (mut triangles, mut area) = (0, 0.0);
         for t in tris.iter().filter(|t| t.iter().all(|v| v.is_finite())) {
@@ -313,6 +321,16 @@ impl Mesh {
             Wide::None => 0,
             Wide::W4(w) => w.nodes.len(),
             Wide::W8(w) => w.nodes.len(),
+        }
+    }
+
+    /// Children in use over all wide nodes (0 for the binary tree): divided by
+    /// [`Mesh::wide_nodes`], how well the nodes fill their 4 or 8 lanes.
+    pub fn wide_children(&self) -> usize {
+        match &self.wide {
+            Wide::None => 0,
+            Wide::W4(w) => w.children(),
+            Wide::W8(w) => w.children(),
         }
     }
 

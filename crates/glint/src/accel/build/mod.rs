@@ -139,14 +139,29 @@ impl Bvh {
             BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET, Costs::PACKETS),
             _ => {
                 // One pass from vertices to items, without a vector of boxes between.
-                let items = tris.iter().enumerate().filter_map(|(i, t)| {
+                let prim = |i: usize, t: &[Vec3; 3]| {
                     let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
                     t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
-                });
-                // Sized up front: a filtered iterator promises no length, and the vector
-                // would grow by copying (a tenth of a build's instructions).
+                };
                 let mut all = Vec::with_capacity(tris.len());
-                all.extend(items);
+                if parallel(tris.len()) {
+                    // Straight into the vector on every thread, a NaN box marking the
+                    // triangles left out, which are then dropped: the same items, in the
+                    // same order, as the sequential pass.
+                    use rayon::prelude::*;
+                    let left_out = Prim { lo: Vec4::NAN, hi: Vec4::NAN };
+                    tris.par_iter()
+                        .enumerate()
+                        .map(|(i, t)| prim(i, t).unwrap_or(left_out))
+                        .collect_into_vec(&mut all);
+                    if all.par_iter().any(|p| p.lo.x.is_nan()) {
+                        all.retain(|p| !p.lo.x.is_nan());
+                    }
+                } else {
+                    // Sized up front: a filtered iterator promises no length, and the
+                    // vector would grow by copying (a tenth of a build's instructions).
+                    all.extend(tris.iter().enumerate().filter_map(|(i, t)| prim(i, t)));
+                }
                 sah_build(all, quality, Costs::PACKETS)
             }
         }
