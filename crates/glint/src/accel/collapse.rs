@@ -40,14 +40,14 @@ const MAX_PLAN_DEPTH: usize = 3 * MAX_WIDE_DEPTH;
 /// Set in [`Choice::roots`]`[0]` when the subtree is best one wide leaf.
 const AS_LEAF: u8 = 0x80;
 
-/// Meshes with at least this many slots plan and emit their top subtrees as parallel
-/// tasks (when there is more than one thread); smaller ones are not worth a task.
+/// Meshes with at least this many slots plan their top subtrees and pack their
+/// triangles as parallel tasks (when there is more than one thread); smaller ones are not
+/// worth a task.
 const PARALLEL_SLOTS: usize = 8192;
 
 /// Binary levels whose two children the plan computes as parallel tasks (up to 32
-/// tasks), and wide levels whose inner children are emitted as parallel tasks.
+/// tasks).
 const PARALLEL_PLAN_DEPTH: usize = 5;
-const PARALLEL_EMIT_DEPTH: usize = 2;
 
 /// What the plan chose for one binary node.
 #[derive(Clone, Copy, Debug)]
@@ -195,14 +195,14 @@ impl<const N: usize> WideBvh<N> {
     /// traversal's limits (deeper than 64 levels, or over 2^28 packets), or `bvh` is not
     /// a tree the builds make (indices out of range).
     ///
-    /// Big trees are planned and emitted on several threads; the layout is the same on
-    /// any number (a subtree emitted on its own is appended where the sequential walk,
-    /// depth first in lane order, would have written it).
+    /// Big trees are planned, and their triangles packed, on several threads; the nodes
+    /// are laid out on one (a walk depth first in lane order, little work once planned),
+    /// and the packets go straight into the vector: the result is the same on any number
+    /// of threads.
     pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
         assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
-        let mut out = WideBvh { nodes: Vec::new(), packets: Vec::new() };
         if bvh.nodes.is_empty() {
-            return Some(out);
+            return Some(WideBvh { nodes: Vec::new(), packets: Vec::new() });
         }
         let atomics = || (0..bvh.nodes.len()).map(|_| AtomicU64::new(0)).collect();
         let plan = Plan {
@@ -213,36 +213,72 @@ impl<const N: usize> WideBvh<N> {
         };
         let (cost, whole) = plan.node(0, 0)?;
         let root = &bvh.nodes[0];
+        // Room for about what the bunny and Sponza need (a wide node per 24 triangles, a
+        // packet per 3.9), so that the vectors rarely grow by copying.
+        let mut layout = Layout::<N> {
+            nodes: Vec::with_capacity(tris.len() / 16 + 1),
+            packets: Vec::with_capacity(tris.len() / PACKET + tris.len() / 16 + 1),
+            slots: tris.len(),
+        };
         // The root is a wide node either way: one lane for the whole tree as a leaf, when
         // that costs no more than the best `N` children (`cost[N - 1]`, which is then a
         // distribution: the costs fall with the count of children, and the leaf is the
         // only one-child choice not dearer than the node of `N`).
         if whole.roots[0] & AS_LEAF != 0 && cost[0] <= cost[N - 1] {
-            out.nodes.push(WideNode::EMPTY);
+            layout.nodes.push(WideNode::EMPTY);
             let code =
-                out.leaf(&root.bounds(), whole.first as usize, whole.count as usize, tris, 1)?;
-            out.nodes[0].set(0, &root.bounds(), code);
-            return Some(out);
+                layout.leaf(&root.bounds(), whole.first as usize, whole.count as usize, 1)?;
+            layout.nodes[0].set(0, &root.bounds(), code);
+        } else {
+            layout.node(&plan, 0, 1)?;
         }
-        // Room for about what the bunny and Sponza need (a wide node per 24 triangles, a
-        // packet per 3.9), so that the vectors rarely grow by copying; the spare room is
-        // handed back at the end.
-        out.reserve(tris.len());
-        out.node(&plan, 0, tris, 1)?;
-        out.nodes.shrink_to_fit();
-        out.packets.shrink_to_fit();
-        Some(out)
+        let pack = |&(first, count): &(u32, u32)| pack(tris, first as usize, count as usize);
+        let mut packets = Vec::new();
+        if plan.parallel {
+            use rayon::prelude::*;
+            layout.packets.par_iter().map(pack).collect_into_vec(&mut packets);
+        } else {
+            packets.extend(layout.packets.iter().map(pack));
+        }
+        layout.nodes.shrink_to_fit();
+        Some(WideBvh { nodes: layout.nodes, packets })
     }
 
-    /// Reserves room for the nodes and packets of about `slots` triangles.
-    fn reserve(&mut self, slots: usize) {
-        self.nodes.reserve(slots / 16 + 1);
-        self.packets.reserve(slots / PACKET + slots / 16 + 1);
+    /// Children in use over all nodes (leaves and inner nodes): divided by the node count,
+    /// how well the nodes fill their `N` lanes.
+    pub fn children(&self) -> usize {
+        self.nodes.iter().map(|n| n.child.iter().filter(|&&c| c != EMPTY).count()).sum()
     }
+}
 
+/// The packet of the `count <= PACKET` triangles at slots `first..` (checked to lie in
+/// `tris` when laid out), padded with NaN vertices.
+fn pack(tris: &[[Vec3; 3]], first: usize, count: usize) -> TriPacket {
+    let mut packet = TriPacket { v: [[f32::NAN; PACKET]; 9], slot: [u32::MAX; PACKET] };
+    for (lane, t) in tris[first..first + count].iter().enumerate() {
+        for (vertex, v) in t.iter().enumerate() {
+            for axis in 0..3 {
+                packet.v[3 * vertex + axis][lane] = v[axis];
+            }
+        }
+        packet.slot[lane] = (first + lane) as u32;
+    }
+    packet
+}
+
+/// A wide tree being laid out: its nodes, and for each packet the slots it will hold
+/// (`first`, `count <= PACKET`), packed once the layout is done.
+struct Layout<const N: usize> {
+    nodes: Vec<WideNode<N>>,
+    packets: Vec<(u32, u32)>,
+    /// Slots of the mesh: no packet reaches beyond.
+    slots: usize,
+}
+
+impl<const N: usize> Layout<N> {
     /// Adds the wide node of binary node `n` (planned as one) at wide depth `depth`, and
     /// below it its subtree, depth first in lane order; returns its index.
-    fn node(&mut self, plan: &Plan<N>, n: u32, tris: &[[Vec3; 3]], depth: usize) -> Option<u32> {
+    fn node(&mut self, plan: &Plan<N>, n: u32, depth: usize) -> Option<u32> {
         let index = self.nodes.len();
         if depth > MAX_WIDE_DEPTH || index >= MAX_NODES {
             return None;
@@ -253,106 +289,33 @@ impl<const N: usize> WideBvh<N> {
         let (mut kids, mut len) = ([0u32; N], 0);
         plan.roots(node.first(), k, &mut kids, &mut len);
         plan.roots(node.first() + 1, N - k, &mut kids, &mut len);
-        let kids = &kids[..len];
-        // The inner children's subtrees, each emitted on its own, at the top levels of a
-        // big tree.
-        let mut subtrees: Vec<Option<WideBvh<N>>> = Vec::new();
-        if plan.parallel && depth <= PARALLEL_EMIT_DEPTH {
-            use rayon::prelude::*;
-            subtrees = kids
-                .par_iter()
-                .map(|&c| {
-                    let ch = plan.choice(c);
-                    if ch.roots[0] & AS_LEAF != 0 {
-                        return Ok(None);
-                    }
-                    let mut w = WideBvh { nodes: Vec::new(), packets: Vec::new() };
-                    // (`count` is `u32::MAX` for slots that are not consecutive.)
-                    w.reserve((ch.count as usize).min(tris.len()));
-                    w.node(plan, c, tris, depth + 1).map(|_| Some(w)).ok_or(())
-                })
-                .collect::<Result<Vec<_>, ()>>()
-                .ok()?;
-        }
-        for (lane, &c) in kids.iter().enumerate() {
+        for (lane, &c) in kids[..len].iter().enumerate() {
             let b = plan.bvh.nodes[c as usize].bounds();
             let ch = plan.choice(c);
             let code = if ch.roots[0] & AS_LEAF != 0 {
-                self.leaf(&b, ch.first as usize, ch.count as usize, tris, depth)?
-            } else if let Some(sub) = subtrees.get_mut(lane) {
-                self.append(sub.take()?)?
+                self.leaf(&b, ch.first as usize, ch.count as usize, depth)?
             } else {
-                self.node(plan, c, tris, depth + 1)?
+                self.node(plan, c, depth + 1)?
             };
             self.nodes[index].set(lane, &b, code);
         }
         Some(index as u32)
     }
 
-    /// Appends a subtree emitted on its own (its root at its node 0), its child codes
-    /// shifted to where its nodes and packets land; returns the code of its root.
-    fn append(&mut self, sub: WideBvh<N>) -> Option<u32> {
-        let (node_offset, packet_offset) = (self.nodes.len(), self.packets.len());
-        if node_offset + sub.nodes.len() > MAX_NODES
-            || packet_offset + sub.packets.len() > MAX_PACKETS
-        {
-            return None;
-        }
-        self.nodes.extend(sub.nodes.into_iter().map(|mut n| {
-            for c in &mut n.child {
-                // Inner nodes and leaves alike: an offset added to the index or to the
-                // first packet (in the low bits, which the checks above keep from
-                // overflowing into the packet count); empty lanes stay empty.
-                if *c != EMPTY {
-                    *c += if *c & LEAF != 0 { packet_offset } else { node_offset } as u32;
-                }
-            }
-            n
-        }));
-        self.packets.extend_from_slice(&sub.packets);
-        Some(node_offset as u32)
-    }
-
-    /// Children in use over all nodes (leaves and inner nodes): divided by the node count,
-    /// how well the nodes fill their `N` lanes.
-    pub fn children(&self) -> usize {
-        self.nodes.iter().map(|n| n.child.iter().filter(|&&c| c != EMPTY).count()).sum()
-    }
-
     /// The child code of a leaf of slots `first..first + count`: its packets, or, when
     /// it has more than a leaf code holds, a node of leaves with the same bounds.
-    fn leaf(
-        &mut self,
-        bounds: &Aabb,
-        first: usize,
-        count: usize,
-        tris: &[[Vec3; 3]],
-        depth: usize,
-    ) -> Option<u32> {
+    fn leaf(&mut self, bounds: &Aabb, first: usize, count: usize, depth: usize) -> Option<u32> {
         let per_leaf = MAX_LEAF_PACKETS * PACKET;
         if count <= per_leaf {
             let start = self.packets.len();
             let packets = count.div_ceil(PACKET);
-            if start + packets > MAX_PACKETS {
+            if start + packets > MAX_PACKETS || first.checked_add(count)? > self.slots {
                 return None;
             }
-            for p in 0..packets {
-                let mut packet = TriPacket { v: [[f32::NAN; PACKET]; 9], slot: [u32::MAX; PACKET] };
-                for lane in 0..PACKET {
-                    let slot = first + p * PACKET + lane;
-                    if slot >= first + count {
-                        break;
-                    }
-                    let t = tris.get(slot)?;
-                    for (vertex, v) in t.iter().enumerate() {
-                        for axis in 0..3 {
-                            packet.v[3 * vertex + axis][lane] = v[axis];
-                        }
-                    }
-                    packet.slot[lane] = slot as u32;
-                }
-                self.packets.push(packet);
-            }
+            self.packets.extend((0..packets).map(|p| {
+                let lo = first + p * PACKET;
+                (lo as u32, PACKET.min(first + count - lo) as u32)
+            }));
             return Some(LEAF | ((packets as u32) << LEAF_PACKETS_SHIFT) | start as u32);
         }
         if depth + 1 > MAX_WIDE_DEPTH || self.nodes.len() >= MAX_NODES {
@@ -367,7 +330,7 @@ impl<const N: usize> WideBvh<N> {
                 break;
             }
             let n = chunk.min(count - lo);
-            let code = self.leaf(bounds, first + lo, n, tris, depth + 1)?;
+            let code = self.leaf(bounds, first + lo, n, depth + 1)?;
             self.nodes[index].set(lane, bounds, code);
         }
         Some(index as u32)
