@@ -75,22 +75,21 @@ fn node<const N: usize>(
     let right_first = first + left_count as u32;
     let pair = out.len() as u32;
     if parallel(count) {
-        // Each side into a vector of its own, appended left then right: the same layout
-        // whichever thread built which side.
-        let ((l, lnodes), (r, rnodes)) = rayon::join(
-            || {
-                let mut v = Vec::with_capacity(node_capacity(l_items.len()));
-                (node::<N>(l_items, first, lb, lcb, depth + 1, costs, &mut v), v)
-            },
+        // The left side goes on into `out`, where the sequential build would write it;
+        // the right side into a vector of its own, appended after the left one: the same
+        // layout whichever thread built which side, and only the right side copied (with
+        // a vector per side, every level of tasks copied the whole tree below it, and
+        // faulted in fresh pages for it).
+        out.extend([Node::default(); 2]);
+        let (l, (r, rnodes)) = rayon::join(
+            || node::<N>(l_items, first, lb, lcb, depth + 1, costs, out),
             || {
                 let mut v = Vec::with_capacity(node_capacity(r_items.len()));
                 (node::<N>(r_items, right_first, rb, rcb, depth + 1, costs, &mut v), v)
             },
         );
-        out.extend([Node::default(); 2]);
-        let lo = append_relocated(out, &lnodes, 0);
         let ro = append_relocated(out, &rnodes, 0);
-        out[pair as usize] = relocate(&l, lo, 0);
+        out[pair as usize] = l;
         out[pair as usize + 1] = relocate(&r, ro, 0);
     } else {
         out.extend([Node::default(); 2]);
