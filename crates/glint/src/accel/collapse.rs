@@ -135,13 +135,14 @@ impl<const N: usize> Plan<'_, N> {
             _ => u32::MAX,
         };
         // dist[j - 1]: the best `j` children split between the two sides, `j >= 2`.
+        // (`split` starts at 1, so that it is never 0, even where every cost is infinite.)
         let mut dist = [f32::INFINITY; N];
-        let mut split = [0u8; N];
+        let mut split = [1u8; N];
         for j in 2..=N {
-            for k in 1..j {
+            dist[j - 1] = lc[0] + rc[j - 2];
+            for k in 2..j {
                 let c = lc[k - 1] + rc[j - k - 1];
-                // (`split` is never left 0, even where every cost is infinite.)
-                if c < dist[j - 1] || split[j - 1] == 0 {
+                if c < dist[j - 1] {
                     dist[j - 1] = c;
                     split[j - 1] = k as u8;
                 }
