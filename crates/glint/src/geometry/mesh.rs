@@ -30,6 +30,10 @@ pub const NO_PART: u32 = u32::MAX;
 /// triangle tests but build several times slower.
 pub const MESH_QUALITY: BuildQuality = BuildQuality::Sah;
 
+/// Slots from which a mesh gathers its triangles into slot order on every thread; fewer
+/// are not worth the tasks.
+const PARALLEL_GATHER: usize = 8192;
+
 /// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
 /// translate (the scene format's order).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,7 +240,7 @@ impl Mesh {
         // The triangles in slot order, gathered on every thread for a big mesh (the
         // same vector either way).
         let slot_tris: Vec<[Vec3; 3]> =
-            if bvh.order.len() >= 8192 && rayon::current_num_threads() > 1 {
+            if bvh.order.len() >= PARALLEL_GATHER && rayon::current_num_threads() > 1 {
                 use rayon::prelude::*;
                 bvh.order.par_iter().map(|&i| tris[i as usize]).collect()
             } else {

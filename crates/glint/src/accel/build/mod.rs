@@ -30,8 +30,8 @@ const TRAVERSAL_COST: f32 = 1.0;
 /// item costs what a leaf of `block` does. Triangles are tested a [`PACKET`] at a time by
 /// the wide traversal, and pricing them one by one (as a scalar traversal would) gave
 /// leaves of two triangles on average, half-empty packets and three times the nodes
-/// (`glint bench` on the bunny: 12,594 wide nodes and 8.8 MiB, against 4,353 and 3.9 MiB
-/// priced by packet, and 5-10% more rays per second).
+/// (`glint bench` on the bunny, with the greedy collapse of the time: 12,594 wide nodes and
+/// 8.8 MiB, against 4,353 and 3.9 MiB priced by packet, and 5-10% more rays per second).
 ///
 /// [`PACKET`]: crate::accel::PACKET
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
