@@ -401,9 +401,9 @@ mod tests {
         let w8 = WideBvh::<8>::collapse(mesh.bvh(), &slot_tris).unwrap();
         check(&w4, &slot_tris);
         check(&w8, &slot_tris);
-        // The plan fills the lanes and makes leaves of small subtrees: this soup has 744
-        // binary inner nodes, 304 BVH4 nodes of 3.4 children on average and 159 BVH8 nodes
-        // of 5.7 (the greedy collapse made 346 and 270, the BVH8 ones of 3.7 children).
+        // The plan fills the lanes and makes leaves of small subtrees: with packets of 8
+        // this soup has 459 binary inner nodes, 169 BVH4 nodes of 3.6 children on average
+        // and 82 BVH8 nodes of 6.5 (the greedy collapse made 240 and 93).
         // These are measured, not guaranteed: what the plan guarantees is the least SAH
         // cost, checked by `collapse_is_sah_optimal`.
         let binary_inner = mesh.bvh().nodes.iter().filter(|n| n.count() == 0).count();
