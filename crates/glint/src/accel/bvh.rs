@@ -92,8 +92,14 @@ impl Node {
         // the exit distance alone.
         let t0 = (lo - o) * inv_d;
         let t1 = (hi - o) * inv_d;
-        let near = t0.min(t1).max_element().max(0.0);
-        let far = t0.max(t1).min_element() * ROUND_UP;
+        // A ray lying in a face's plane, parallel to it, gives 0 * inf = NaN on that
+        // axis; the closed box holds the ray there, so that axis bounds nothing. Left to
+        // `min`/`max`, the NaN turned the entry into +inf and the box was missed.
+        let nan = t0.is_nan_mask() | t1.is_nan_mask();
+        let enter = Vec4::select(nan, Vec4::NEG_INFINITY, t0.min(t1));
+        let leave = Vec4::select(nan, Vec4::INFINITY, t0.max(t1));
+        let near = enter.max_element().max(0.0);
+        let far = leave.min_element() * ROUND_UP;
         if near <= far && near < t_max { near } else { f32::INFINITY }
     }
 }

@@ -477,12 +477,14 @@ mod x86 {
                     _mm_set1_ps(p.inv_d[axis]),
                 )
             };
+            // The last far plane wrapped, as in `super::boxes`: a NaN never reaches `tf`.
             let tn = _mm_max_ps(
                 _mm_max_ps(t(0, false), t(1, false)),
                 _mm_max_ps(t(2, false), _mm_setzero_ps()),
             );
+            let inf = _mm_set1_ps(f32::INFINITY);
             let tf = _mm_mul_ps(
-                _mm_min_ps(_mm_min_ps(t(0, true), t(1, true)), t(2, true)),
+                _mm_min_ps(_mm_min_ps(t(0, true), t(1, true)), _mm_min_ps(t(2, true), inf)),
                 _mm_set1_ps(ROUND_UP),
             );
             _mm_storeu_ps(near.as_mut_ptr().add(at), tn);
@@ -804,12 +806,17 @@ mod x86 {
                         _mm256_set1_ps(p.inv_d[axis]),
                     )
                 };
+                // The last far plane wrapped, as in `super::boxes`: a NaN never reaches `tf`.
                 let tn = _mm256_max_ps(
                     _mm256_max_ps(t(0, false), t(1, false)),
                     _mm256_max_ps(t(2, false), _mm256_setzero_ps()),
                 );
+                let inf = _mm256_set1_ps(f32::INFINITY);
                 let tf = _mm256_mul_ps(
-                    _mm256_min_ps(_mm256_min_ps(t(0, true), t(1, true)), t(2, true)),
+                    _mm256_min_ps(
+                        _mm256_min_ps(t(0, true), t(1, true)),
+                        _mm256_min_ps(t(2, true), inf),
+                    ),
                     _mm256_set1_ps(ROUND_UP),
                 );
                 _mm256_storeu_ps(near.as_mut_ptr(), tn);
@@ -927,8 +934,16 @@ fn boxes<const N: usize>(node: &WideNode<N>, p: &Prep, t_max: f32, near: &mut [f
         let tfx = (fx[i] - p.o[0]) * p.inv_d[0];
         let tfy = (fy[i] - p.o[1]) * p.inv_d[1];
         let tfz = (fz[i] - p.o[2]) * p.inv_d[2];
+        // A ray lying in a face's plane, parallel to it, gives 0 * inf = NaN there; the
+        // closed box holds it on that axis, so that distance must bound nothing. `max`
+        // and `min` return their second operand when either is NaN: a NaN first operand
+        // drops out, and a NaN second operand drops the pair it is in, which only widens
+        // the interval (more boxes entered, never one missed), except in the last
+        // operation of `tf`, where it made the whole box missed. So the last far plane is
+        // wrapped in a `min` with infinity, which keeps the pairs' depth of two steps (a
+        // chain of three, NaN-safe in every lane, cost 5-11% of the camera rays' speed).
         let tn = max(max(tnx, tny), max(tnz, 0.0));
-        let tf = min(min(tfx, tfy), tfz) * ROUND_UP;
+        let tf = min(min(tfx, tfy), min(tfz, f32::INFINITY)) * ROUND_UP;
         near[i] = tn;
         mask |= u32::from(tn <= tf && tn < t_max) << i;
     }
@@ -1240,8 +1255,9 @@ impl PacketRays {
         let mut ok = [0u32; MAX_PACKET_RAYS];
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
+            // The last far plane wrapped, as in `boxes`.
             let tn = max(max(s(n0, 0), s(n1, 1)), max(s(n2, 2), 0.0));
-            let tf = min(min(s(f0, 0), s(f1, 1)), s(f2, 2)) * ROUND_UP;
+            let tf = min(min(s(f0, 0), s(f1, 1)), min(s(f2, 2), f32::INFINITY)) * ROUND_UP;
             near[k] = tn;
             ok[k] = u32::from(tn <= tf && tn < t[k]);
         }

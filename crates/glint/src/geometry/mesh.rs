@@ -874,6 +874,42 @@ mod tests {
         assert_eq!(misses, 0);
     }
 
+    /// Rays lying in a plane of a node's box, parallel to it (a zero direction component
+    /// with the origin exactly on the face, 0 * inf = NaN in the slab test), still find
+    /// the triangles on that face's edge, on every traversal: a wall's top edge at z = 1
+    /// hit along +x at z = 1, and (found by the fuzzer) a triangle whose edge lies in x =
+    /// 1 hit along -z at x = 1.
+    #[test]
+    fn rays_in_a_box_face_plane_hit_on_every_traversal() {
+        let v = Vec3::new;
+        let wall = [
+            [v(0.5, 0.0, 0.0), v(0.5, 1.0, 0.0), v(0.5, 1.0, 1.0)],
+            [v(0.5, 0.0, 0.0), v(0.5, 1.0, 1.0), v(0.5, 0.0, 1.0)],
+        ];
+        let fuzzed = [[v(1.0, 0.0, 1.0), v(2.0, 1.0, 0.0), v(1.0, 3.0, 0.0)]];
+        let cases = [
+            (&wall[..], Ray::new(v(0.0, 0.5, 1.0), Vec3::X), 0.5),
+            (&wall[..], Ray::new(v(0.0, 0.0, 0.5), Vec3::X), 0.5),
+            (&fuzzed[..], Ray::new(v(1.0, 1.5, 2.545), -Vec3::Z), 2.045),
+        ];
+        for (tris, ray, t) in cases {
+            // Checked against the triangle test alone first: the hit is on an edge.
+            let rt = RayTri::new(&ray);
+            let h = tris.iter().filter_map(|tri| rt.intersect(tri, f32::INFINITY, 0)).next();
+            assert!((h.expect("the edge is hit").t - t).abs() < 1e-5);
+            let mut mesh = Mesh::from_triangles(tris);
+            for traversal in Traversal::supported() {
+                mesh.set_traversal(traversal);
+                let hit = mesh.intersect(&ray, f32::INFINITY, NO_PART);
+                assert!(hit.is_some_and(|h| (h.t - t).abs() < 1e-5), "{traversal:?} {ray:?}");
+                assert!(mesh.occluded(&ray, f32::INFINITY, NO_PART), "{traversal:?}");
+                let mut hits = [None; 2];
+                mesh.intersect_packet(&[ray; 2], f32::INFINITY, NO_PART, &mut hits);
+                assert!(hits.iter().all(Option::is_some), "{traversal:?} packet");
+            }
+        }
+    }
+
     /// A mesh whose spatial split tree names triangles in several leaves: the closest and
     /// any hit are the brute-force loop's, and a ray leaving a triangle (by any of its
     /// slots) never hits that triangle again.

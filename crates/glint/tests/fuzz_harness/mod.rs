@@ -42,6 +42,55 @@ pub fn obj_bytes(data: &[u8]) {
         };
         let mesh = glint::geometry::Mesh::from_obj(&obj, &transform);
         let _ = mesh.len();
+        // The same triangles in a spatial-split tree (cut triangles named by several
+        // leaves), queried on every traversal: each must find what the binary one finds.
+        let spatial = glint::bench::bench_mesh_with(&obj, glint::accel::BuildQuality::Spatial);
+        traversals_agree(spatial);
+    }
+}
+
+/// Rays from the centre of `mesh`'s triangles' box (and onward from what they hit,
+/// leaving it), through every traversal this CPU runs, single and in a packet: the same
+/// distances as the binary traversal's.
+fn traversals_agree(mut mesh: glint::geometry::Mesh) {
+    use glint::geometry::{NO_PART, Traversal};
+    use glint::math::{Ray, Vec3};
+    let mut b = glint::math::Aabb::EMPTY;
+    for s in 0..mesh.slots() as u32 {
+        for v in mesh.triangle(s).into_iter().flatten() {
+            b = b.grow(*v);
+        }
+    }
+    let o = if b.min.is_finite() && b.max.is_finite() { (b.min + b.max) * 0.5 } else { Vec3::ZERO };
+    let o = if o.is_finite() { o } else { Vec3::ZERO };
+    let dirs = [
+        Vec3::new(0.3, 0.5, 0.81),
+        Vec3::new(-0.7, 0.1, 0.2),
+        Vec3::new(0.1, -0.9, -0.3),
+        Vec3::new(0.0, 0.0, -1.0),
+    ];
+    let rays: Vec<Ray> = dirs.iter().map(|d| Ray::new(o, d.normalize())).collect();
+    let answers = |mesh: &glint::geometry::Mesh| {
+        let mut out = Vec::new();
+        for r in &rays {
+            let h = mesh.intersect(r, f32::INFINITY, NO_PART);
+            out.push((h.map(|h| h.t.to_bits()), mesh.occluded(r, f32::INFINITY, NO_PART)));
+            if let Some(h) = h {
+                let onward = Ray::new(r.at(h.t), r.d);
+                let n = mesh.intersect(&onward, f32::INFINITY, h.part);
+                out.push((n.map(|n| n.t.to_bits()), mesh.occluded(&onward, f32::INFINITY, h.part)));
+            }
+        }
+        let mut hits = vec![None; rays.len()];
+        mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+        out.extend(hits.iter().map(|h| (h.map(|h| h.t.to_bits()), h.is_some())));
+        out
+    };
+    mesh.set_traversal(Traversal::Binary);
+    let reference = answers(&mesh);
+    for t in Traversal::supported() {
+        mesh.set_traversal(t);
+        assert_eq!(answers(&mesh), reference, "{t:?} differs from the binary traversal");
     }
 }
 
