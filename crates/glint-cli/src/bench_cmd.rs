@@ -96,7 +96,7 @@ fn text_report(name: &str, r: &BenchReport) -> String {
     let _ = writeln!(
         out,
         "BVH ({}): built in {:.1} ms (median of 3), {} nodes, {:.2} MiB (mesh with triangles {:.2} MiB)",
-        format!("{:?}", r.quality).to_lowercase(),
+        r.quality.name(),
         r.build_s * 1e3,
         r.bvh_nodes,
         mib(r.bvh_bytes),
@@ -202,7 +202,7 @@ fn json(name: &str, r: &BenchReport) -> String {
         v(s.pos),
         v(s.target),
         v(s.light),
-        json_str(&format!("{:?}", r.quality).to_lowercase()),
+        json_str(r.quality.name()),
         r.build_s * 1e3,
         r.bvh_nodes,
         r.bvh_bytes,

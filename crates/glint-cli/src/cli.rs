@@ -204,13 +204,8 @@ pub struct BenchArgs {
 
 /// A build quality by name.
 fn parse_quality(text: &str) -> Result<glint::accel::BuildQuality, String> {
-    use glint::accel::BuildQuality;
-    match text {
-        "fast" => Ok(BuildQuality::Fast),
-        "sah" => Ok(BuildQuality::Sah),
-        "spatial" => Ok(BuildQuality::Spatial),
-        _ => Err(format!("unknown quality {text:?} (fast, sah, spatial)")),
-    }
+    glint::accel::BuildQuality::from_name(text)
+        .ok_or_else(|| format!("unknown quality {text:?} (fast, sah, spatial)"))
 }
 
 /// A traversal name, one this CPU can run.

@@ -78,12 +78,9 @@ impl Options {
                 "--runs" => o.runs = number(value()?)?,
                 "--frames" => o.frames = number(value()?)?.min(1000) as u32,
                 "--quality" => {
-                    o.quality = match value()?.as_str() {
-                        "fast" => BuildQuality::Fast,
-                        "sah" => BuildQuality::Sah,
-                        "spatial" => BuildQuality::Spatial,
-                        v => return Err(format!("--quality: fast, sah or spatial, not {v:?}")),
-                    }
+                    let v = value()?;
+                    o.quality = BuildQuality::from_name(v)
+                        .ok_or_else(|| format!("--quality: fast, sah or spatial, not {v:?}"))?;
                 }
                 "--embree" => {
                     o.embree_quality = match value()?.as_str() {

@@ -193,7 +193,7 @@ fn run(o: &Options) -> Result<(), String> {
     let runs = o.runs;
 
     // Builds, alternating: every glint quality, every Embree quality, `runs` times.
-    let glint_q = [BuildQuality::Fast, BuildQuality::Sah, BuildQuality::Spatial];
+    let glint_q = BuildQuality::ALL;
     let embree_q = [Quality::Low, Quality::Medium, Quality::High];
     let (mut gb, mut eb) = (vec![vec![]; 3], vec![vec![]; 3]);
     let (mut mesh, mut scene) = (None, None);

@@ -20,12 +20,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let [px, py, pz, tx, ty, tz] = v[..] else { return Err(usage.into()) };
         options.camera = Some((Vec3::new(px, py, pz), Vec3::new(tx, ty, tz)));
     }
-    let quality = match args.get(3).map(String::as_str) {
+    let quality = match args.get(3) {
         None => MESH_QUALITY,
-        Some("fast") => BuildQuality::Fast,
-        Some("sah") => BuildQuality::Sah,
-        Some("spatial") => BuildQuality::Spatial,
-        Some(_) => return Err(usage.into()),
+        Some(name) => BuildQuality::from_name(name).ok_or(usage)?,
     };
     let at = |i: u32| obj.positions.get(i as usize).copied().unwrap_or(Vec3::NAN);
     let tris: Vec<[Vec3; 3]> =

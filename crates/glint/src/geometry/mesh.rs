@@ -288,27 +288,26 @@ impl Mesh {
         if self.first_copy.is_empty() && self.tris.len() > self.triangles {
             self.first_copy = first_copies(&self.file_index);
         }
-        let first = &self.first_copy;
-        let (traversal, wide) = match traversal {
-            Traversal::Bvh4(i) if i.supported() => match WideBvh::collapse(&self.bvh, &self.tris) {
-                Some(mut w) => {
-                    name_first_copies(&mut w.packets, first);
-                    (traversal, Wide::W4(w))
-                }
-                None => (Traversal::Binary, Wide::None),
-            },
-            Traversal::Bvh8(i) if i.supported() => match WideBvh::collapse(&self.bvh, &self.tris) {
-                Some(mut w) => {
-                    name_first_copies(&mut w.packets, first);
-                    (traversal, Wide::W8(w))
-                }
-                None => (Traversal::Binary, Wide::None),
-            },
-            _ => (Traversal::Binary, Wide::None),
+        let wide = match traversal {
+            Traversal::Bvh4(i) if i.supported() => self.collapse().map(Wide::W4),
+            Traversal::Bvh8(i) if i.supported() => self.collapse().map(Wide::W8),
+            _ => None,
+        };
+        let (traversal, wide) = match wide {
+            Some(w) => (traversal, w),
+            None => (Traversal::Binary, Wide::None),
         };
         self.traversal = traversal;
         self.wide = wide;
         traversal
+    }
+
+    /// The wide tree of `N`-child nodes, its packets naming every triangle by its first
+    /// slot; `None` when it does not fit the traversal's limits.
+    fn collapse<const N: usize>(&self) -> Option<WideBvh<N>> {
+        let mut w = WideBvh::collapse(&self.bvh, &self.tris)?;
+        name_first_copies(&mut w.packets, &self.first_copy);
+        Some(w)
     }
 
     /// The traversal in use.

@@ -104,6 +104,25 @@ pub enum BuildQuality {
     Spatial,
 }
 
+impl BuildQuality {
+    pub const ALL: [BuildQuality; 3] =
+        [BuildQuality::Fast, BuildQuality::Sah, BuildQuality::Spatial];
+
+    /// `fast`, `sah` or `spatial`: the name the command line and the tools use.
+    pub fn name(self) -> &'static str {
+        match self {
+            BuildQuality::Fast => "fast",
+            BuildQuality::Sah => "sah",
+            BuildQuality::Spatial => "spatial",
+        }
+    }
+
+    /// The quality named `name` (as [`BuildQuality::name`] writes it).
+    pub fn from_name(name: &str) -> Option<BuildQuality> {
+        BuildQuality::ALL.into_iter().find(|q| q.name() == name)
+    }
+}
+
 /// Bins per axis of the SAH build.
 pub const BINS: usize = 16;
 

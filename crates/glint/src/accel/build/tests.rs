@@ -295,3 +295,15 @@ fn narrow_bin_arrays_find_the_split_of_the_full_array() {
         assert_eq!(key(narrow), key(full), "{count} items");
     }
 }
+
+/// The names the command line and the tools take, each read back to its quality.
+#[test]
+fn quality_names_read_back() {
+    let names: Vec<&str> = BuildQuality::ALL.iter().map(|q| q.name()).collect();
+    assert_eq!(names, ["fast", "sah", "spatial"]);
+    for q in BuildQuality::ALL {
+        assert_eq!(BuildQuality::from_name(q.name()), Some(q));
+    }
+    assert_eq!(BuildQuality::from_name("SAH"), None);
+    assert_eq!(BuildQuality::from_name(""), None);
+}
