@@ -24,7 +24,7 @@
 //! The leaving rule (skip the surface a ray starts from) is [`admit`]'s, asked for every
 //! kind of item.
 
-use super::bvh::{Bvh, MAX_DEPTH, Node, lanes};
+use super::bvh::{Bvh, MAX_DEPTH, Node, cull_bound, lanes};
 use super::query::{Admit, Leaving, LeavingKind, PrimHit, admit, blocks_admitted, hit_admitted};
 use super::sphere_packets::{FromLane, LANES, SpherePacket};
 use super::wide::{MAX_PACKET_RAYS, Observer};
@@ -224,7 +224,7 @@ impl Aggregate {
             return None;
         }
         let (o, inv_d) = lanes(ray);
-        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+        if root.entry(o, inv_d, cull_bound(t_max)) == f32::INFINITY {
             return Some(None);
         }
         obs.node();
@@ -726,7 +726,7 @@ impl Aggregate {
             // A tree of one leaf: its box for each ray, then the leaf, no stack.
             let mut inside = 0u16;
             for k in bits(mask) {
-                if nodes[0].entry(prep[k].0, prep[k].1, bound[k]) != f32::INFINITY {
+                if nodes[0].entry(prep[k].0, prep[k].1, cull_bound(bound[k])) != f32::INFINITY {
                     inside |= 1 << k;
                 }
             }
@@ -744,7 +744,7 @@ impl Aggregate {
             let node = &nodes[index as usize];
             let mut inside = 0u16;
             for k in bits(mask) {
-                if node.entry(prep[k].0, prep[k].1, bound[k]) != f32::INFINITY {
+                if node.entry(prep[k].0, prep[k].1, cull_bound(bound[k])) != f32::INFINITY {
                     inside |= 1 << k;
                 }
             }

@@ -115,6 +115,21 @@ pub(super) fn lanes(ray: &Ray) -> (Vec4, Vec4) {
 
 const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
 
+/// The bound boxes are culled against for a hit distance `t`: `t` raised by 2^-18 (32
+/// ulps). A box's computed entry distance is within `gamma(3)` of its exact one, and a
+/// watertight triangle test's `t` within a few ulps of its own; where a hit lies on a
+/// box's face (a triangle cut by a spatial split, at the cut), the two can cross. Culled
+/// against `t` itself, a tree could then skip the box holding a hit one ulp nearer than
+/// the best found (a duplicate triangle listed with its vertices rotated), and two trees
+/// over the same triangles would answer different copies. Only boxes are culled against
+/// the raised bound; the leaves still take hits strictly within `t`, so the answer is the
+/// nearest hit on every traversal, and the raised bound costs one multiplication per new
+/// nearest hit.
+#[inline(always)]
+pub(crate) fn cull_bound(t: f32) -> f32 {
+    t * (1.0 + 1.0 / 262_144.0)
+}
+
 /// The hierarchy: nodes (root at 0, node 1 unused so that siblings share a 64-byte cache
 /// line) and the item indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -176,7 +191,9 @@ impl Bvh {
     ) -> f32 {
         let Some(root) = self.nodes.first() else { return t_max };
         let (o, inv_d) = lanes(ray);
-        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+        // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
+        let mut cull = cull_bound(t_max);
+        if root.entry(o, inv_d, cull) == f32::INFINITY {
             return t_max;
         }
         let mut stack = [(0u32, 0.0f32); MAX_DEPTH + 4];
@@ -188,12 +205,13 @@ impl Bvh {
                 for slot in node.first()..node.first() + node.count() {
                     if let Some(t) = leaf(slot, t_max, obs) {
                         t_max = t;
+                        cull = cull_bound(t);
                     }
                 }
             } else {
                 let (l, r) =
                     (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
-                let (mut dl, mut dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
+                let (mut dl, mut dr) = (l.entry(o, inv_d, cull), r.entry(o, inv_d, cull));
                 let (mut near, mut far) = (node.first(), node.first() + 1);
                 if dr < dl {
                     std::mem::swap(&mut dl, &mut dr);
@@ -215,7 +233,7 @@ impl Bvh {
                 }
                 sp -= 1;
                 let (index, entry) = stack[sp];
-                if entry < t_max {
+                if entry < cull {
                     node = &self.nodes[index as usize];
                     break;
                 }
@@ -242,7 +260,8 @@ impl Bvh {
     ) -> bool {
         let Some(root) = self.nodes.first() else { return false };
         let (o, inv_d) = lanes(ray);
-        if root.entry(o, inv_d, t_max) == f32::INFINITY {
+        let cull = cull_bound(t_max);
+        if root.entry(o, inv_d, cull) == f32::INFINITY {
             return false;
         }
         let mut stack = [0u32; MAX_DEPTH + 4];
@@ -257,7 +276,7 @@ impl Bvh {
             } else {
                 let (l, r) =
                     (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
-                let (dl, dr) = (l.entry(o, inv_d, t_max), r.entry(o, inv_d, t_max));
+                let (dl, dr) = (l.entry(o, inv_d, cull), r.entry(o, inv_d, cull));
                 let (near, far) = if dr < dl {
                     (node.first() + 1, node.first())
                 } else {

@@ -25,6 +25,7 @@
 //! Fused multiply-adds are never formed by the compiler on its own, so every path gives
 //! the same results.
 
+use super::bvh::cull_bound;
 use crate::geometry::{Hit, Shear};
 use crate::math::{Aabb, Ray, gamma};
 use std::mem::MaybeUninit;
@@ -1050,6 +1051,8 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     }
     let p = Prep::new(ray);
     let mut best: Option<Hit> = None;
+    // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
+    let mut cull = cull_bound(t_max);
     let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut code = 0u32;
@@ -1059,7 +1062,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
+            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
             match mask.count_ones() {
                 0 => {}
                 1 => {
@@ -1121,6 +1124,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
                         }
                     }
                     t_max = t[lane];
+                    cull = cull_bound(t_max);
                     best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
                 }
             }
@@ -1133,7 +1137,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             sp -= 1;
             // SAFETY: every slot below sp has been written.
             let kv = unsafe { stack[sp].assume_init() };
-            if f32::from_bits((kv >> 32) as u32) < t_max {
+            if f32::from_bits((kv >> 32) as u32) < cull {
                 code = kv as u32;
                 break;
             }
@@ -1155,6 +1159,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
         return false;
     }
     let p = Prep::new(ray);
+    let cull = cull_bound(t_max);
     let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut code = 0u32;
@@ -1164,7 +1169,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, t_max, &mut near) };
+            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
             if mask != 0 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -1290,8 +1295,10 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     filter: &F,
     hits: &mut [Option<Hit>],
 ) {
+    // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
+    let mut cull = t.map(cull_bound);
     let mut stack = [(0u32, 0u32, 0.0f32); STACK];
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
@@ -1304,7 +1311,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
                 if node.child[i] == EMPTY {
                     continue;
                 }
-                let m = rays.enter(node, i, &t, &mut near) & mask;
+                let m = rays.enter(node, i, &cull, &mut near) & mask;
                 if m == 0 {
                     continue;
                 }
@@ -1330,6 +1337,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
                             if tt[x] < tt[l] { x } else { l }
                         });
                         t[k] = tt[lane];
+                        cull[k] = cull_bound(t[k]);
                         hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
                     }
                 }
@@ -1343,7 +1351,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
             }
             sp -= 1;
             let (c, m, d) = stack[sp];
-            let live = rays_of(m).fold(0, |l, k| l | u32::from(d < t[k]) << k);
+            let live = rays_of(m).fold(0, |l, k| l | u32::from(d < cull[k]) << k);
             if live != 0 {
                 (code, mask) = (c, live);
                 break;
@@ -1366,6 +1374,7 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
 ) {
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
+    let mut cull = t.map(cull_bound);
     let mut alive = (1u32 << rays.n) - 1;
     let mut stack = [(0u32, 0u32); STACK];
     let mut sp = 0usize;
@@ -1378,7 +1387,7 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
                 if node.child[i] == EMPTY {
                     continue;
                 }
-                let m = rays.enter(node, i, &t, &mut near) & mask;
+                let m = rays.enter(node, i, &cull, &mut near) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
                     sp += 1;
@@ -1393,7 +1402,7 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
                         blocked[k] = true;
                         alive &= !(1 << k);
                         // Blocked rays enter no box again.
-                        t[k] = f32::NEG_INFINITY;
+                        (t[k], cull[k]) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
                         break;
                     }
                 }
