@@ -1214,6 +1214,10 @@ pub(super) struct PacketRays {
     o: [[f32; MAX_PACKET_RAYS]; 3],
     inv: [[f32; MAX_PACKET_RAYS]; 3],
     neg: [bool; 3],
+    /// The least and greatest origin and inverse direction of the rays on each axis, for
+    /// [`PacketRays::may_enter`].
+    o_range: [[f32; 2]; 3],
+    inv_range: [[f32; 2]; 3],
 }
 
 impl PacketRays {
@@ -1226,6 +1230,8 @@ impl PacketRays {
             o: [[0.0; MAX_PACKET_RAYS]; 3],
             inv: [[1.0; MAX_PACKET_RAYS]; 3],
             neg: first.neg,
+            o_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
+            inv_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
         };
         for (k, ray) in rays.iter().enumerate() {
             let prep = Prep::new(ray);
@@ -1235,10 +1241,55 @@ impl PacketRays {
                 }
                 p.o[a][k] = prep.o[a];
                 p.inv[a][k] = prep.inv_d[a];
+                let (o, inv) = (&mut p.o_range[a], &mut p.inv_range[a]);
+                *o = [o[0].min(prep.o[a]), o[1].max(prep.o[a])];
+                *inv = [inv[0].min(prep.inv_d[a]), inv[1].max(prep.inv_d[a])];
             }
             p.preps[k] = prep;
         }
         Some(p)
+    }
+
+    /// The children of `node` that some ray of the packet may enter before `bound` (bit
+    /// `i` for child `i`), all at once: the slab test of [`PacketRays::enter`] on the
+    /// intervals of the rays' origins and inverse directions (interval arithmetic, as in
+    /// Boulos et al. 2006). Rounding is monotonic, so a ray's own entry distance on an
+    /// axis is never below the least of the four corner products computed here, nor its
+    /// exit above the greatest: a child left out is one that no ray with a bound up to
+    /// `bound` enters, and the packet's answers are the same. It costs about one ray's
+    /// test of all children, and spares the 16-ray test of the children no ray enters,
+    /// most of them in a coherent packet.
+    ///
+    /// `near[i]` is set to a lower bound of the rays' entry distances into child `i`.
+    #[inline(always)]
+    fn may_enter<const N: usize>(
+        &self,
+        node: &WideNode<N>,
+        bound: f32,
+        near: &mut [f32; N],
+    ) -> u32 {
+        let mut ok = [0u32; N];
+        for (i, ok) in ok.iter_mut().enumerate() {
+            let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
+            for a in 0..3 {
+                let (near, far) = if self.neg[a] {
+                    (node.hi[a][i], node.lo[a][i])
+                } else {
+                    (node.lo[a][i], node.hi[a][i])
+                };
+                let [o0, o1] = self.o_range[a];
+                let [i0, i1] = self.inv_range[a];
+                let (d0, d1) = (near - o1, near - o0);
+                let least = min(min(d0 * i0, d0 * i1), min(d1 * i0, d1 * i1));
+                let (e0, e1) = (far - o1, far - o0);
+                let most = max(max(e0 * i0, e0 * i1), max(e1 * i0, e1 * i1));
+                tn = max(tn, least);
+                tf = min(tf, most);
+            }
+            near[i] = tn;
+            *ok = u32::from(tn <= tf * ROUND_UP && tn < bound);
+        }
+        ok.iter().enumerate().fold(0, |m, (i, &b)| m | b << i)
     }
 
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
@@ -1268,6 +1319,21 @@ impl PacketRays {
         }
         ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k)
     }
+}
+
+/// The greatest of a packet's bounds, as a tree of pairs (the lanes' own order would make
+/// a chain of 16 dependent steps).
+#[inline(always)]
+fn greatest(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
+    let h: [f32; 8] = std::array::from_fn(|k| max(t[k], t[k + 8]));
+    let q: [f32; 4] = std::array::from_fn(|k| max(h[k], h[k + 4]));
+    max(max(q[0], q[2]), max(q[1], q[3]))
+}
+
+/// Bit `k` set where `d < t[k]`.
+#[inline(always)]
+fn below(d: f32, t: &[f32; MAX_PACKET_RAYS]) -> u32 {
+    t.iter().enumerate().fold(0, |m, (k, &t)| m | u32::from(d < t) << k)
 }
 
 /// The rays of `mask`, one index at a time.
@@ -1303,19 +1369,20 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
     let mut near = [0.0f32; MAX_PACKET_RAYS];
+    let mut lower = [0.0f32; N];
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             let base = sp;
-            for i in 0..N {
-                if node.child[i] == EMPTY {
-                    continue;
-                }
+            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
                 let m = rays.enter(node, i, &cull, &mut near) & mask;
                 if m == 0 {
                     continue;
                 }
-                let d = rays_of(m).fold(f32::INFINITY, |d, k| min(d, near[k]));
+                // The packet's entry bound orders the children and culls them as they
+                // are popped: never above a ray's own entry, so nothing is culled that
+                // the ray would visit.
+                let d = lower[i];
                 // Sorted descending by distance above `base`, so the nearest is on top.
                 let mut j = sp;
                 while j > base && stack[j - 1].2 < d {
@@ -1351,7 +1418,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
             }
             sp -= 1;
             let (c, m, d) = stack[sp];
-            let live = rays_of(m).fold(0, |l, k| l | u32::from(d < cull[k]) << k);
+            let live = below(d, &cull) & m;
             if live != 0 {
                 (code, mask) = (c, live);
                 break;
@@ -1380,13 +1447,11 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, alive);
     let mut near = [0.0f32; MAX_PACKET_RAYS];
+    let mut lower = [0.0f32; N];
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
-            for i in 0..N {
-                if node.child[i] == EMPTY {
-                    continue;
-                }
+            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
                 let m = rays.enter(node, i, &cull, &mut near) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
@@ -1594,6 +1659,56 @@ pub(super) mod tests {
                 }
             }
         }
+    }
+
+    /// The packet's interval test leaves out no child that one of its rays enters, and
+    /// its entry bound is never above a ray's own entry distance: boxes of every size,
+    /// some touching the rays' origins, and packets from one point and from a patch.
+    #[test]
+    fn interval_test_keeps_every_child_a_ray_enters() {
+        let mut rng = Rng(0x1a7e_0042);
+        let (mut entered, mut spared) = (0, 0);
+        for round in 0..3000 {
+            let eye = rng.vec(8.0);
+            let centre = rng.dir();
+            // Boxes near the packet's rays, so that many are entered by some rays only.
+            let mut node = WideNode::<8>::EMPTY;
+            for lane in 0..8 - round % 3 {
+                let c = eye + centre * (rng.next() * 10.0) + rng.vec(1.0);
+                let e = Vec3::new(rng.next(), rng.next(), rng.next()) * (0.05 + 2.0 * rng.next());
+                node.set(lane, &Aabb { min: c - e, max: c + e }, lane as u32);
+            }
+            let spread = [0.01, 0.1, 0.5][round % 3];
+            let n = 1 + (rng.next() * 16.0) as usize;
+            let rays: Vec<Ray> = (0..n)
+                .map(|_| {
+                    let o = if round % 2 == 0 { eye } else { eye + rng.vec(spread) };
+                    Ray::new(o, (centre + rng.vec(spread)).normalize())
+                })
+                .collect();
+            let Some(packet) = PacketRays::new(&rays) else { continue };
+            let mut bound = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
+            for b in &mut bound[..n] {
+                *b = if rng.next() < 0.3 { f32::INFINITY } else { rng.next() * 12.0 };
+            }
+            let mut lower = [0.0; 8];
+            let may = packet.may_enter(&node, greatest(&bound), &mut lower);
+            for (i, &lower) in lower.iter().enumerate() {
+                let mut near = [0.0; MAX_PACKET_RAYS];
+                let m = packet.enter(&node, i, &bound, &mut near) & ((1 << n) - 1);
+                if m != 0 {
+                    entered += 1;
+                    assert!(may & 1 << i != 0, "round {round}: child {i} left out");
+                    for k in rays_of(m) {
+                        assert!(lower <= near[k], "round {round}: {lower} > {}", near[k]);
+                    }
+                } else if may & 1 << i == 0 {
+                    spared += 1;
+                }
+            }
+        }
+        // The test is not vacuous, and the interval test spares real work.
+        assert!(entered > 1000 && spared > 1000, "{entered} {spared}");
     }
 
     /// Packets of coherent rays (from one point through a small patch, and from points
