@@ -1293,15 +1293,16 @@ impl PacketRays {
     }
 
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
-    /// `k`), with their entry distances in `near`: for each ray exactly the test of
-    /// [`boxes`] (so a packet culls nothing the ray alone would visit), 16 rays at once.
+    /// `k`): for each ray exactly the test of [`boxes`] (so a packet culls nothing the ray
+    /// alone would visit), 16 rays at once. Left to the compiler's vectoriser: written
+    /// with intrinsics (two AVX halves, `movemask`), it ran 3% slower on an AVX-512 CPU,
+    /// where the compiler uses one 16-lane vector, and 1.5% fewer instructions on AVX2.
     #[inline(always)]
     fn enter<const N: usize>(
         &self,
         node: &WideNode<N>,
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
-        near: &mut [f32; MAX_PACKET_RAYS],
     ) -> u32 {
         let plane = |axis: usize, far: bool| {
             if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
@@ -1314,7 +1315,6 @@ impl PacketRays {
             // The last far plane wrapped, as in `boxes`.
             let tn = max(max(s(n0, 0), s(n1, 1)), max(s(n2, 2), 0.0));
             let tf = min(min(s(f0, 0), s(f1, 1)), min(s(f2, 2), f32::INFINITY)) * ROUND_UP;
-            near[k] = tn;
             ok[k] = u32::from(tn <= tf && tn < t[k]);
         }
         ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k)
@@ -1368,14 +1368,13 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     let mut stack = [(0u32, 0u32, 0.0f32); STACK];
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
-    let mut near = [0.0f32; MAX_PACKET_RAYS];
     let mut lower = [0.0f32; N];
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             let base = sp;
             for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter(node, i, &cull, &mut near) & mask;
+                let m = rays.enter(node, i, &cull) & mask;
                 if m == 0 {
                     continue;
                 }
@@ -1446,13 +1445,12 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     let mut stack = [(0u32, 0u32); STACK];
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, alive);
-    let mut near = [0.0f32; MAX_PACKET_RAYS];
     let mut lower = [0.0f32; N];
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter(node, i, &cull, &mut near) & mask;
+                let m = rays.enter(node, i, &cull) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
                     sp += 1;
@@ -1693,19 +1691,19 @@ pub(super) mod tests {
             }
             let mut lower = [0.0; 8];
             let may = packet.may_enter(&node, greatest(&bound), &mut lower);
-            for (i, &lower) in lower.iter().enumerate() {
-                let mut near = [0.0; MAX_PACKET_RAYS];
-                let m = packet.enter(&node, i, &bound, &mut near) & ((1 << n) - 1);
-                if m != 0 {
-                    entered += 1;
+            // Each ray's own test, as a single ray traversal makes it.
+            let mut any = 0;
+            for (ray, &bound) in rays.iter().zip(&bound) {
+                let mut near = [0.0; 8];
+                let m = boxes(&node, &Prep::new(ray), bound, &mut near);
+                for i in rays_of(m) {
                     assert!(may & 1 << i != 0, "round {round}: child {i} left out");
-                    for k in rays_of(m) {
-                        assert!(lower <= near[k], "round {round}: {lower} > {}", near[k]);
-                    }
-                } else if may & 1 << i == 0 {
-                    spared += 1;
+                    assert!(lower[i] <= near[i], "round {round}: {} > {}", lower[i], near[i]);
                 }
+                any |= m;
             }
+            entered += any.count_ones();
+            spared += (!any & !may & 0xff).count_ones();
         }
         // The test is not vacuous, and the interval test spares real work.
         assert!(entered > 1000 && spared > 1000, "{entered} {spared}");
