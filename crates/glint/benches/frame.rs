@@ -20,15 +20,16 @@ fn main() {
     let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
     // `GLINT_PACKETS=1`: Whitted's packet path (the same image), to compare the two.
     let packets = std::env::var_os("GLINT_PACKETS").is_some_and(|v| v != "0");
-    let options = glint::RenderOptions { threads, progress: None, packets };
+    // One pool of render threads for every frame, as `glint view` keeps one.
+    let mut renderer = glint::render::Renderer::new(threads).unwrap_or_else(|e| panic!("{e}"));
+    renderer.packets = packets;
+    let camera = glint::Camera::of(&desc);
     // Warm-up: page in the film and start the threads.
-    let (_, stats) =
-        glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
+    let (_, stats) = renderer.render(&scene, &camera, &desc.render, None);
     let mut times: Vec<f64> = (0..runs)
         .map(|_| {
             let t = Instant::now();
-            let (film, _) =
-                glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options).unwrap();
+            let (film, _) = renderer.render(&scene, &camera, &desc.render, None);
             std::hint::black_box(film);
             t.elapsed().as_secs_f64()
         })
