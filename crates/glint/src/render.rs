@@ -1,4 +1,4 @@
-//! Rendering a scene into a film: 16x16 tiles handed out dynamically over rayon.
+//! Rendering a scene into a film: rows of 16x16 tiles handed out dynamically over rayon.
 //! Every pixel's random numbers depend only on (seed, pixel, sample), so the image is
 //! bit-identical for any thread count.
 //!
@@ -140,8 +140,10 @@ impl Renderer {
         RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats }
     }
 
-    /// Runs `pixel` for every pixel of the camera's film, tile by tile on the pool, and
-    /// stores the results in `out`.
+    /// Runs `block` for every 4x4 block of the camera's film, tile by tile on the pool,
+    /// and stores the results in `out`. The film is handed out in bands of one row of
+    /// tiles, each written in place by the thread that traces it: no tile buffers to
+    /// gather and copy on one thread afterwards.
     fn for_each_tile(
         &self,
         camera: &Camera,
@@ -151,56 +153,49 @@ impl Renderer {
     ) -> RenderStats {
         let (w, h) = (camera.width, camera.height);
         assert_eq!(out.len(), w as usize * h as usize, "film size must match the camera");
-        let tiles_x = w.div_ceil(TILE);
-        let tiles = tiles_x * h.div_ceil(TILE);
         let done = AtomicU64::new(0);
         let total = w as u64 * h as u64;
-        let results: Vec<(Vec<Rgb>, TileStats)> = self.pool.install(|| {
-            (0..tiles)
-                .into_par_iter()
+        let band = (w * TILE) as usize;
+        let bands: Vec<TileStats> = self.pool.install(|| {
+            out.par_chunks_mut(band.max(1))
+                .enumerate()
                 .with_max_len(1)
-                .map(|tile| {
-                    let (x0, y0) = ((tile % tiles_x) * TILE, (tile / tiles_x) * TILE);
-                    let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-                    let tw = x1 - x0;
-                    let mut pixels = vec![Rgb::ZERO; (tw * (y1 - y0)) as usize];
+                .map(|(band, rows)| {
+                    let y0 = band as u32 * TILE;
+                    let y1 = (y0 + TILE).min(h);
                     let mut stats = TileStats::default();
-                    // 4x4 blocks, each one packet, the tile's pixels stored row by row.
+                    // 4x4 blocks, each one packet.
                     let mut coords = [(0, 0); PACKET_PIXELS];
                     let mut values = [Rgb::ZERO; PACKET_PIXELS];
-                    for by in (y0..y1).step_by(BLOCK as usize) {
-                        for bx in (x0..x1).step_by(BLOCK as usize) {
-                            let mut n = 0;
-                            for y in by..(by + BLOCK).min(y1) {
-                                for x in bx..(bx + BLOCK).min(x1) {
-                                    coords[n] = (x, y);
-                                    n += 1;
+                    for x0 in (0..w).step_by(TILE as usize) {
+                        let x1 = (x0 + TILE).min(w);
+                        for by in (y0..y1).step_by(BLOCK as usize) {
+                            for bx in (x0..x1).step_by(BLOCK as usize) {
+                                let mut n = 0;
+                                for y in by..(by + BLOCK).min(y1) {
+                                    for x in bx..(bx + BLOCK).min(x1) {
+                                        coords[n] = (x, y);
+                                        n += 1;
+                                    }
+                                }
+                                block(&coords[..n], &mut stats, &mut values[..n]);
+                                for (&(x, y), v) in coords[..n].iter().zip(&values[..n]) {
+                                    rows[((y - y0) * w + x) as usize] = *v;
                                 }
                             }
-                            block(&coords[..n], &mut stats, &mut values[..n]);
-                            for (&(x, y), v) in coords[..n].iter().zip(&values[..n]) {
-                                pixels[((y - y0) * tw + (x - x0)) as usize] = *v;
-                            }
+                        }
+                        if let Some(progress) = progress {
+                            let n = u64::from((x1 - x0) * (y1 - y0));
+                            progress(done.fetch_add(n, Ordering::Relaxed) + n, total);
                         }
                     }
-                    if let Some(progress) = progress {
-                        let n = pixels.len() as u64;
-                        progress(done.fetch_add(n, Ordering::Relaxed) + n, total);
-                    }
-                    (pixels, stats)
+                    stats
                 })
                 .collect()
         });
         let mut stats = RenderStats::default();
-        for (tile, (pixels, ts)) in results.into_iter().enumerate() {
-            let tile = tile as u32;
-            let (x0, y0) = ((tile % tiles_x) * TILE, (tile / tiles_x) * TILE);
-            let tw = (x0 + TILE).min(w) - x0;
-            for (i, p) in pixels.into_iter().enumerate() {
-                let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
-                out[(y * w + x) as usize] = p;
-            }
-            stats.add(&ts);
+        for b in &bands {
+            stats.add(b);
         }
         stats
     }
