@@ -1272,16 +1272,17 @@ impl PacketRays {
         for (i, ok) in ok.iter_mut().enumerate() {
             let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
             for a in 0..3 {
-                let (near, far) = if self.neg[a] {
+                // The near and far planes on this axis.
+                let (pn, pf) = if self.neg[a] {
                     (node.hi[a][i], node.lo[a][i])
                 } else {
                     (node.lo[a][i], node.hi[a][i])
                 };
                 let [o0, o1] = self.o_range[a];
                 let [i0, i1] = self.inv_range[a];
-                let (d0, d1) = (near - o1, near - o0);
+                let (d0, d1) = (pn - o1, pn - o0);
                 let least = min(min(d0 * i0, d0 * i1), min(d1 * i0, d1 * i1));
-                let (e0, e1) = (far - o1, far - o0);
+                let (e0, e1) = (pf - o1, pf - o0);
                 let most = max(max(e0 * i0, e0 * i1), max(e1 * i0, e1 * i1));
                 tn = max(tn, least);
                 tf = min(tf, most);
@@ -1336,7 +1337,7 @@ fn below(d: f32, t: &[f32; MAX_PACKET_RAYS]) -> u32 {
     t.iter().enumerate().fold(0, |m, (k, &t)| m | u32::from(d < t) << k)
 }
 
-/// The rays of `mask`, one index at a time.
+/// The rays of `mask`, one index at a time (or the children of a child mask).
 #[inline(always)]
 fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
     std::iter::from_fn(move || {
