@@ -521,6 +521,18 @@ mod x86 {
         unsafe fn slot_is(slots: &[u32], slot: u32) -> Self;
     }
 
+    /// The two-operand methods of [`Lanes`], each one intrinsic (`name: intrinsic`).
+    macro_rules! lane_ops {
+        ($($name:ident: $f:ident $(::<$p:ident>)?),*) => {
+            $(
+                #[inline(always)]
+                unsafe fn $name(self, b: Self) -> Self {
+                    unsafe { $f $(::<$p>)? (self, b) }
+                }
+            )*
+        };
+    }
+
     macro_rules! lanes {
         ($v:ty, $w:literal, $set1:ident, $loadu:ident, $storeu:ident, $add:ident,
          $sub:ident, $mul:ident, $div:ident, $cmp:ident, $and:ident, $or:ident,
@@ -542,50 +554,11 @@ mod x86 {
                     debug_assert!(to.len() >= $w);
                     unsafe { $storeu(to.as_mut_ptr(), self) }
                 }
-                #[inline(always)]
-                unsafe fn add(self, b: Self) -> Self {
-                    unsafe { $add(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn sub(self, b: Self) -> Self {
-                    unsafe { $sub(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn mul(self, b: Self) -> Self {
-                    unsafe { $mul(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn div(self, b: Self) -> Self {
-                    unsafe { $div(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn eq(self, b: Self) -> Self {
-                    unsafe { $cmp::<_CMP_EQ_OQ>(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn ne(self, b: Self) -> Self {
-                    unsafe { $cmp::<_CMP_NEQ_UQ>(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn lt(self, b: Self) -> Self {
-                    unsafe { $cmp::<_CMP_LT_OQ>(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn gt(self, b: Self) -> Self {
-                    unsafe { $cmp::<_CMP_GT_OQ>(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn and(self, b: Self) -> Self {
-                    unsafe { $and(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn or(self, b: Self) -> Self {
-                    unsafe { $or(self, b) }
-                }
-                #[inline(always)]
-                unsafe fn andnot(self, b: Self) -> Self {
-                    unsafe { $andnot(self, b) }
-                }
+                lane_ops!(
+                    add: $add, sub: $sub, mul: $mul, div: $div, and: $and, or: $or,
+                    andnot: $andnot, eq: $cmp::<_CMP_EQ_OQ>, ne: $cmp::<_CMP_NEQ_UQ>,
+                    lt: $cmp::<_CMP_LT_OQ>, gt: $cmp::<_CMP_GT_OQ>
+                );
                 #[inline(always)]
                 unsafe fn mask(self) -> u32 {
                     unsafe { $movemask(self) as u32 }
@@ -1250,6 +1223,13 @@ impl PacketRays {
         Some(p)
     }
 
+    /// The near and far planes of child `i`'s box on `axis` for the rays' direction sign.
+    #[inline(always)]
+    fn planes<const N: usize>(&self, node: &WideNode<N>, axis: usize, i: usize) -> (f32, f32) {
+        let (lo, hi) = (node.lo[axis][i], node.hi[axis][i]);
+        if self.neg[axis] { (hi, lo) } else { (lo, hi) }
+    }
+
     /// The children of `node` that some ray of the packet may enter before `bound` (bit
     /// `i` for child `i`), all at once: the slab test of [`PacketRays::enter`] on the
     /// intervals of the rays' origins and inverse directions (interval arithmetic, as in
@@ -1272,12 +1252,7 @@ impl PacketRays {
         for (i, ok) in ok.iter_mut().enumerate() {
             let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
             for a in 0..3 {
-                // The near and far planes on this axis.
-                let (pn, pf) = if self.neg[a] {
-                    (node.hi[a][i], node.lo[a][i])
-                } else {
-                    (node.lo[a][i], node.hi[a][i])
-                };
+                let (pn, pf) = self.planes(node, a, i);
                 let [o0, o1] = self.o_range[a];
                 let [i0, i1] = self.inv_range[a];
                 let (d0, d1) = (pn - o1, pn - o0);
@@ -1305,11 +1280,7 @@ impl PacketRays {
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
     ) -> u32 {
-        let plane = |axis: usize, far: bool| {
-            if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
-        };
-        let (n0, n1, n2) = (plane(0, false), plane(1, false), plane(2, false));
-        let (f0, f1, f2) = (plane(0, true), plane(1, true), plane(2, true));
+        let [(n0, f0), (n1, f1), (n2, f2)] = [0, 1, 2].map(|a| self.planes(node, a, i));
         let mut ok = [0u32; MAX_PACKET_RAYS];
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
