@@ -716,7 +716,9 @@ impl Aggregate {
         bounds: &[f32; MAX_PACKET_RAYS],
         mut leaf: impl FnMut(u32, u16) -> [f32; MAX_PACKET_RAYS],
     ) {
-        let mut bound = *bounds;
+        // Boxes are tested against the rays' bounds raised by `cull_bound`, made anew only
+        // when a leaf lowers the bounds.
+        let mut cull = bounds.map(cull_bound);
         let mut prep = [(glam::Vec4::ZERO, glam::Vec4::ZERO); MAX_PACKET_RAYS];
         for k in bits(mask) {
             prep[k] = lanes(&rays[k]);
@@ -726,7 +728,7 @@ impl Aggregate {
             // A tree of one leaf: its box for each ray, then the leaf, no stack.
             let mut inside = 0u16;
             for k in bits(mask) {
-                if nodes[0].entry(prep[k].0, prep[k].1, cull_bound(bound[k])) != f32::INFINITY {
+                if nodes[0].entry(prep[k].0, prep[k].1, cull[k]) != f32::INFINITY {
                     inside |= 1 << k;
                 }
             }
@@ -744,7 +746,7 @@ impl Aggregate {
             let node = &nodes[index as usize];
             let mut inside = 0u16;
             for k in bits(mask) {
-                if node.entry(prep[k].0, prep[k].1, cull_bound(bound[k])) != f32::INFINITY {
+                if node.entry(prep[k].0, prep[k].1, cull[k]) != f32::INFINITY {
                     inside |= 1 << k;
                 }
             }
@@ -752,7 +754,7 @@ impl Aggregate {
                 continue;
             }
             if node.count() > 0 {
-                bound = leaf(node.first(), inside);
+                cull = leaf(node.first(), inside).map(cull_bound);
                 continue;
             }
             let (l, r) = (node.first(), node.first() + 1);
