@@ -1223,13 +1223,6 @@ impl PacketRays {
         Some(p)
     }
 
-    /// The near and far planes of child `i`'s box on `axis` for the rays' direction sign.
-    #[inline(always)]
-    fn planes<const N: usize>(&self, node: &WideNode<N>, axis: usize, i: usize) -> (f32, f32) {
-        let (lo, hi) = (node.lo[axis][i], node.hi[axis][i]);
-        if self.neg[axis] { (hi, lo) } else { (lo, hi) }
-    }
-
     /// The children of `node` that some ray of the packet may enter before `bound` (bit
     /// `i` for child `i`), all at once: the slab test of [`PacketRays::enter`] on the
     /// intervals of the rays' origins and inverse directions (interval arithmetic, as in
@@ -1252,7 +1245,11 @@ impl PacketRays {
         for (i, ok) in ok.iter_mut().enumerate() {
             let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
             for a in 0..3 {
-                let (pn, pf) = self.planes(node, a, i);
+                let (pn, pf) = if self.neg[a] {
+                    (node.hi[a][i], node.lo[a][i])
+                } else {
+                    (node.lo[a][i], node.hi[a][i])
+                };
                 let [o0, o1] = self.o_range[a];
                 let [i0, i1] = self.inv_range[a];
                 let (d0, d1) = (pn - o1, pn - o0);
@@ -1280,7 +1277,11 @@ impl PacketRays {
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
     ) -> u32 {
-        let [(n0, f0), (n1, f1), (n2, f2)] = [0, 1, 2].map(|a| self.planes(node, a, i));
+        let plane = |axis: usize, far: bool| {
+            if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
+        };
+        let (n0, n1, n2) = (plane(0, false), plane(1, false), plane(2, false));
+        let (f0, f1, f2) = (plane(0, true), plane(1, true), plane(2, true));
         let mut ok = [0u32; MAX_PACKET_RAYS];
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
