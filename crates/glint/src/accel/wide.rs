@@ -436,7 +436,7 @@ mod x86 {
                 skip: u32,
                 filter: &F,
                 hits: &mut [Option<Hit>],
-            ) -> bool {
+            ) {
                 closest_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, hits)
             }
 
@@ -448,7 +448,7 @@ mod x86 {
                 skip: u32,
                 filter: &F,
                 blocked: &mut [bool],
-            ) -> bool {
+            ) {
                 any_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, blocked)
             }
         };
@@ -1333,7 +1333,7 @@ impl PacketRays {
     /// slab test for a tree of `reach` ([`WideBvh::reach`]). Computed lane by lane over
     /// all 16 lanes, the unused ones copies of the first ray (finite, never active, and
     /// no change to the ranges), so that the compiler vectorises it: it is made for
-    /// every packet, and ray by ray it took two thirds as long as the bunny's traversal.
+    /// every packet, and ray by ray it took about as long as the bunny's packet traversal.
     #[inline(always)]
     fn new(rays: &[Ray], reach: &[f32; 3]) -> Option<PacketRays> {
         const K: usize = MAX_PACKET_RAYS;
@@ -1355,7 +1355,7 @@ impl PacketRays {
         for a in 0..3 {
             for k in 0..K {
                 let (i, o) = (inv[a][k], o[a][k]);
-                coherent &= ((i < 0.0) == neg[a]) & i.is_finite() & o.is_finite();
+                coherent &= (i < 0.0) == neg[a] && i.is_finite() && o.is_finite();
             }
         }
         if !coherent {
@@ -1519,8 +1519,7 @@ fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
     })
 }
 
-/// The closest hits of a packet; `false` (and nothing traced) where its rays do not make
-/// a [`PacketRays`] packet. The packet descends the tree together, each node's
+/// The closest hits of a packet. The packet descends the tree together, each node's
 /// children tested against all its rays at once, each child entered with the rays that
 /// reach it (nearest child first by its nearest ray's entry); each ray tests the
 /// triangles of the leaves it reaches with its own bound, on the kernels `K`.
@@ -1532,10 +1531,13 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     skip: u32,
     filter: &F,
     hits: &mut [Option<Hit>],
-) -> bool {
+) {
     // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
     let Some(rays) = PacketRays::new(rays, &bvh.reach).filter(|_| !bvh.nodes.is_empty()) else {
-        return false;
+        for (h, r) in hits.iter_mut().zip(rays) {
+            *h = closest::<K, N, (), F>(bvh, r, t_max, skip, filter, &mut ());
+        }
+        return;
     };
     let rays = &rays;
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
@@ -1590,7 +1592,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
         // bound is not cannot find anything closer in it.
         loop {
             if sp == 0 {
-                return true;
+                return;
             }
             sp -= 1;
             let (c, m, d) = stack[sp];
@@ -1614,10 +1616,13 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     skip: u32,
     filter: &F,
     blocked: &mut [bool],
-) -> bool {
+) {
     // As in `closest_packet`.
     let Some(rays) = PacketRays::new(rays, &bvh.reach).filter(|_| !bvh.nodes.is_empty()) else {
-        return false;
+        for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
+            *b = any::<K, N, (), F>(bvh, r, t, skip, filter, &mut ());
+        }
+        return;
     };
     let rays = &rays;
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
@@ -1653,12 +1658,12 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
                 }
             }
             if alive == 0 {
-                return true;
+                return;
             }
         }
         loop {
             if sp == 0 {
-                return true;
+                return;
             }
             sp -= 1;
             let (c, m) = stack[sp];
@@ -1703,21 +1708,14 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
         let (rays, hits) = (&rays[..n], &mut hits[..n]);
         hits.fill(None);
-        let mut traced = || {
-            by_isa!(
-                isa,
-                closest_packet_avx512,
-                closest_packet_avx2,
-                closest_packet_sse41,
-                (self, rays, t_max, skip, filter, &mut *hits),
-                closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *hits)
-            )
-        };
-        if !traced() {
-            for (h, r) in hits.iter_mut().zip(rays) {
-                *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
-            }
-        }
+        by_isa!(
+            isa,
+            closest_packet_avx512,
+            closest_packet_avx2,
+            closest_packet_sse41,
+            (self, rays, t_max, skip, filter, hits),
+            closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, hits)
+        )
     }
 
     /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
@@ -1747,21 +1745,14 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
         let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
         blocked.fill(false);
-        let mut traced = || {
-            by_isa!(
-                isa,
-                any_packet_avx512,
-                any_packet_avx2,
-                any_packet_sse41,
-                (self, rays, t_max, skip, filter, &mut *blocked),
-                any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *blocked)
-            )
-        };
-        if !traced() {
-            for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
-                *b = self.occluded_filtered(isa, r, t, skip, filter, &mut ());
-            }
-        }
+        by_isa!(
+            isa,
+            any_packet_avx512,
+            any_packet_avx2,
+            any_packet_sse41,
+            (self, rays, t_max, skip, filter, blocked),
+            any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, blocked)
+        )
     }
 }
 
