@@ -203,7 +203,7 @@ impl<const N: usize> WideBvh<N> {
     pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
         assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
         if bvh.nodes.is_empty() {
-            return Some(WideBvh::new(Vec::new(), Vec::new()));
+            return Some(WideBvh { nodes: Vec::new(), packets: Vec::new() });
         }
         let atomics = || (0..bvh.nodes.len()).map(|_| AtomicU64::new(0)).collect();
         let plan = Plan {
@@ -242,7 +242,7 @@ impl<const N: usize> WideBvh<N> {
             packets.extend(layout.packets.iter().map(pack));
         }
         layout.nodes.shrink_to_fit();
-        Some(WideBvh::new(layout.nodes, packets))
+        Some(WideBvh { nodes: layout.nodes, packets })
     }
 
     /// Children in use over all nodes (leaves and inner nodes): divided by the node count,

@@ -202,14 +202,8 @@ pub enum Isa {
 impl Isa {
     pub const ALL: [Isa; 4] = [Isa::Baseline, Isa::Sse41, Isa::Avx2, Isa::Avx512];
 
-    /// Whether this CPU can run the path (found once: each traversal asks).
-    #[inline]
+    /// Whether this CPU can run the path.
     pub fn supported(self) -> bool {
-        static FOUND: std::sync::OnceLock<[bool; 4]> = std::sync::OnceLock::new();
-        FOUND.get_or_init(|| Isa::ALL.map(Isa::detect))[self as usize]
-    }
-
-    fn detect(self) -> bool {
         match self {
             Isa::Baseline => true,
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -231,7 +225,7 @@ impl Isa {
                     && std::arch::is_x86_feature_detected!("avx512vl")
                     && std::arch::is_x86_feature_detected!("avx512bw")
                     && std::arch::is_x86_feature_detected!("avx512dq")
-                    && Isa::Avx2.detect()
+                    && Isa::Avx2.supported()
             }
             #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
             _ => false,
@@ -271,9 +265,6 @@ impl Isa {
 pub struct WideBvh<const N: usize> {
     pub nodes: Vec<WideNode<N>>,
     pub packets: Vec<TriPacket>,
-    /// Per axis, the greatest magnitude of a finite box plane in `nodes`: what bounds the
-    /// rounding error of the fused slab test ([`Fused`]).
-    pub reach: [f32; 3],
 }
 
 /// Runs traversal `$name` on the widest instruction set `$isa` allows and the CPU has:
@@ -297,21 +288,6 @@ macro_rules! by_isa {
 }
 
 impl<const N: usize> WideBvh<N> {
-    /// A tree of `nodes` and `packets`, with its [`WideBvh::reach`].
-    pub(super) fn new(nodes: Vec<WideNode<N>>, packets: Vec<TriPacket>) -> WideBvh<N> {
-        let mut reach = [0.0f32; 3];
-        for node in &nodes {
-            for (axis, r) in reach.iter_mut().enumerate() {
-                for &x in node.lo[axis].iter().chain(&node.hi[axis]) {
-                    if x.is_finite() {
-                        *r = r.max(x.abs());
-                    }
-                }
-            }
-        }
-        WideBvh { nodes, packets, reach }
-    }
-
     /// Bytes of the nodes and packets.
     pub fn memory(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<WideNode<N>>()
@@ -431,7 +407,7 @@ mod x86 {
             #[target_feature(enable = $features)]
             pub(super) unsafe fn $closest<const N: usize, F: HitFilter>(
                 bvh: &WideBvh<N>,
-                rays: &[Ray],
+                rays: &PacketRays,
                 t_max: f32,
                 skip: u32,
                 filter: &F,
@@ -443,7 +419,7 @@ mod x86 {
             #[target_feature(enable = $features)]
             pub(super) unsafe fn $any<const N: usize, F: HitFilter>(
                 bvh: &WideBvh<N>,
-                rays: &[Ray],
+                rays: &PacketRays,
                 t_max: &[f32],
                 skip: u32,
                 filter: &F,
@@ -515,41 +491,6 @@ mod x86 {
             _mm_storeu_ps(near.as_mut_ptr().add(at), tn);
             let hit = _mm_and_ps(_mm_cmple_ps(tn, tf), _mm_cmplt_ps(tn, _mm_set1_ps(t_max)));
             _mm_movemask_ps(hit) as u32
-        }
-    }
-
-    /// The fused slab test of 8 children ([`Fused`]): one multiply-add per plane, no
-    /// rounding step after the minimum, and no NaN to guard against (every constant is
-    /// finite, and the inverted boxes of empty lanes give infinite entry distances).
-    #[inline(always)]
-    unsafe fn fused8<const N: usize>(
-        node: &WideNode<N>,
-        p: &Prep,
-        f: &Fused,
-        t_max: f32,
-        near: &mut [f32; N],
-    ) -> u32 {
-        unsafe {
-            let t = |axis: usize, far: bool| {
-                let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
-                let c = if far { f.c_far[axis] } else { f.c_near[axis] };
-                _mm256_fmsub_ps(
-                    _mm256_loadu_ps(a.as_ptr()),
-                    _mm256_set1_ps(p.inv_d[axis]),
-                    _mm256_set1_ps(c),
-                )
-            };
-            let tn = _mm256_max_ps(
-                _mm256_max_ps(t(0, false), t(1, false)),
-                _mm256_max_ps(t(2, false), _mm256_setzero_ps()),
-            );
-            let tf = _mm256_min_ps(_mm256_min_ps(t(0, true), t(1, true)), t(2, true));
-            _mm256_storeu_ps(near.as_mut_ptr(), tn);
-            let hit = _mm256_and_ps(
-                _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf),
-                _mm256_cmp_ps::<_CMP_LT_OQ>(tn, _mm256_set1_ps(t_max)),
-            );
-            _mm256_movemask_ps(hit) as u32
         }
     }
 
@@ -794,7 +735,6 @@ mod x86 {
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
             p: &Prep,
-            _: Option<&Fused>,
             t_max: f32,
             near: &mut [f32; N],
         ) -> u32 {
@@ -819,22 +759,15 @@ mod x86 {
     }
 
     impl Kernels for Avx {
-        const FUSED: bool = true;
-
         #[inline(always)]
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
             p: &Prep,
-            fused: Option<&Fused>,
             t_max: f32,
             near: &mut [f32; N],
         ) -> u32 {
             if N != 8 {
-                return unsafe { Sse::boxes(node, p, None, t_max, near) };
-            }
-            if let Some(f) = fused {
-                // SAFETY: AVX2 and FMA are enabled wherever `Avx` is instantiated.
-                return unsafe { fused8(node, p, f, t_max, near) };
+                return unsafe { Sse::boxes(node, p, t_max, near) };
             }
             unsafe {
                 let pick = |axis: usize, far: bool| {
@@ -884,12 +817,9 @@ mod x86 {
 /// The two kernels of a traversal, one implementation per instruction set. `unsafe`:
 /// callable only where that instruction set is enabled.
 trait Kernels {
-    /// Whether [`Kernels::boxes`] uses the fused slab test where [`Prep::fused`] allows.
-    const FUSED: bool = false;
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
         p: &Prep,
-        fused: Option<&Fused>,
         t_max: f32,
         near: &mut [f32; N],
     ) -> u32;
@@ -909,7 +839,6 @@ impl Kernels for Portable {
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
         p: &Prep,
-        _: Option<&Fused>,
         t_max: f32,
         near: &mut [f32; N],
     ) -> u32 {
@@ -947,62 +876,6 @@ impl Prep {
             neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
             shear: Shear::new(ray.d),
         }
-    }
-}
-
-/// The slab test as one multiply-add per plane, `t = P s - c`, instead of `(P - o) s`
-/// and a rounding of the exit distance (Embree computes it so too). `c` is the ray's
-/// `o s` moved outward by a bound `e` of every rounding error, so that the test stays
-/// conservative: never an entry above the exact one, never an exit below it.
-///
-/// For a plane `|P| <= R` (the tree's reach) and `A = (R + |o|) |s|`, the exact distance
-/// is at most `A / (1 - u)` in magnitude (`u = 2^-24`, `s` the rounded `1 / d`), and
-/// `c`'s two roundings, `s`'s, and the multiply-add's one add up to under `4.01 u A`
-/// (written out in `docs/fused-slab-test.md`). `e = 16 u A` (computed in `f32`, at
-/// most three roundings low) is four times that: a box grows by `16 u (R + |o|)` on each
-/// side, 0.03 mm for a 30 m scene. Rays with a zero or very small direction component
-/// (an infinite `s`, or constants that overflow) keep the unfused test, which handles
-/// them exactly.
-#[derive(Clone, Copy)]
-struct Fused {
-    c_near: [f32; 3],
-    c_far: [f32; 3],
-}
-
-impl Fused {
-    /// `16 u`: four times the rounding bound (see [`Fused`]).
-    const MARGIN: f32 = 1.0 / (1u32 << 20) as f32;
-    /// The least `2 e` taken: `2^-60`, far above the subnormal numbers.
-    const FLOOR: f32 = 1.0 / (1u64 << 60) as f32;
-
-    /// The constants of `p`'s ray for a tree of `reach` ([`WideBvh::reach`]), where
-    /// they are [`Fused::usable`].
-    #[inline(always)]
-    fn new(p: &Prep, reach: &[f32; 3]) -> Option<Fused> {
-        let mut f = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
-        let mut usable = true;
-        for (a, &r) in reach.iter().enumerate() {
-            (f.c_near[a], f.c_far[a]) = Fused::constants(p.o[a], p.inv_d[a], r);
-            usable &= Fused::usable(f.c_near[a], f.c_far[a]);
-        }
-        usable.then_some(f)
-    }
-
-    /// `c_near` and `c_far` on one axis, for origin `o`, inverse direction `s` and the
-    /// tree's reach `r` on that axis.
-    #[inline(always)]
-    fn constants(o: f32, s: f32, r: f32) -> (f32, f32) {
-        let os = o * s;
-        let e = (r + o.abs()) * s.abs() * Fused::MARGIN;
-        (os + e, os - e)
-    }
-
-    /// Whether an axis's constants are finite, and not for a tree or origin so small
-    /// (under about 2^-40) that the rounding would fall among the subnormal numbers,
-    /// where it is not relative.
-    #[inline(always)]
-    fn usable(c_near: f32, c_far: f32) -> bool {
-        c_near.is_finite() && c_far.is_finite() && c_near - c_far >= Fused::FLOOR
     }
 }
 
@@ -1150,7 +1023,6 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
         return None;
     }
     let p = Prep::new(ray);
-    let fused = if K::FUSED { Fused::new(&p, &bvh.reach) } else { None };
     let mut best: Option<Hit> = None;
     // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
     let mut cull = cull_bound(t_max);
@@ -1163,7 +1035,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, fused.as_ref(), cull, &mut near) };
+            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
             match mask.count_ones() {
                 0 => {}
                 1 => {
@@ -1260,7 +1132,6 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
         return false;
     }
     let p = Prep::new(ray);
-    let fused = if K::FUSED { Fused::new(&p, &bvh.reach) } else { None };
     let cull = cull_bound(t_max);
     let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
@@ -1271,7 +1142,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, fused.as_ref(), cull, &mut near) };
+            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
             if mask != 0 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -1320,79 +1191,36 @@ pub(super) struct PacketRays {
     /// [`PacketRays::may_enter`].
     o_range: [[f32; 2]; 3],
     inv_range: [[f32; 2]; 3],
-    /// Whether every ray has [`Fused`] constants, and they (lane `k` ray `k`), with the
-    /// greatest `c_near - c_far` per axis for [`PacketRays::may_enter`].
-    fused: bool,
-    c_near: [[f32; MAX_PACKET_RAYS]; 3],
-    c_far: [[f32; MAX_PACKET_RAYS]; 3],
-    margin: [f32; 3],
 }
 
 impl PacketRays {
-    /// The packet of `rays` (1 to [`MAX_PACKET_RAYS`]), with the constants of the fused
-    /// slab test for a tree of `reach` ([`WideBvh::reach`]). Computed lane by lane over
-    /// all 16 lanes, the unused ones copies of the first ray (finite, never active, and
-    /// no change to the ranges), so that the compiler vectorises it: it is made for
-    /// every packet, and ray by ray it took about as long as the bunny's packet traversal.
-    #[inline(always)]
-    fn new(rays: &[Ray], reach: &[f32; 3]) -> Option<PacketRays> {
-        const K: usize = MAX_PACKET_RAYS;
-        let n = rays.len();
-        if n == 0 || n > K {
-            return None;
-        }
-        let ray = |k: usize| &rays[if k < n { k } else { 0 }];
-        let (mut o, mut d) = ([[0.0f32; K]; 3], [[0.0f32; K]; 3]);
-        for k in 0..K {
-            let (ok, dk) = (ray(k).o.to_array(), ray(k).d.to_array());
-            for a in 0..3 {
-                (o[a][k], d[a][k]) = (ok[a], dk[a]);
-            }
-        }
-        let inv: [[f32; K]; 3] = std::array::from_fn(|a| std::array::from_fn(|k| 1.0 / d[a][k]));
-        let neg = [inv[0][0] < 0.0, inv[1][0] < 0.0, inv[2][0] < 0.0];
-        let mut coherent = true;
-        for a in 0..3 {
-            for k in 0..K {
-                let (i, o) = (inv[a][k], o[a][k]);
-                coherent &= (i < 0.0) == neg[a] && i.is_finite() && o.is_finite();
-            }
-        }
-        if !coherent {
-            return None;
-        }
-        let range = |x: &[f32; K]| {
-            x.iter()
-                .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &v| [min(v, lo), max(v, hi)])
+    fn new(rays: &[Ray]) -> Option<PacketRays> {
+        let first = Prep::new(rays.first()?);
+        let mut p = PacketRays {
+            preps: [first; MAX_PACKET_RAYS],
+            n: rays.len(),
+            // Unused lanes: finite, and never active.
+            o: [[0.0; MAX_PACKET_RAYS]; 3],
+            inv: [[1.0; MAX_PACKET_RAYS]; 3],
+            neg: first.neg,
+            o_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
+            inv_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
         };
-        let (mut c_near, mut c_far) = ([[0.0f32; K]; 3], [[0.0f32; K]; 3]);
-        let (mut fused, mut margin) = (true, [0.0f32; 3]);
-        for a in 0..3 {
-            for k in 0..K {
-                let (cn, cf) = Fused::constants(o[a][k], inv[a][k], reach[a]);
-                (c_near[a][k], c_far[a][k]) = (cn, cf);
-                fused &= Fused::usable(cn, cf);
-                margin[a] = max(cn - cf, margin[a]);
+        for (k, ray) in rays.iter().enumerate() {
+            let prep = Prep::new(ray);
+            for a in 0..3 {
+                if prep.neg[a] != p.neg[a] || !prep.inv_d[a].is_finite() || !prep.o[a].is_finite() {
+                    return None;
+                }
+                p.o[a][k] = prep.o[a];
+                p.inv[a][k] = prep.inv_d[a];
+                let (o, inv) = (&mut p.o_range[a], &mut p.inv_range[a]);
+                *o = [o[0].min(prep.o[a]), o[1].max(prep.o[a])];
+                *inv = [inv[0].min(prep.inv_d[a]), inv[1].max(prep.inv_d[a])];
             }
+            p.preps[k] = prep;
         }
-        Some(PacketRays {
-            preps: std::array::from_fn(|k| Prep {
-                o: [o[0][k], o[1][k], o[2][k]],
-                inv_d: [inv[0][k], inv[1][k], inv[2][k]],
-                neg,
-                shear: Shear::new(ray(k).d),
-            }),
-            n,
-            o_range: [range(&o[0]), range(&o[1]), range(&o[2])],
-            inv_range: [range(&inv[0]), range(&inv[1]), range(&inv[2])],
-            o,
-            inv,
-            neg,
-            fused,
-            c_near,
-            c_far,
-            margin,
-        })
+        Some(p)
     }
 
     /// The children of `node` that some ray of the packet may enter before `bound` (bit
@@ -1405,14 +1233,6 @@ impl PacketRays {
     /// test of all children, and spares the 16-ray test of the children no ray enters,
     /// most of them in a coherent packet.
     ///
-    /// Where `fused` (and every ray has the constants), the rays' own test is the fused
-    /// one ([`Fused`]), whose entry can lie below the exact one by `1.26 e` and its exit
-    /// above it by as much, while this test's own rounding (as the unfused test's) is
-    /// within `3 u |t|`, under `e / 5`. So each axis's interval is widened by `2 e`, the
-    /// greatest `c_near - c_far` of the packet's rays. (The interval test written as
-    /// multiply-adds, `P s - c` at the corners of `s` and `c`, loses the tie between a
-    /// ray's origin and its `c` and culls far less: 6% more instructions on the bunny.)
-    ///
     /// `near[i]` is set to a lower bound of the rays' entry distances into child `i`.
     #[inline(always)]
     fn may_enter<const N: usize>(
@@ -1420,13 +1240,11 @@ impl PacketRays {
         node: &WideNode<N>,
         bound: f32,
         near: &mut [f32; N],
-        fused: bool,
     ) -> u32 {
-        let margin = if fused && self.fused { self.margin } else { [0.0; 3] };
         let mut ok = [0u32; N];
         for (i, ok) in ok.iter_mut().enumerate() {
             let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
-            for (a, &m) in margin.iter().enumerate() {
+            for a in 0..3 {
                 let (pn, pf) = if self.neg[a] {
                     (node.hi[a][i], node.lo[a][i])
                 } else {
@@ -1438,8 +1256,8 @@ impl PacketRays {
                 let least = min(min(d0 * i0, d0 * i1), min(d1 * i0, d1 * i1));
                 let (e0, e1) = (pf - o1, pf - o0);
                 let most = max(max(e0 * i0, e0 * i1), max(e1 * i0, e1 * i1));
-                tn = max(tn, least - m);
-                tf = min(tf, most + m);
+                tn = max(tn, least);
+                tf = min(tf, most);
             }
             near[i] = tn;
             *ok = u32::from(tn <= tf * ROUND_UP && tn < bound);
@@ -1448,18 +1266,16 @@ impl PacketRays {
     }
 
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
-    /// `k`): for each ray exactly the test of [`boxes`], or of the fused test where `fused`
-    /// (so a packet culls nothing the ray alone would visit), 16 rays at once. Left to the
-    /// compiler's vectoriser: written with intrinsics (two AVX halves, `movemask`), it ran
-    /// 3% slower on an AVX-512 CPU, where the compiler uses one 16-lane vector, and 1.5%
-    /// fewer instructions on AVX2.
+    /// `k`): for each ray exactly the test of [`boxes`] (so a packet culls nothing the ray
+    /// alone would visit), 16 rays at once. Left to the compiler's vectoriser: written
+    /// with intrinsics (two AVX halves, `movemask`), it ran 3% slower on an AVX-512 CPU,
+    /// where the compiler uses one 16-lane vector, and 1.5% fewer instructions on AVX2.
     #[inline(always)]
     fn enter<const N: usize>(
         &self,
         node: &WideNode<N>,
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
-        fused: bool,
     ) -> u32 {
         let plane = |axis: usize, far: bool| {
             if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
@@ -1467,20 +1283,6 @@ impl PacketRays {
         let (n0, n1, n2) = (plane(0, false), plane(1, false), plane(2, false));
         let (f0, f1, f2) = (plane(0, true), plane(1, true), plane(2, true));
         let mut ok = [0u32; MAX_PACKET_RAYS];
-        if fused && self.fused {
-            let (cn, cf) = (&self.c_near, &self.c_far);
-            for k in 0..MAX_PACKET_RAYS {
-                // As `x86::fused8`: one multiply-add per plane (a fused instruction
-                // where the caller's kernels have one, see `Kernels::FUSED`).
-                let s = |p: f32, a: usize, c: &[[f32; MAX_PACKET_RAYS]; 3]| {
-                    p.mul_add(self.inv[a][k], -c[a][k])
-                };
-                let tn = max(max(s(n0, 0, cn), s(n1, 1, cn)), max(s(n2, 2, cn), 0.0));
-                let tf = min(min(s(f0, 0, cf), s(f1, 1, cf)), s(f2, 2, cf));
-                ok[k] = u32::from(tn <= tf && tn < t[k]);
-            }
-            return ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k);
-        }
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
             // The last far plane wrapped, as in `boxes`.
@@ -1526,20 +1328,12 @@ fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
 #[inline(always)]
 fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     bvh: &WideBvh<N>,
-    rays: &[Ray],
+    rays: &PacketRays,
     t_max: f32,
     skip: u32,
     filter: &F,
     hits: &mut [Option<Hit>],
 ) {
-    // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
-    let Some(rays) = PacketRays::new(rays, &bvh.reach).filter(|_| !bvh.nodes.is_empty()) else {
-        for (h, r) in hits.iter_mut().zip(rays) {
-            *h = closest::<K, N, (), F>(bvh, r, t_max, skip, filter, &mut ());
-        }
-        return;
-    };
-    let rays = &rays;
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
@@ -1552,8 +1346,8 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             let base = sp;
-            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower, K::FUSED)) {
-                let m = rays.enter(node, i, &cull, K::FUSED) & mask;
+            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
+                let m = rays.enter(node, i, &cull) & mask;
                 if m == 0 {
                     continue;
                 }
@@ -1611,20 +1405,12 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
 #[inline(always)]
 fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     bvh: &WideBvh<N>,
-    rays: &[Ray],
+    rays: &PacketRays,
     t_max: &[f32],
     skip: u32,
     filter: &F,
     blocked: &mut [bool],
 ) {
-    // As in `closest_packet`.
-    let Some(rays) = PacketRays::new(rays, &bvh.reach).filter(|_| !bvh.nodes.is_empty()) else {
-        for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
-            *b = any::<K, N, (), F>(bvh, r, t, skip, filter, &mut ());
-        }
-        return;
-    };
-    let rays = &rays;
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = t.map(cull_bound);
@@ -1636,8 +1422,8 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
-            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower, K::FUSED)) {
-                let m = rays.enter(node, i, &cull, K::FUSED) & mask;
+            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
+                let m = rays.enter(node, i, &cull) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
                     sp += 1;
@@ -1708,13 +1494,22 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
         let (rays, hits) = (&rays[..n], &mut hits[..n]);
         hits.fill(None);
+        let packet = match PacketRays::new(rays) {
+            Some(p) if !self.nodes.is_empty() => p,
+            _ => {
+                for (h, r) in hits.iter_mut().zip(rays) {
+                    *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
+                }
+                return;
+            }
+        };
         by_isa!(
             isa,
             closest_packet_avx512,
             closest_packet_avx2,
             closest_packet_sse41,
-            (self, rays, t_max, skip, filter, hits),
-            closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, hits)
+            (self, &packet, t_max, skip, filter, hits),
+            closest_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, hits)
         )
     }
 
@@ -1745,13 +1540,23 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
         let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
         blocked.fill(false);
+        let packet = match PacketRays::new(rays) {
+            Some(p) if !self.nodes.is_empty() => p,
+            _ => {
+                for k in 0..n {
+                    blocked[k] =
+                        self.occluded_filtered(isa, &rays[k], t_max[k], skip, filter, &mut ());
+                }
+                return;
+            }
+        };
         by_isa!(
             isa,
             any_packet_avx512,
             any_packet_avx2,
             any_packet_sse41,
-            (self, rays, t_max, skip, filter, blocked),
-            any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, blocked)
+            (self, &packet, t_max, skip, filter, blocked),
+            any_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, blocked)
         )
     }
 }
@@ -1829,14 +1634,12 @@ pub(super) mod tests {
 
     /// The packet's interval test leaves out no child that one of its rays enters, and
     /// its entry bound is never above a ray's own entry distance: boxes of every size,
-    /// some touching the rays' origins, and packets from one point and from a patch;
-    /// the unfused test against [`boxes`], the fused one against each ray's `fl(P s - c)`.
+    /// some touching the rays' origins, and packets from one point and from a patch.
     #[test]
     fn interval_test_keeps_every_child_a_ray_enters() {
         let mut rng = Rng(0x1a7e_0042);
         let (mut entered, mut spared) = (0, 0);
-        for round in 0..6000 {
-            let fused = round % 4 < 2;
+        for round in 0..3000 {
             let eye = rng.vec(8.0);
             let centre = rng.dir();
             // Boxes near the packet's rays, so that many are entered by some rays only.
@@ -1854,38 +1657,18 @@ pub(super) mod tests {
                     Ray::new(o, (centre + rng.vec(spread)).normalize())
                 })
                 .collect();
-            let reach = WideBvh::new(vec![node], Vec::new()).reach;
-            let Some(packet) = PacketRays::new(&rays, &reach) else { continue };
-            assert!(packet.fused);
+            let Some(packet) = PacketRays::new(&rays) else { continue };
             let mut bound = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
             for b in &mut bound[..n] {
                 *b = if rng.next() < 0.3 { f32::INFINITY } else { rng.next() * 12.0 };
             }
             let mut lower = [0.0; 8];
-            let may = packet.may_enter(&node, greatest(&bound), &mut lower, fused);
+            let may = packet.may_enter(&node, greatest(&bound), &mut lower);
             // Each ray's own test, as a single ray traversal makes it.
             let mut any = 0;
             for (ray, &bound) in rays.iter().zip(&bound) {
                 let mut near = [0.0; 8];
-                let prep = Prep::new(ray);
-                let m = match (fused, Fused::new(&prep, &reach)) {
-                    (true, Some(f)) => {
-                        let mut m = 0;
-                        for (i, near) in near.iter_mut().enumerate() {
-                            let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
-                            for a in 0..3 {
-                                let (lo, hi) = (node.lo[a][i], node.hi[a][i]);
-                                let (pn, pf) = if prep.neg[a] { (hi, lo) } else { (lo, hi) };
-                                tn = tn.max(pn.mul_add(prep.inv_d[a], -f.c_near[a]));
-                                tf = tf.min(pf.mul_add(prep.inv_d[a], -f.c_far[a]));
-                            }
-                            *near = tn;
-                            m |= u32::from(tn <= tf && tn < bound) << i;
-                        }
-                        m
-                    }
-                    _ => boxes(&node, &prep, bound, &mut near),
-                };
+                let m = boxes(&node, &Prep::new(ray), bound, &mut near);
                 for i in rays_of(m) {
                     assert!(may & 1 << i != 0, "round {round}: child {i} left out");
                     assert!(lower[i] <= near[i], "round {round}: {} > {}", lower[i], near[i]);
@@ -1897,78 +1680,6 @@ pub(super) mod tests {
         }
         // The test is not vacuous, and the interval test spares real work.
         assert!(entered > 1000 && spared > 1000, "{entered} {spared}");
-    }
-
-    /// The fused slab test ([`Fused`]) is conservative: against the slab test in `f64`
-    /// (whose error, under 2^-50 of the distance, is far below the margin's 2^-22), no
-    /// child entered is missed, no entry distance is above the exact one and no exit
-    /// below it, also for origins a million box sizes away (where `P s - o s` cancels)
-    /// and for direction components down to 1e-30. Without the margin it fails.
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[test]
-    fn fused_slab_test_is_conservative() {
-        if !Isa::Avx2.supported() {
-            return;
-        }
-        let mut rng = Rng(0xf05e_d5ab);
-        let (mut fused, mut entered, mut close) = (0, 0, 0);
-        for round in 0..20000 {
-            let scale = 10f32.powi((rng.next() * 8.0) as i32 - 3);
-            let centre = rng.vec(4.0) * scale;
-            let mut node = WideNode::<8>::EMPTY;
-            for lane in 0..8 - round % 3 {
-                let c = centre + rng.vec(scale);
-                let e = Vec3::new(rng.next(), rng.next(), rng.next()) * scale;
-                node.set(lane, &Aabb { min: c - e, max: c + e }, lane as u32);
-            }
-            let reach = WideBvh::new(vec![node], Vec::new()).reach;
-            let far = [1.0, 1e3, 1e6][round % 3] * scale;
-            let mut d = rng.dir();
-            if round % 5 == 0 {
-                // A direction component almost zero, never zero.
-                let axis = (rng.next() * 3.0) as usize % 3;
-                let tiny = 10f32.powi(-((rng.next() * 30.0) as i32) - 1);
-                d[axis] = if rng.next() < 0.5 { tiny } else { -tiny };
-            }
-            let mut o = centre - d * far * (0.5 + rng.next()) + rng.vec(scale);
-            if round % 7 == 0 {
-                // The origin on a face's plane.
-                o.x = node.lo[0][0];
-            }
-            let ray = Ray::new(o, d);
-            let prep = Prep::new(&ray);
-            let Some(f) = Fused::new(&prep, &reach) else { continue };
-            fused += 1;
-            let t_max = if round % 2 == 0 { f32::INFINITY } else { far * 2.0 * rng.next() };
-            let mut near = [0.0; 8];
-            // SAFETY: AVX2 and FMA are supported (checked above).
-            let mask =
-                unsafe { <x86::Avx as Kernels>::boxes(&node, &prep, Some(&f), t_max, &mut near) };
-            for (i, &near) in near.iter().enumerate() {
-                if node.child[i] == EMPTY {
-                    assert!(mask & 1 << i == 0, "round {round}: empty lane {i} entered");
-                    continue;
-                }
-                let (mut tn, mut tf) = (0.0f64, f64::INFINITY);
-                for a in 0..3 {
-                    let t0 = (node.lo[a][i] as f64 - o[a] as f64) / d[a] as f64;
-                    let t1 = (node.hi[a][i] as f64 - o[a] as f64) / d[a] as f64;
-                    tn = tn.max(t0.min(t1));
-                    tf = tf.min(t0.max(t1));
-                }
-                let slack = 2f64.powi(-50);
-                if tn <= tf && tn < t_max as f64 {
-                    entered += 1;
-                    close += usize::from(tf - tn < 1e-4 * tn.abs().max(tf.abs()));
-                    assert!(mask & 1 << i != 0, "round {round}: child {i} missed, {tn} {tf}");
-                    assert!(
-                        near as f64 <= tn + tn.abs() * slack,
-                        "round {round}: child {i} entered at {near} after {tn}"
-                    );
-                }
-            }
-        }
-        assert!(fused > 15000 && entered > 20000 && close > 100, "{fused} {entered} {close}");
     }
 
     /// Packets of coherent rays (from one point through a small patch, and from points
