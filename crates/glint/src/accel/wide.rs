@@ -202,8 +202,15 @@ pub enum Isa {
 impl Isa {
     pub const ALL: [Isa; 4] = [Isa::Baseline, Isa::Sse41, Isa::Avx2, Isa::Avx512];
 
-    /// Whether this CPU can run the path.
+    /// Whether this CPU can run the path, found once: every traversal asks, and the
+    /// feature tests of AVX-512 are ten atomic loads and branches.
+    #[inline]
     pub fn supported(self) -> bool {
+        static FOUND: std::sync::OnceLock<[bool; 4]> = std::sync::OnceLock::new();
+        FOUND.get_or_init(|| Isa::ALL.map(Isa::detect))[self as usize]
+    }
+
+    fn detect(self) -> bool {
         match self {
             Isa::Baseline => true,
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -225,7 +232,7 @@ impl Isa {
                     && std::arch::is_x86_feature_detected!("avx512vl")
                     && std::arch::is_x86_feature_detected!("avx512bw")
                     && std::arch::is_x86_feature_detected!("avx512dq")
-                    && Isa::Avx2.supported()
+                    && Isa::Avx2.detect()
             }
             #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
             _ => false,
