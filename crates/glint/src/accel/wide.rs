@@ -414,24 +414,24 @@ mod x86 {
             #[target_feature(enable = $features)]
             pub(super) unsafe fn $closest<const N: usize, F: HitFilter>(
                 bvh: &WideBvh<N>,
-                rays: &PacketRays,
+                rays: &[Ray],
                 t_max: f32,
                 skip: u32,
                 filter: &F,
                 hits: &mut [Option<Hit>],
-            ) {
+            ) -> bool {
                 closest_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, hits)
             }
 
             #[target_feature(enable = $features)]
             pub(super) unsafe fn $any<const N: usize, F: HitFilter>(
                 bvh: &WideBvh<N>,
-                rays: &PacketRays,
+                rays: &[Ray],
                 t_max: &[f32],
                 skip: u32,
                 filter: &F,
                 blocked: &mut [bool],
-            ) {
+            ) -> bool {
                 any_packet::<$kernels, N, F>(bvh, rays, t_max, skip, filter, blocked)
             }
         };
@@ -1201,33 +1201,56 @@ pub(super) struct PacketRays {
 }
 
 impl PacketRays {
+    /// The packet of `rays` (1 to [`MAX_PACKET_RAYS`]). Computed lane by lane over all
+    /// 16 lanes, the unused ones copies of the first ray (finite, never active, and no
+    /// change to the ranges), so that the compiler vectorises it: it is made for every
+    /// packet, and ray by ray it cost two thirds of the bunny's packet traversal.
+    #[inline(always)]
     fn new(rays: &[Ray]) -> Option<PacketRays> {
-        let first = Prep::new(rays.first()?);
-        let mut p = PacketRays {
-            preps: [first; MAX_PACKET_RAYS],
-            n: rays.len(),
-            // Unused lanes: finite, and never active.
-            o: [[0.0; MAX_PACKET_RAYS]; 3],
-            inv: [[1.0; MAX_PACKET_RAYS]; 3],
-            neg: first.neg,
-            o_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
-            inv_range: [[f32::INFINITY, f32::NEG_INFINITY]; 3],
-        };
-        for (k, ray) in rays.iter().enumerate() {
-            let prep = Prep::new(ray);
-            for a in 0..3 {
-                if prep.neg[a] != p.neg[a] || !prep.inv_d[a].is_finite() || !prep.o[a].is_finite() {
-                    return None;
-                }
-                p.o[a][k] = prep.o[a];
-                p.inv[a][k] = prep.inv_d[a];
-                let (o, inv) = (&mut p.o_range[a], &mut p.inv_range[a]);
-                *o = [o[0].min(prep.o[a]), o[1].max(prep.o[a])];
-                *inv = [inv[0].min(prep.inv_d[a]), inv[1].max(prep.inv_d[a])];
-            }
-            p.preps[k] = prep;
+        const K: usize = MAX_PACKET_RAYS;
+        let n = rays.len();
+        if n == 0 || n > K {
+            return None;
         }
-        Some(p)
+        let ray = |k: usize| &rays[if k < n { k } else { 0 }];
+        let (mut o, mut d) = ([[0.0f32; K]; 3], [[0.0f32; K]; 3]);
+        for k in 0..K {
+            let (ok, dk) = (ray(k).o.to_array(), ray(k).d.to_array());
+            for a in 0..3 {
+                (o[a][k], d[a][k]) = (ok[a], dk[a]);
+            }
+        }
+        // As `Prep::new`'s `recip`: the same correctly rounded quotient.
+        let inv: [[f32; K]; 3] = std::array::from_fn(|a| std::array::from_fn(|k| 1.0 / d[a][k]));
+        let neg = [inv[0][0] < 0.0, inv[1][0] < 0.0, inv[2][0] < 0.0];
+        let mut coherent = true;
+        for a in 0..3 {
+            for k in 0..K {
+                let (i, o) = (inv[a][k], o[a][k]);
+                coherent &= ((i < 0.0) == neg[a]) & i.is_finite() & o.is_finite();
+            }
+        }
+        if !coherent {
+            return None;
+        }
+        let range = |x: &[f32; K]| {
+            x.iter()
+                .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &v| [min(v, lo), max(v, hi)])
+        };
+        Some(PacketRays {
+            preps: std::array::from_fn(|k| Prep {
+                o: [o[0][k], o[1][k], o[2][k]],
+                inv_d: [inv[0][k], inv[1][k], inv[2][k]],
+                neg,
+                shear: Shear::new(ray(k).d),
+            }),
+            n,
+            o_range: [range(&o[0]), range(&o[1]), range(&o[2])],
+            inv_range: [range(&inv[0]), range(&inv[1]), range(&inv[2])],
+            o,
+            inv,
+            neg,
+        })
     }
 
     /// The children of `node` that some ray of the packet may enter before `bound` (bit
@@ -1328,19 +1351,25 @@ fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
     })
 }
 
-/// The closest hits of a packet. The packet descends the tree together, each node's
+/// The closest hits of a packet; `false` (and nothing traced) where its rays do not make
+/// a [`PacketRays`] packet. The packet descends the tree together, each node's
 /// children tested against all its rays at once, each child entered with the rays that
 /// reach it (nearest child first by its nearest ray's entry); each ray tests the
 /// triangles of the leaves it reaches with its own bound, on the kernels `K`.
 #[inline(always)]
 fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     bvh: &WideBvh<N>,
-    rays: &PacketRays,
+    rays: &[Ray],
     t_max: f32,
     skip: u32,
     filter: &F,
     hits: &mut [Option<Hit>],
-) {
+) -> bool {
+    // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
+    let Some(rays) = PacketRays::new(rays).filter(|_| !bvh.nodes.is_empty()) else {
+        return false;
+    };
+    let rays = &rays;
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
@@ -1393,7 +1422,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
         // bound is not cannot find anything closer in it.
         loop {
             if sp == 0 {
-                return;
+                return true;
             }
             sp -= 1;
             let (c, m, d) = stack[sp];
@@ -1412,12 +1441,17 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
 #[inline(always)]
 fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     bvh: &WideBvh<N>,
-    rays: &PacketRays,
+    rays: &[Ray],
     t_max: &[f32],
     skip: u32,
     filter: &F,
     blocked: &mut [bool],
-) {
+) -> bool {
+    // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
+    let Some(rays) = PacketRays::new(rays).filter(|_| !bvh.nodes.is_empty()) else {
+        return false;
+    };
+    let rays = &rays;
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = t.map(cull_bound);
@@ -1451,12 +1485,12 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
                 }
             }
             if alive == 0 {
-                return;
+                return true;
             }
         }
         loop {
             if sp == 0 {
-                return;
+                return true;
             }
             sp -= 1;
             let (c, m) = stack[sp];
@@ -1501,23 +1535,21 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
         let (rays, hits) = (&rays[..n], &mut hits[..n]);
         hits.fill(None);
-        let packet = match PacketRays::new(rays) {
-            Some(p) if !self.nodes.is_empty() => p,
-            _ => {
-                for (h, r) in hits.iter_mut().zip(rays) {
-                    *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
-                }
-                return;
-            }
+        let mut traced = || {
+            by_isa!(
+                isa,
+                closest_packet_avx512,
+                closest_packet_avx2,
+                closest_packet_sse41,
+                (self, rays, t_max, skip, filter, &mut *hits),
+                closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *hits)
+            )
         };
-        by_isa!(
-            isa,
-            closest_packet_avx512,
-            closest_packet_avx2,
-            closest_packet_sse41,
-            (self, &packet, t_max, skip, filter, hits),
-            closest_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, hits)
-        )
+        if !traced() {
+            for (h, r) in hits.iter_mut().zip(rays) {
+                *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
+            }
+        }
     }
 
     /// Whether each of up to [`MAX_PACKET_RAYS`] rays is blocked within `(0, t_max[k])`
@@ -1547,24 +1579,21 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
         let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
         blocked.fill(false);
-        let packet = match PacketRays::new(rays) {
-            Some(p) if !self.nodes.is_empty() => p,
-            _ => {
-                for k in 0..n {
-                    blocked[k] =
-                        self.occluded_filtered(isa, &rays[k], t_max[k], skip, filter, &mut ());
-                }
-                return;
-            }
+        let mut traced = || {
+            by_isa!(
+                isa,
+                any_packet_avx512,
+                any_packet_avx2,
+                any_packet_sse41,
+                (self, rays, t_max, skip, filter, &mut *blocked),
+                any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *blocked)
+            )
         };
-        by_isa!(
-            isa,
-            any_packet_avx512,
-            any_packet_avx2,
-            any_packet_sse41,
-            (self, &packet, t_max, skip, filter, blocked),
-            any_packet::<Portable, N, F>(self, &packet, t_max, skip, filter, blocked)
-        )
+        if !traced() {
+            for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
+                *b = self.occluded_filtered(isa, r, t, skip, filter, &mut ());
+            }
+        }
     }
 }
 
