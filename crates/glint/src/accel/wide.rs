@@ -276,21 +276,21 @@ pub struct WideBvh<const N: usize> {
 
 /// Runs traversal `$name` on the widest instruction set `$isa` allows and the CPU has:
 /// `x86::$name_avx512`, `_avx2` or `_sse41` (each compiled with its features), else the
-/// portable `$portable`. One dispatch for every traversal, single rays and packets.
+/// portable `$portable`; the value is the traversal's. One dispatch for every traversal,
+/// single rays and packets.
 macro_rules! by_isa {
     ($isa:expr, $avx512:ident, $avx2:ident, $sse41:ident, ($($arg:expr),*), $portable:expr) => {{
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            // SAFETY: each path runs only where `Isa::supported` found its features.
-            match $isa {
-                Isa::Avx512 if $isa.supported() => return unsafe { x86::$avx512($($arg),*) },
-                Isa::Avx2 if $isa.supported() => return unsafe { x86::$avx2($($arg),*) },
-                Isa::Sse41 if $isa.supported() => return unsafe { x86::$sse41($($arg),*) },
-                _ => {}
-            }
+        let isa: Isa = $isa;
+        // SAFETY: each path runs only where `Isa::supported` found its features.
+        match isa {
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx512 if isa.supported() => unsafe { x86::$avx512($($arg),*) },
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx2 if isa.supported() => unsafe { x86::$avx2($($arg),*) },
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Sse41 if isa.supported() => unsafe { x86::$sse41($($arg),*) },
+            _ => $portable,
         }
-        let _ = $isa;
-        $portable
     }};
 }
 
@@ -1237,12 +1237,14 @@ impl PacketRays {
             x.iter()
                 .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &v| [min(v, lo), max(v, hi)])
         };
+        // Only the rays in use test triangles: the unused lanes' shear is the first ray's.
+        let first = Shear::new(rays[0].d);
         Some(PacketRays {
             preps: std::array::from_fn(|k| Prep {
                 o: [o[0][k], o[1][k], o[2][k]],
                 inv_d: [inv[0][k], inv[1][k], inv[2][k]],
                 neg,
-                shear: Shear::new(ray(k).d),
+                shear: if k > 0 && k < n { Shear::new(rays[k].d) } else { first },
             }),
             n,
             o_range: [range(&o[0]), range(&o[1]), range(&o[2])],
@@ -1351,8 +1353,8 @@ fn rays_of(mut mask: u32) -> impl Iterator<Item = usize> {
     })
 }
 
-/// The closest hits of a packet; `false` (and nothing traced) where its rays do not make
-/// a [`PacketRays`] packet. The packet descends the tree together, each node's
+/// The closest hits of a packet in a tree with nodes; `false` (and nothing traced) where
+/// its rays do not make a [`PacketRays`] packet. The packet descends the tree together, each node's
 /// children tested against all its rays at once, each child entered with the rays that
 /// reach it (nearest child first by its nearest ray's entry); each ray tests the
 /// triangles of the leaves it reaches with its own bound, on the kernels `K`.
@@ -1366,10 +1368,9 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     hits: &mut [Option<Hit>],
 ) -> bool {
     // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
-    let Some(rays) = PacketRays::new(rays).filter(|_| !bvh.nodes.is_empty()) else {
+    let Some(rays) = &PacketRays::new(rays) else {
         return false;
     };
-    let rays = &rays;
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
@@ -1447,11 +1448,10 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     filter: &F,
     blocked: &mut [bool],
 ) -> bool {
-    // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
-    let Some(rays) = PacketRays::new(rays).filter(|_| !bvh.nodes.is_empty()) else {
+    // As in `closest_packet`.
+    let Some(rays) = &PacketRays::new(rays) else {
         return false;
     };
-    let rays = &rays;
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = t.map(cull_bound);
@@ -1535,17 +1535,16 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(hits.len()).min(MAX_PACKET_RAYS);
         let (rays, hits) = (&rays[..n], &mut hits[..n]);
         hits.fill(None);
-        let mut traced = || {
-            by_isa!(
+        let traced = !self.nodes.is_empty()
+            && by_isa!(
                 isa,
                 closest_packet_avx512,
                 closest_packet_avx2,
                 closest_packet_sse41,
-                (self, rays, t_max, skip, filter, &mut *hits),
-                closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *hits)
-            )
-        };
-        if !traced() {
+                (self, rays, t_max, skip, filter, hits),
+                closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, hits)
+            );
+        if !traced {
             for (h, r) in hits.iter_mut().zip(rays) {
                 *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
             }
@@ -1579,17 +1578,16 @@ impl<const N: usize> WideBvh<N> {
         let n = rays.len().min(t_max.len()).min(blocked.len()).min(MAX_PACKET_RAYS);
         let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
         blocked.fill(false);
-        let mut traced = || {
-            by_isa!(
+        let traced = !self.nodes.is_empty()
+            && by_isa!(
                 isa,
                 any_packet_avx512,
                 any_packet_avx2,
                 any_packet_sse41,
-                (self, rays, t_max, skip, filter, &mut *blocked),
-                any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, &mut *blocked)
-            )
-        };
-        if !traced() {
+                (self, rays, t_max, skip, filter, blocked),
+                any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, blocked)
+            );
+        if !traced {
             for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
                 *b = self.occluded_filtered(isa, r, t, skip, filter, &mut ());
             }
