@@ -12,6 +12,7 @@
 //! queries ([`Bvh::intersect`], [`Bvh::occluded`]); the ray's inverse direction is
 //! computed once per query.
 
+use super::slab::{Fused, distance, reach};
 use super::wide::Observer;
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use glam::{BVec4A, Vec4};
@@ -104,6 +105,116 @@ impl Node {
     }
 }
 
+/// How a traversal of the tree tests a box for its ray: the entry distance into `node`'s
+/// box, or infinity where the ray misses it or enters it at or beyond `t_max`.
+pub(super) trait BoxTest: Copy {
+    fn entry(&self, node: &Node, t_max: f32) -> f32;
+}
+
+/// The slab test of [`Node::entry`]: `(P - o) / d`, the exit rounded up.
+#[derive(Clone, Copy)]
+struct Slab {
+    o: Vec4,
+    inv_d: Vec4,
+}
+
+impl Slab {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Slab {
+        let (o, inv_d) = lanes(ray);
+        Slab { o, inv_d }
+    }
+}
+
+impl BoxTest for Slab {
+    #[inline(always)]
+    fn entry(&self, node: &Node, t_max: f32) -> f32 {
+        node.entry(self.o, self.inv_d, t_max)
+    }
+}
+
+/// The fused slab test of a mesh's trees ([`super::slab`]), on the lanes of a node: the
+/// same `fl(P s - c)` per plane as the wide traversals compute, so that this tree enters
+/// exactly the boxes they do.
+#[derive(Clone, Copy)]
+pub(super) struct FusedSlab {
+    /// Per lane, whether the near plane is the box's `hi` side (lane w: false).
+    neg: BVec4A,
+    /// The inverse direction (lane w: 0) and the constants (lane w: 0 near, -inf far),
+    /// so that lane w, whose planes are selected to 0, gives 0 and +inf.
+    s: Vec4,
+    c_near: Vec4,
+    c_far: Vec4,
+}
+
+impl FusedSlab {
+    /// The test for `ray` in a tree of `reach` ([`super::slab::reach`]), where
+    /// [`Fused::new`] gives its constants.
+    #[inline(always)]
+    pub(super) fn new(ray: &Ray, reach: &[f32; 3]) -> Option<FusedSlab> {
+        let inv = ray.d.recip();
+        let f = Fused::new(ray.o.to_array(), inv.to_array(), reach)?;
+        Some(FusedSlab {
+            neg: BVec4A::new(inv.x < 0.0, inv.y < 0.0, inv.z < 0.0, false),
+            s: inv.extend(0.0),
+            c_near: Vec3::from(f.c_near).extend(0.0),
+            c_far: Vec3::from(f.c_far).extend(f32::NEG_INFINITY),
+        })
+    }
+}
+
+impl BoxTest for FusedSlab {
+    #[inline(always)]
+    fn entry(&self, node: &Node, t_max: f32) -> f32 {
+        // The integer bits of lane w replaced before any arithmetic, as in `Node::entry`.
+        let lo = Vec4::select(XYZ, node.lo, Vec4::ZERO);
+        let hi = Vec4::select(XYZ, node.hi, Vec4::ZERO);
+        let (pn, pf) = (Vec4::select(self.neg, hi, lo), Vec4::select(self.neg, lo, hi));
+        let t = |p: Vec4, c: Vec4| {
+            Vec4::new(
+                distance(p.x, self.s.x, c.x),
+                distance(p.y, self.s.y, c.y),
+                distance(p.z, self.s.z, c.z),
+                distance(p.w, self.s.w, c.w),
+            )
+        };
+        // Every constant is finite and no product is 0 * inf: no NaN to guard against.
+        let near = t(pn, self.c_near).max_element().max(0.0);
+        let far = t(pf, self.c_far).min_element();
+        if near <= far && near < t_max { near } else { f32::INFINITY }
+    }
+}
+
+/// The binary traversals with the fused test, compiled with FMA so that its
+/// `f32::mul_add`s are instructions (elsewhere they are calls of the library's `fmaf`,
+/// the same numbers, several times slower). Callers must have found FMA on the CPU.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod fma {
+    use super::*;
+
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn intersect<O: Observer>(
+        bvh: &Bvh,
+        test: FusedSlab,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> Option<f32>,
+        obs: &mut O,
+    ) -> f32 {
+        bvh.intersect_tested(test, t_max, leaf, obs)
+    }
+
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn occluded<O: Observer>(
+        bvh: &Bvh,
+        test: FusedSlab,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> bool,
+        obs: &mut O,
+    ) -> bool {
+        bvh.occluded_tested(test, t_max, leaf, obs)
+    }
+}
+
 /// The x, y, z lanes of a node vector.
 const XYZ: BVec4A = BVec4A::from_array([true, true, true, false]);
 
@@ -185,15 +296,48 @@ impl Bvh {
     pub fn intersect_reporting<O: Observer>(
         &self,
         ray: &Ray,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> Option<f32>,
+        obs: &mut O,
+    ) -> f32 {
+        self.intersect_tested(Slab::new(ray), t_max, leaf, obs)
+    }
+
+    /// [`Bvh::intersect_reporting`] with the fused slab test of a mesh's trees
+    /// ([`super::slab`]) where the ray has its constants, else the unfused one: the box
+    /// test of the wide trees collapsed from this one, so that this traversal, the
+    /// reference, enters exactly the boxes they enter.
+    #[inline(always)]
+    pub fn intersect_fused<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> Option<f32>,
+        obs: &mut O,
+    ) -> f32 {
+        match FusedSlab::new(ray, &reach(&self.bounds())) {
+            // SAFETY: `FusedSlab::new` answers only where the CPU has FMA.
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Some(test) => unsafe { fma::intersect(self, test, t_max, leaf, obs) },
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+            Some(test) => self.intersect_tested(test, t_max, leaf, obs),
+            None => self.intersect_tested(Slab::new(ray), t_max, leaf, obs),
+        }
+    }
+
+    /// [`Bvh::intersect_reporting`] with the box test `test` (made for the ray).
+    #[inline(always)]
+    fn intersect_tested<T: BoxTest, O: Observer>(
+        &self,
+        test: T,
         mut t_max: f32,
         mut leaf: impl FnMut(u32, f32, &mut O) -> Option<f32>,
         obs: &mut O,
     ) -> f32 {
         let Some(root) = self.nodes.first() else { return t_max };
-        let (o, inv_d) = lanes(ray);
         // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
         let mut cull = cull_bound(t_max);
-        if root.entry(o, inv_d, cull) == f32::INFINITY {
+        if test.entry(root, cull) == f32::INFINITY {
             return t_max;
         }
         let mut stack = [(0u32, 0.0f32); MAX_DEPTH + 4];
@@ -211,7 +355,7 @@ impl Bvh {
             } else {
                 let (l, r) =
                     (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
-                let (mut dl, mut dr) = (l.entry(o, inv_d, cull), r.entry(o, inv_d, cull));
+                let (mut dl, mut dr) = (test.entry(l, cull), test.entry(r, cull));
                 let (mut near, mut far) = (node.first(), node.first() + 1);
                 if dr < dl {
                     std::mem::swap(&mut dl, &mut dr);
@@ -255,13 +399,43 @@ impl Bvh {
         &self,
         ray: &Ray,
         t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> bool,
+        obs: &mut O,
+    ) -> bool {
+        self.occluded_tested(Slab::new(ray), t_max, leaf, obs)
+    }
+
+    /// [`Bvh::occluded_reporting`] with the box test of [`Bvh::intersect_fused`].
+    #[inline(always)]
+    pub fn occluded_fused<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        leaf: impl FnMut(u32, f32, &mut O) -> bool,
+        obs: &mut O,
+    ) -> bool {
+        match FusedSlab::new(ray, &reach(&self.bounds())) {
+            // SAFETY: as in `intersect_fused`.
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Some(test) => unsafe { fma::occluded(self, test, t_max, leaf, obs) },
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+            Some(test) => self.occluded_tested(test, t_max, leaf, obs),
+            None => self.occluded_tested(Slab::new(ray), t_max, leaf, obs),
+        }
+    }
+
+    /// [`Bvh::occluded_reporting`] with the box test `test` (made for the ray).
+    #[inline(always)]
+    fn occluded_tested<T: BoxTest, O: Observer>(
+        &self,
+        test: T,
+        t_max: f32,
         mut leaf: impl FnMut(u32, f32, &mut O) -> bool,
         obs: &mut O,
     ) -> bool {
         let Some(root) = self.nodes.first() else { return false };
-        let (o, inv_d) = lanes(ray);
         let cull = cull_bound(t_max);
-        if root.entry(o, inv_d, cull) == f32::INFINITY {
+        if test.entry(root, cull) == f32::INFINITY {
             return false;
         }
         let mut stack = [0u32; MAX_DEPTH + 4];
@@ -276,7 +450,7 @@ impl Bvh {
             } else {
                 let (l, r) =
                     (&self.nodes[node.first() as usize], &self.nodes[node.first() as usize + 1]);
-                let (dl, dr) = (l.entry(o, inv_d, cull), r.entry(o, inv_d, cull));
+                let (dl, dr) = (test.entry(l, cull), test.entry(r, cull));
                 let (near, far) = if dr < dl {
                     (node.first() + 1, node.first())
                 } else {

@@ -17,6 +17,7 @@
 //! structure-of-arrays, padded with NaN vertices that no ray hits).
 
 use super::bvh::Bvh;
+use super::slab;
 use super::wide::{
     EMPTY, LEAF, LEAF_PACKETS_SHIFT, MAX_LEAF_PACKETS, MAX_NODES, MAX_PACKETS, MAX_WIDE_DEPTH,
     PACKET, TriPacket, WideBvh, WideNode,
@@ -203,7 +204,7 @@ impl<const N: usize> WideBvh<N> {
     pub fn collapse(bvh: &Bvh, tris: &[[Vec3; 3]]) -> Option<WideBvh<N>> {
         assert!((2..=8).contains(&N), "wide nodes have 2 to 8 children");
         if bvh.nodes.is_empty() {
-            return Some(WideBvh { nodes: Vec::new(), packets: Vec::new() });
+            return Some(WideBvh { nodes: Vec::new(), packets: Vec::new(), reach: [0.0; 3] });
         }
         let atomics = || (0..bvh.nodes.len()).map(|_| AtomicU64::new(0)).collect();
         let plan = Plan {
@@ -242,7 +243,7 @@ impl<const N: usize> WideBvh<N> {
             packets.extend(layout.packets.iter().map(pack));
         }
         layout.nodes.shrink_to_fit();
-        Some(WideBvh { nodes: layout.nodes, packets })
+        Some(WideBvh { nodes: layout.nodes, packets, reach: slab::reach(&root.bounds()) })
     }
 
     /// Children in use over all nodes (leaves and inner nodes): divided by the node count,

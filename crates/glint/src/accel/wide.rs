@@ -6,7 +6,9 @@
 //! against every child. The hit children are visited nearest first: their entry
 //! distances and indices, packed into one `u64` key each, are pushed onto a compact stack
 //! and sorted there, the nearest on top; a popped entry whose distance is beyond the
-//! closest hit found since is skipped.
+//! closest hit found since is skipped. The box test is the fused slab test of
+//! `accel/slab.rs` where the CPU has FMA, the binary tree's unfused one elsewhere: the same
+//! one as the binary traversal's, ray for ray.
 //!
 //! The collapse from the binary tree, and the packing of the leaves' triangles, are in
 //! `accel/collapse.rs`.
@@ -22,10 +24,11 @@
 //! LZCNT, which every AVX2 CPU has) and AVX-512, chosen at
 //! run time with `is_x86_feature_detected!` (the compiler vectorises the lane loops for
 //! each), and for the build's baseline everywhere else (SSE2 on x86_64, NEON on aarch64).
-//! Fused multiply-adds are never formed by the compiler on its own, so every path gives
-//! the same results.
+//! Fused multiply-adds are never formed by the compiler on its own (the box test's are
+//! written out, `f32::mul_add`), so every path gives the same results.
 
 use super::bvh::cull_bound;
+use super::slab::{self, Fused, distance};
 use crate::geometry::{Hit, Shear};
 use crate::math::{Aabb, Ray, gamma};
 use std::mem::MaybeUninit;
@@ -272,6 +275,10 @@ impl Isa {
 pub struct WideBvh<const N: usize> {
     pub nodes: Vec<WideNode<N>>,
     pub packets: Vec<TriPacket>,
+    /// Per axis, the greatest magnitude of a box plane: what bounds the rounding error
+    /// of the fused slab test (`accel/slab.rs`), taken from the binary tree's root box so
+    /// that the binary traversal uses the same constants.
+    pub reach: [f32; 3],
 }
 
 /// Runs traversal `$name` on the widest instruction set `$isa` allows and the CPU has:
@@ -498,6 +505,39 @@ mod x86 {
             _mm_storeu_ps(near.as_mut_ptr().add(at), tn);
             let hit = _mm_and_ps(_mm_cmple_ps(tn, tf), _mm_cmplt_ps(tn, _mm_set1_ps(t_max)));
             _mm_movemask_ps(hit) as u32
+        }
+    }
+
+    /// [`super::fused_boxes`] of 8 children in one AVX pass.
+    #[inline(always)]
+    unsafe fn fused8<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        f: &Fused,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32 {
+        unsafe {
+            let t = |axis: usize, far: bool| {
+                let a = if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] };
+                let c = if far { f.c_far[axis] } else { f.c_near[axis] };
+                _mm256_fmsub_ps(
+                    _mm256_loadu_ps(a.as_ptr()),
+                    _mm256_set1_ps(p.inv_d[axis]),
+                    _mm256_set1_ps(c),
+                )
+            };
+            let tn = _mm256_max_ps(
+                _mm256_max_ps(t(0, false), t(1, false)),
+                _mm256_max_ps(t(2, false), _mm256_setzero_ps()),
+            );
+            let tf = _mm256_min_ps(_mm256_min_ps(t(0, true), t(1, true)), t(2, true));
+            _mm256_storeu_ps(near.as_mut_ptr(), tn);
+            let hit = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(tn, _mm256_set1_ps(t_max)),
+            );
+            _mm256_movemask_ps(hit) as u32
         }
     }
 
@@ -742,9 +782,13 @@ mod x86 {
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
             p: &Prep,
+            fused: Option<&Fused>,
             t_max: f32,
             near: &mut [f32; N],
         ) -> u32 {
+            if let Some(f) = fused {
+                return fused_boxes(node, p, f, t_max, near);
+            }
             unsafe {
                 match N {
                     4 => boxes4(node, p, t_max, near, 0),
@@ -770,11 +814,16 @@ mod x86 {
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
             p: &Prep,
+            fused: Option<&Fused>,
             t_max: f32,
             near: &mut [f32; N],
         ) -> u32 {
             if N != 8 {
-                return unsafe { Sse::boxes(node, p, t_max, near) };
+                return unsafe { Sse::boxes(node, p, fused, t_max, near) };
+            }
+            if let Some(f) = fused {
+                // SAFETY: AVX2 and FMA are enabled wherever `Avx` is instantiated.
+                return unsafe { fused8(node, p, f, t_max, near) };
             }
             unsafe {
                 let pick = |axis: usize, far: bool| {
@@ -827,6 +876,7 @@ trait Kernels {
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
         p: &Prep,
+        fused: Option<&Fused>,
         t_max: f32,
         near: &mut [f32; N],
     ) -> u32;
@@ -846,10 +896,14 @@ impl Kernels for Portable {
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
         p: &Prep,
+        fused: Option<&Fused>,
         t_max: f32,
         near: &mut [f32; N],
     ) -> u32 {
-        boxes(node, p, t_max, near)
+        match fused {
+            Some(f) => fused_boxes(node, p, f, t_max, near),
+            None => boxes(node, p, t_max, near),
+        }
     }
 
     #[inline(always)]
@@ -883,6 +937,14 @@ impl Prep {
             neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
             shear: Shear::new(ray.d),
         }
+    }
+
+    /// The constants of the fused slab test for a tree of `reach` ([`WideBvh::reach`]),
+    /// where the ray has them: every kernel then tests its boxes with them
+    /// ([`fused_boxes`]), else with [`boxes`].
+    #[inline(always)]
+    fn fused(&self, reach: &[f32; 3]) -> Option<Fused> {
+        Fused::new(self.o, self.inv_d, reach)
     }
 }
 
@@ -925,6 +987,41 @@ fn boxes<const N: usize>(node: &WideNode<N>, p: &Prep, t_max: f32, near: &mut [f
         // chain of three, NaN-safe in every lane, cost 5-11% of the camera rays' speed).
         let tn = max(max(tnx, tny), max(tnz, 0.0));
         let tf = min(min(tfx, tfy), min(tfz, f32::INFINITY)) * ROUND_UP;
+        near[i] = tn;
+        mask |= u32::from(tn <= tf && tn < t_max) << i;
+    }
+    mask
+}
+
+/// [`boxes`] with the fused slab test (`accel/slab.rs`) of `f`, `p`'s constants: one
+/// multiply-add per plane (an instruction where the caller is compiled with FMA, else
+/// the library's correctly rounded function), no rounding step on the exit, and no NaN
+/// to guard against (every constant is finite, and the inverted boxes of empty lanes
+/// give infinite entry distances).
+#[inline(always)]
+fn fused_boxes<const N: usize>(
+    node: &WideNode<N>,
+    p: &Prep,
+    f: &Fused,
+    t_max: f32,
+    near: &mut [f32; N],
+) -> u32 {
+    let pick = |axis: usize, far: bool| {
+        if p.neg[axis] != far { &node.hi[axis] } else { &node.lo[axis] }
+    };
+    let (nx, ny, nz) = (pick(0, false), pick(1, false), pick(2, false));
+    let (fx, fy, fz) = (pick(0, true), pick(1, true), pick(2, true));
+    let [sx, sy, sz] = p.inv_d;
+    let mut mask = 0;
+    for i in 0..N {
+        let tn = max(
+            max(distance(nx[i], sx, f.c_near[0]), distance(ny[i], sy, f.c_near[1])),
+            max(distance(nz[i], sz, f.c_near[2]), 0.0),
+        );
+        let tf = min(
+            min(distance(fx[i], sx, f.c_far[0]), distance(fy[i], sy, f.c_far[1])),
+            distance(fz[i], sz, f.c_far[2]),
+        );
         near[i] = tn;
         mask |= u32::from(tn <= tf && tn < t_max) << i;
     }
@@ -1021,7 +1118,7 @@ fn lanes(slot: &[u32; PACKET]) -> u32 {
 fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     bvh: &WideBvh<N>,
     ray: &Ray,
-    mut t_max: f32,
+    t_max: f32,
     skip: u32,
     filter: &F,
     obs: &mut O,
@@ -1030,6 +1127,28 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
         return None;
     }
     let p = Prep::new(ray);
+    // One loop per form of the box test, so that neither carries the other's branch.
+    match p.fused(&bvh.reach) {
+        Some(f) => closest_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
+        None => {
+            let none = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
+            closest_from::<K, N, O, F, false>(bvh, &p, none, t_max, skip, filter, obs)
+        }
+    }
+}
+
+/// [`closest`] from the root, with the fused box test `f` where `FUSED`.
+#[inline(always)]
+fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: bool>(
+    bvh: &WideBvh<N>,
+    p: &Prep,
+    f: Fused,
+    mut t_max: f32,
+    skip: u32,
+    filter: &F,
+    obs: &mut O,
+) -> Option<Hit> {
+    let fused = if FUSED { Some(&f) } else { None };
     let mut best: Option<Hit> = None;
     // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
     let mut cull = cull_bound(t_max);
@@ -1042,7 +1161,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
+            let mut mask = unsafe { K::boxes(node, p, fused, cull, &mut near) };
             match mask.count_ones() {
                 0 => {}
                 1 => {
@@ -1088,7 +1207,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, t, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
+                let (mask, t, a, b) = unsafe { K::packet(pk, p, t_max, skip) };
                 // Cut-out hits leave the mask before the nearest is chosen, so a hole in
                 // front lets the next triangle behind it win.
                 let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
@@ -1139,6 +1258,28 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
         return false;
     }
     let p = Prep::new(ray);
+    // One loop per form of the box test, so that neither carries the other's branch.
+    match p.fused(&bvh.reach) {
+        Some(f) => any_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
+        None => {
+            let none = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
+            any_from::<K, N, O, F, false>(bvh, &p, none, t_max, skip, filter, obs)
+        }
+    }
+}
+
+/// [`any`] from the root, with the fused box test `f` where `FUSED`.
+#[inline(always)]
+fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: bool>(
+    bvh: &WideBvh<N>,
+    p: &Prep,
+    f: Fused,
+    t_max: f32,
+    skip: u32,
+    filter: &F,
+    obs: &mut O,
+) -> bool {
+    let fused = if FUSED { Some(&f) } else { None };
     let cull = cull_bound(t_max);
     let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
@@ -1149,7 +1290,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             let node = &bvh.nodes[code as usize];
             obs.node();
             // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, &p, cull, &mut near) };
+            let mut mask = unsafe { K::boxes(node, p, fused, cull, &mut near) };
             if mask != 0 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -1166,7 +1307,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, _, a, b) = unsafe { K::packet(pk, &p, t_max, skip) };
+                let (mask, _, a, b) = unsafe { K::packet(pk, p, t_max, skip) };
                 if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
                     return true;
                 }
@@ -1198,15 +1339,23 @@ pub(super) struct PacketRays {
     /// [`PacketRays::may_enter`].
     o_range: [[f32; 2]; 3],
     inv_range: [[f32; 2]; 3],
+    /// Whether every ray has the constants of the fused slab test ([`Fused`]), and they
+    /// (lane `k` ray `k`), with the greatest `c_near - c_far` per axis, by which
+    /// [`PacketRays::may_enter`] widens its intervals.
+    fused: bool,
+    c_near: [[f32; MAX_PACKET_RAYS]; 3],
+    c_far: [[f32; MAX_PACKET_RAYS]; 3],
+    margin: [f32; 3],
 }
 
 impl PacketRays {
-    /// The packet of `rays` (1 to [`MAX_PACKET_RAYS`]). Computed lane by lane over all
+    /// The packet of `rays` (1 to [`MAX_PACKET_RAYS`]) for a tree of `reach`
+    /// ([`WideBvh::reach`]). Computed lane by lane over all
     /// 16 lanes, the unused ones copies of the first ray (finite, never active, and no
     /// change to the ranges), so that the compiler vectorises it: it is made for every
     /// packet, and ray by ray it cost two thirds of the bunny's packet traversal.
     #[inline(always)]
-    fn new(rays: &[Ray]) -> Option<PacketRays> {
+    fn new(rays: &[Ray], reach: &[f32; 3]) -> Option<PacketRays> {
         const K: usize = MAX_PACKET_RAYS;
         let n = rays.len();
         if n == 0 || n > K {
@@ -1237,6 +1386,29 @@ impl PacketRays {
             x.iter()
                 .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &v| [min(v, lo), max(v, hi)])
         };
+        // Each ray's constants as `Fused::new` makes them, all 16 lanes at once; the
+        // packet takes the fused test where every ray has them and the machine uses it.
+        // The greatest `c_near - c_far` per axis is taken as a tree of pairs
+        // ([`greatest`]): a running maximum is a chain the compiler may not reorder, and
+        // it left this loop unvectorised (callgrind, bunny 192x192 on the AVX2 path: 2.9 M
+        // of the packet traversal's 64 M instructions).
+        let (mut c_near, mut c_far) = ([[0.0f32; K]; 3], [[0.0f32; K]; 3]);
+        let (mut usable, mut width) = (true, [[0.0f32; K]; 3]);
+        for a in 0..3 {
+            for k in 0..K {
+                let (cn, cf) = Fused::constants(o[a][k], inv[a][k], reach[a]);
+                (c_near[a][k], c_far[a][k]) = (cn, cf);
+                usable &= Fused::usable(cn, cf);
+                width[a][k] = cn - cf;
+            }
+        }
+        let margin = width.each_ref().map(greatest);
+        // A ray without the constants takes the unfused test alone, so a packet that
+        // holds one goes back to single rays, as an incoherent one does.
+        let fused = slab::fused();
+        if fused && !usable {
+            return None;
+        }
         // Only the rays in use test triangles: the unused lanes' shear is the first ray's.
         let first = Shear::new(rays[0].d);
         Some(PacketRays {
@@ -1252,6 +1424,10 @@ impl PacketRays {
             o,
             inv,
             neg,
+            fused,
+            c_near,
+            c_far,
+            margin,
         })
     }
 
@@ -1265,18 +1441,27 @@ impl PacketRays {
     /// test of all children, and spares the 16-ray test of the children no ray enters,
     /// most of them in a coherent packet.
     ///
+    /// Where the rays take the fused test ([`Fused`]), a ray's entry can lie below the
+    /// exact one by `1.26 e` and its exit above it by as much, while this test's own
+    /// rounding (as the unfused test's) is within `3 u |t|`, under `e / 5`. So each
+    /// axis's interval is then widened by `2 e`, the greatest `c_near - c_far` of the
+    /// packet's rays. (The interval test written as multiply-adds, `P s - c` at the
+    /// corners of `s` and `c`, loses the tie between a ray's origin and its `c` and culls
+    /// less: 6% more instructions on the bunny.)
+    ///
     /// `near[i]` is set to a lower bound of the rays' entry distances into child `i`.
     #[inline(always)]
-    fn may_enter<const N: usize>(
+    fn may_enter<const N: usize, const FUSED: bool>(
         &self,
         node: &WideNode<N>,
         bound: f32,
         near: &mut [f32; N],
     ) -> u32 {
+        let margin = if FUSED { self.margin } else { [0.0; 3] };
         let mut ok = [0u32; N];
         for (i, ok) in ok.iter_mut().enumerate() {
             let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
-            for a in 0..3 {
+            for (a, &m) in margin.iter().enumerate() {
                 let (pn, pf) = if self.neg[a] {
                     (node.hi[a][i], node.lo[a][i])
                 } else {
@@ -1288,8 +1473,10 @@ impl PacketRays {
                 let least = min(min(d0 * i0, d0 * i1), min(d1 * i0, d1 * i1));
                 let (e0, e1) = (pf - o1, pf - o0);
                 let most = max(max(e0 * i0, e0 * i1), max(e1 * i0, e1 * i1));
-                tn = max(tn, least);
-                tf = min(tf, most);
+                (tn, tf) = match FUSED {
+                    true => (max(tn, least - m), min(tf, most + m)),
+                    false => (max(tn, least), min(tf, most)),
+                };
             }
             near[i] = tn;
             *ok = u32::from(tn <= tf * ROUND_UP && tn < bound);
@@ -1298,12 +1485,13 @@ impl PacketRays {
     }
 
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
-    /// `k`): for each ray exactly the test of [`boxes`] (so a packet culls nothing the ray
-    /// alone would visit), 16 rays at once. Left to the compiler's vectoriser: written
+    /// `k`): for each ray exactly the test of [`boxes`], or of [`fused_boxes`] where the
+    /// packet is fused (so a packet culls nothing the ray alone would visit), 16 rays at
+    /// once. Left to the compiler's vectoriser: written
     /// with intrinsics (two AVX halves, `movemask`), it ran 3% slower on an AVX-512 CPU,
     /// where the compiler uses one 16-lane vector, and 1.5% fewer instructions on AVX2.
     #[inline(always)]
-    fn enter<const N: usize>(
+    fn enter<const N: usize, const FUSED: bool>(
         &self,
         node: &WideNode<N>,
         i: usize,
@@ -1315,6 +1503,18 @@ impl PacketRays {
         let (n0, n1, n2) = (plane(0, false), plane(1, false), plane(2, false));
         let (f0, f1, f2) = (plane(0, true), plane(1, true), plane(2, true));
         let mut ok = [0u32; MAX_PACKET_RAYS];
+        if FUSED {
+            let (cn, cf) = (&self.c_near, &self.c_far);
+            for k in 0..MAX_PACKET_RAYS {
+                let s = |p: f32, a: usize, c: &[[f32; MAX_PACKET_RAYS]; 3]| {
+                    distance(p, self.inv[a][k], c[a][k])
+                };
+                let tn = max(max(s(n0, 0, cn), s(n1, 1, cn)), max(s(n2, 2, cn), 0.0));
+                let tf = min(min(s(f0, 0, cf), s(f1, 1, cf)), s(f2, 2, cf));
+                ok[k] = u32::from(tn <= tf && tn < t[k]);
+            }
+            return ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k);
+        }
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
             // The last far plane wrapped, as in `boxes`.
@@ -1368,9 +1568,27 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
     hits: &mut [Option<Hit>],
 ) -> bool {
     // Made here, with `K`'s instruction set enabled, so that its lane loops use it.
-    let Some(rays) = &PacketRays::new(rays) else {
+    let Some(rays) = &PacketRays::new(rays, &bvh.reach) else {
         return false;
     };
+    // One loop per form of the box test, as in `closest`.
+    match rays.fused {
+        true => closest_packet_from::<K, N, F, true>(bvh, rays, t_max, skip, filter, hits),
+        false => closest_packet_from::<K, N, F, false>(bvh, rays, t_max, skip, filter, hits),
+    }
+    true
+}
+
+/// [`closest_packet`] from the root, the box tests fused where `FUSED`.
+#[inline(always)]
+fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
+    bvh: &WideBvh<N>,
+    rays: &PacketRays,
+    t_max: f32,
+    skip: u32,
+    filter: &F,
+    hits: &mut [Option<Hit>],
+) {
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
@@ -1383,8 +1601,8 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             let base = sp;
-            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter(node, i, &cull) & mask;
+            for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
+                let m = rays.enter::<N, FUSED>(node, i, &cull) & mask;
                 if m == 0 {
                     continue;
                 }
@@ -1423,7 +1641,7 @@ fn closest_packet<K: Kernels, const N: usize, F: HitFilter>(
         // bound is not cannot find anything closer in it.
         loop {
             if sp == 0 {
-                return true;
+                return;
             }
             sp -= 1;
             let (c, m, d) = stack[sp];
@@ -1449,9 +1667,26 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     blocked: &mut [bool],
 ) -> bool {
     // As in `closest_packet`.
-    let Some(rays) = &PacketRays::new(rays) else {
+    let Some(rays) = &PacketRays::new(rays, &bvh.reach) else {
         return false;
     };
+    match rays.fused {
+        true => any_packet_from::<K, N, F, true>(bvh, rays, t_max, skip, filter, blocked),
+        false => any_packet_from::<K, N, F, false>(bvh, rays, t_max, skip, filter, blocked),
+    }
+    true
+}
+
+/// [`any_packet`] from the root, the box tests fused where `FUSED`.
+#[inline(always)]
+fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
+    bvh: &WideBvh<N>,
+    rays: &PacketRays,
+    t_max: &[f32],
+    skip: u32,
+    filter: &F,
+    blocked: &mut [bool],
+) {
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = t.map(cull_bound);
@@ -1463,8 +1698,8 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
-            for i in rays_of(rays.may_enter(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter(node, i, &cull) & mask;
+            for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
+                let m = rays.enter::<N, FUSED>(node, i, &cull) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
                     sp += 1;
@@ -1485,12 +1720,12 @@ fn any_packet<K: Kernels, const N: usize, F: HitFilter>(
                 }
             }
             if alive == 0 {
-                return true;
+                return;
             }
         }
         loop {
             if sp == 0 {
-                return true;
+                return;
             }
             sp -= 1;
             let (c, m) = stack[sp];
@@ -1597,6 +1832,7 @@ impl<const N: usize> WideBvh<N> {
 
 #[cfg(test)]
 pub(super) mod tests {
+    use super::super::bvh::{BoxTest, FusedSlab, Node};
     use super::*;
     use crate::geometry::{Mesh, NO_PART, Traversal};
     use crate::math::Vec3;
@@ -1673,7 +1909,7 @@ pub(super) mod tests {
     fn interval_test_keeps_every_child_a_ray_enters() {
         let mut rng = Rng(0x1a7e_0042);
         let (mut entered, mut spared) = (0, 0);
-        for round in 0..3000 {
+        for round in 0..6000 {
             let eye = rng.vec(8.0);
             let centre = rng.dir();
             // Boxes near the packet's rays, so that many are entered by some rays only.
@@ -1691,18 +1927,42 @@ pub(super) mod tests {
                     Ray::new(o, (centre + rng.vec(spread)).normalize())
                 })
                 .collect();
-            let Some(packet) = PacketRays::new(&rays) else { continue };
+            let reach = slab::reach(&node_bounds(&node));
+            let Some(mut packet) = PacketRays::new(&rays, &reach) else { continue };
+            // Both forms of the test on every machine: the constants are made whether or
+            // not this CPU's traversals take them.
+            packet.fused = round % 4 < 2;
             let mut bound = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
             for b in &mut bound[..n] {
                 *b = if rng.next() < 0.3 { f32::INFINITY } else { rng.next() * 12.0 };
             }
+            let packet_bound = bound;
             let mut lower = [0.0; 8];
-            let may = packet.may_enter(&node, greatest(&bound), &mut lower);
-            // Each ray's own test, as a single ray traversal makes it.
+            let may = match packet.fused {
+                true => packet.may_enter::<8, true>(&node, greatest(&bound), &mut lower),
+                false => packet.may_enter::<8, false>(&node, greatest(&bound), &mut lower),
+            };
+            // Each ray's own test, as a single ray traversal makes it, and the packet's
+            // 16-ray test of it.
             let mut any = 0;
-            for (ray, &bound) in rays.iter().zip(&bound) {
+            for (k, (ray, &bound)) in rays.iter().zip(&bound).enumerate() {
                 let mut near = [0.0; 8];
-                let m = boxes(&node, &Prep::new(ray), bound, &mut near);
+                let prep = Prep::new(ray);
+                let m = match packet.fused {
+                    true => {
+                        let f = Fused::of(prep.o, prep.inv_d, &reach).expect("usable");
+                        fused_boxes(&node, &prep, &f, bound, &mut near)
+                    }
+                    false => boxes(&node, &prep, bound, &mut near),
+                };
+                for i in 0..8 {
+                    let own = match packet.fused {
+                        true => packet.enter::<8, true>(&node, i, &packet_bound),
+                        false => packet.enter::<8, false>(&node, i, &packet_bound),
+                    } >> k
+                        & 1;
+                    assert_eq!(own, m >> i & 1, "round {round}: ray {k}, child {i}");
+                }
                 for i in rays_of(m) {
                     assert!(may & 1 << i != 0, "round {round}: child {i} left out");
                     assert!(lower[i] <= near[i], "round {round}: {} > {}", lower[i], near[i]);
@@ -1714,6 +1974,108 @@ pub(super) mod tests {
         }
         // The test is not vacuous, and the interval test spares real work.
         assert!(entered > 1000 && spared > 1000, "{entered} {spared}");
+    }
+
+    /// The box around a node's children.
+    fn node_bounds<const N: usize>(node: &WideNode<N>) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for i in (0..N).filter(|&i| node.child[i] != EMPTY) {
+            b = b.union(Aabb {
+                min: Vec3::new(node.lo[0][i], node.lo[1][i], node.lo[2][i]),
+                max: Vec3::new(node.hi[0][i], node.hi[1][i], node.hi[2][i]),
+            });
+        }
+        b
+    }
+
+    /// The fused slab test is conservative: against the slab test in `f64` (whose error,
+    /// under 2^-50 of the distance, is far below the margin's 2^-22), no child entered is
+    /// missed and no entry distance is above the exact one, also for origins a million
+    /// box sizes away (where `P s - o s` cancels) and for direction components down to
+    /// 1e-30. Without the margin it fails. Run on the lane loops (the fused instruction
+    /// or the library's `fmaf`, the same numbers), and on the AVX kernel where the CPU has
+    /// it.
+    #[test]
+    fn fused_slab_test_is_conservative() {
+        let mut rng = Rng(0xf05e_d5ab);
+        let (mut fused, mut entered, mut close) = (0, 0, 0);
+        for round in 0..20000 {
+            let scale = 10f32.powi((rng.next() * 8.0) as i32 - 3);
+            let centre = rng.vec(4.0) * scale;
+            let mut node = WideNode::<8>::EMPTY;
+            for lane in 0..8 - round % 3 {
+                let c = centre + rng.vec(scale);
+                let e = Vec3::new(rng.next(), rng.next(), rng.next()) * scale;
+                node.set(lane, &Aabb { min: c - e, max: c + e }, lane as u32);
+            }
+            let reach = slab::reach(&node_bounds(&node));
+            let far = [1.0, 1e3, 1e6][round % 3] * scale;
+            let mut d = rng.dir();
+            if round % 5 == 0 {
+                // A direction component almost zero, never zero.
+                let axis = (rng.next() * 3.0) as usize % 3;
+                let tiny = 10f32.powi(-((rng.next() * 30.0) as i32) - 1);
+                d[axis] = if rng.next() < 0.5 { tiny } else { -tiny };
+            }
+            let mut o = centre - d * far * (0.5 + rng.next()) + rng.vec(scale);
+            if round % 7 == 0 {
+                // The origin on a face's plane.
+                o.x = node.lo[0][0];
+            }
+            let ray = Ray::new(o, d);
+            let prep = Prep::new(&ray);
+            let Some(f) = Fused::of(prep.o, prep.inv_d, &reach) else { continue };
+            fused += 1;
+            let t_max = if round % 2 == 0 { f32::INFINITY } else { far * 2.0 * rng.next() };
+            let mut near = [0.0; 8];
+            let mask = fused_boxes(&node, &prep, &f, t_max, &mut near);
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            if Isa::Avx2.supported() {
+                let mut avx = [0.0; 8];
+                // SAFETY: AVX2 and FMA are supported (checked above).
+                let m = unsafe {
+                    <x86::Avx as Kernels>::boxes(&node, &prep, Some(&f), t_max, &mut avx)
+                };
+                assert_eq!((m, avx.map(f32::to_bits)), (mask, near.map(f32::to_bits)));
+            }
+            // The binary tree's fused test, where this machine's traversals take it,
+            // gives every box the same answer, bit for bit.
+            if let Some(test) = FusedSlab::new(&ray, &reach) {
+                for i in (0..8).filter(|&i| node.child[i] != EMPTY) {
+                    let b = Aabb {
+                        min: Vec3::new(node.lo[0][i], node.lo[1][i], node.lo[2][i]),
+                        max: Vec3::new(node.hi[0][i], node.hi[1][i], node.hi[2][i]),
+                    };
+                    let want = if mask & 1 << i != 0 { near[i] } else { f32::INFINITY };
+                    let got = test.entry(&Node::leaf_for_tests(b, 0, 1), t_max);
+                    assert_eq!(got.to_bits(), want.to_bits(), "round {round}: child {i}");
+                }
+            }
+            for (i, &near) in near.iter().enumerate() {
+                if node.child[i] == EMPTY {
+                    assert!(mask & 1 << i == 0, "round {round}: empty lane {i} entered");
+                    continue;
+                }
+                let (mut tn, mut tf) = (0.0f64, f64::INFINITY);
+                for a in 0..3 {
+                    let t0 = (node.lo[a][i] as f64 - o[a] as f64) / d[a] as f64;
+                    let t1 = (node.hi[a][i] as f64 - o[a] as f64) / d[a] as f64;
+                    tn = tn.max(t0.min(t1));
+                    tf = tf.min(t0.max(t1));
+                }
+                let slack = 2f64.powi(-50);
+                if tn <= tf && tn < t_max as f64 {
+                    entered += 1;
+                    close += usize::from(tf - tn < 1e-4 * tn.abs().max(tf.abs()));
+                    assert!(mask & 1 << i != 0, "round {round}: child {i} missed, {tn} {tf}");
+                    assert!(
+                        near as f64 <= tn + tn.abs() * slack,
+                        "round {round}: child {i} entered at {near} after {tn}"
+                    );
+                }
+            }
+        }
+        assert!(fused > 15000 && entered > 20000 && close > 100, "{fused} {entered} {close}");
     }
 
     /// Packets of coherent rays (from one point through a small patch, and from points

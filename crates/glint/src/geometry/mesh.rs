@@ -629,7 +629,7 @@ impl Mesh {
         // here and reported after, since the leaf closure cannot borrow `obs` as well
         // (with `()` the sum is dead code).
         let mut tests = 0;
-        let leaf = |slot: u32, t_max: f32| {
+        let leaf = |slot: u32, t_max: f32, _: &mut O| {
             if slot == skip {
                 return None;
             }
@@ -643,7 +643,7 @@ impl Mesh {
             best = Some(hit);
             Some(hit.t)
         };
-        self.bvh.intersect_observed(ray, t_max, leaf, obs);
+        self.bvh.intersect_fused(ray, t_max, leaf, obs);
         obs.prims(tests);
         best
     }
@@ -684,7 +684,7 @@ impl Mesh {
                     .is_some_and(|h| filter.keep(slot, h.a, h.b))
                 && !self.same_triangle(slot, skip)
         };
-        self.bvh.occluded_reporting(ray, t_max, leaf, obs)
+        self.bvh.occluded_fused(ray, t_max, leaf, obs)
     }
 
     /// Position, error bound and normals at a hit found by [`Mesh::intersect`].

@@ -1,0 +1,102 @@
+//! The fused slab test of a mesh's trees: one multiply-add per box plane, `t = P s - c`,
+//! instead of `(P - o) s` and a rounding of the exit distance (Embree computes it so too).
+//! `s = fl(1/d)` is the ray's inverse direction on the axis and `c` its `o s` moved
+//! outward by a bound `e` of every rounding error, so that the test stays conservative:
+//! never an entry above the exact one, never an exit below it. The bound is derived in
+//! `docs/fused-slab-test.md`.
+//!
+//! Every traversal of a mesh's triangles (the binary reference, BVH4 and BVH8 on every
+//! instruction set, single rays and packets) computes the same `fl(P s - c)` for the same
+//! ray, or every one the unfused test: a box within rounding of a ray is then entered by
+//! all of them or by none, and they find the same hits bit for bit. (With two tests,
+//! a box that one enters and the other culls can hold a hit that is an artifact of
+//! rounding, a triangle at `t = 3.6e-8` behind an onward ray's origin: the fuzzer found
+//! one.) The fused test is used where the CPU has a fused multiply-add instruction
+//! ([`fused`]): the wide traversals' AVX2 and AVX-512 paths, and the binary one run
+//! inside functions compiled with FMA (`Bvh::intersect_fused`). The traversals compiled without one (SSE4.1 and the baseline on such a
+//! CPU, run when asked for by name) take `f32::mul_add`'s correctly rounded library
+//! function, slower but the same numbers.
+
+use crate::math::Aabb;
+
+/// Whether this machine's mesh traversals use the fused test: where the CPU has FMA (on
+/// x86, the AVX2 path's features; on aarch64 always). Elsewhere `f32::mul_add` is a
+/// library function, which would make every box test a call.
+#[inline]
+pub(crate) fn fused() -> bool {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    return super::Isa::Avx2.supported();
+    #[cfg(target_arch = "aarch64")]
+    return true;
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64", target_arch = "aarch64")))]
+    return false;
+}
+
+/// Per axis, the greatest magnitude of a plane in a tree whose root box is `root`: what
+/// bounds the rounding error of the fused test ([`Fused`]). Every box in the tree lies
+/// in the root's, so its planes are within these; an infinite reach (a root box that
+/// is not finite) makes the constants infinite, and the ray keeps the unfused test.
+pub(crate) fn reach(root: &Aabb) -> [f32; 3] {
+    std::array::from_fn(|a| root.min[a].abs().max(root.max[a].abs()))
+}
+
+/// The constants of one ray's fused test, per axis: `c_near` for the planes the ray
+/// enters by, `c_far` for those it leaves by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Fused {
+    pub c_near: [f32; 3],
+    pub c_far: [f32; 3],
+}
+
+impl Fused {
+    /// `16 u` (`u = 2^-24`): four times the rounding bound.
+    const MARGIN: f32 = 1.0 / (1u32 << 20) as f32;
+    /// The least `2 e` taken: `2^-60`, far above the subnormal numbers.
+    const FLOOR: f32 = 1.0 / (1u64 << 60) as f32;
+
+    /// The constants for a ray from `o` with inverse direction `inv_d` in a tree of
+    /// `reach` ([`reach`]); `None` where this machine does not use the fused test, or an
+    /// axis's constants are not [`Fused::usable`].
+    #[inline(always)]
+    pub fn new(o: [f32; 3], inv_d: [f32; 3], reach: &[f32; 3]) -> Option<Fused> {
+        Fused::of(o, inv_d, reach).filter(|_| fused())
+    }
+
+    /// The constants, where every axis's are [`Fused::usable`], whether or not this
+    /// machine's traversals take them.
+    #[inline(always)]
+    pub fn of(o: [f32; 3], inv_d: [f32; 3], reach: &[f32; 3]) -> Option<Fused> {
+        let mut f = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
+        let mut usable = true;
+        for a in 0..3 {
+            (f.c_near[a], f.c_far[a]) = Fused::constants(o[a], inv_d[a], reach[a]);
+            usable &= Fused::usable(f.c_near[a], f.c_far[a]);
+        }
+        usable.then_some(f)
+    }
+
+    /// `c_near` and `c_far` on one axis, for origin `o`, inverse direction `s` and the
+    /// tree's reach `r` on that axis: `o s ± e`, `e = 16 u (r + |o|) |s|`.
+    #[inline(always)]
+    pub fn constants(o: f32, s: f32, r: f32) -> (f32, f32) {
+        let os = o * s;
+        let e = (r + o.abs()) * s.abs() * Fused::MARGIN;
+        (os + e, os - e)
+    }
+
+    /// Whether an axis's constants are finite (a zero direction component gives an
+    /// infinite `s`, which the unfused test handles exactly), and not for a tree or
+    /// origin so small (under about 2^-40) that the rounding would fall among the
+    /// subnormal numbers, where it is not relative.
+    #[inline(always)]
+    pub fn usable(c_near: f32, c_far: f32) -> bool {
+        // `&`, not `&&`: no branches, so that a packet's 48 answers vectorise.
+        c_near.is_finite() & c_far.is_finite() & (c_near - c_far >= Fused::FLOOR)
+    }
+}
+
+/// One plane's fused distance `fl(p s - c)`, rounded once.
+#[inline(always)]
+pub(crate) fn distance(p: f32, s: f32, c: f32) -> f32 {
+    p.mul_add(s, -c)
+}
