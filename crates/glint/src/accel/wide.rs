@@ -445,13 +445,15 @@ mod x86 {
     }
 
     packet_paths!(closest_packet_sse41, any_packet_sse41, Sse, "sse4.1");
+    // No AVX-512 instance: an AVX-512 CPU runs the packets on this AVX2 one. It measured
+    // faster on an Intel Xeon with AVX-512 (`glint bench`, one thread, median of 5
+    // alternating runs of `--traversal bvh8-avx512` against `bvh8-avx2`, primary / shadow
+    // packets: bunny 21.42 / 10.08 against 22.32 / 11.42 Mrays/s, Sponza 9.87 / 13.05
+    // against 10.55 / 15.94), where the compiler turns the 16-ray loops into 512-bit
+    // vectors, which lower the core's clock; Zen 4 runs a 512-bit operation as two
+    // 256-bit halves, so the wider code gains little there. Single rays keep their
+    // AVX-512 instance, as fast as the AVX2 one on that Xeon.
     packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
-    packet_paths!(
-        closest_packet_avx512,
-        any_packet_avx512,
-        Avx,
-        "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt,bmi1,bmi2,lzcnt"
-    );
 
     paths!(closest_sse41, any_sse41, Sse, "sse4.1");
     paths!(closest_avx2, any_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
@@ -1773,7 +1775,8 @@ impl<const N: usize> WideBvh<N> {
         let traced = !self.nodes.is_empty()
             && by_isa!(
                 isa,
-                closest_packet_avx512,
+                // The AVX2 instance on AVX-512 CPUs too (see `x86::packet_paths!`'s uses).
+                closest_packet_avx2,
                 closest_packet_avx2,
                 closest_packet_sse41,
                 (self, rays, t_max, skip, filter, hits),
@@ -1816,7 +1819,8 @@ impl<const N: usize> WideBvh<N> {
         let traced = !self.nodes.is_empty()
             && by_isa!(
                 isa,
-                any_packet_avx512,
+                // The AVX2 instance on AVX-512 CPUs too (see `x86::packet_paths!`'s uses).
+                any_packet_avx2,
                 any_packet_avx2,
                 any_packet_sse41,
                 (self, rays, t_max, skip, filter, blocked),
