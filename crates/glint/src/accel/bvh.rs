@@ -304,7 +304,7 @@ impl Bvh {
     }
 
     /// [`Bvh::intersect_reporting`] with the fused slab test of a mesh's trees
-    /// ([`super::slab`]) where the ray has its constants, else the unfused one: the box
+    /// (`accel/slab.rs`) where the ray has its constants, else the unfused one: the box
     /// test of the wide trees collapsed from this one, so that this traversal, the
     /// reference, enters exactly the boxes they enter.
     #[inline(always)]

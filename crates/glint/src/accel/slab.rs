@@ -49,6 +49,10 @@ pub(crate) struct Fused {
 }
 
 impl Fused {
+    /// Constants for a traversal instantiated without the fused test, which never reads
+    /// them.
+    pub const UNUSED: Fused = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
+
     /// `16 u` (`u = 2^-24`): four times the rounding bound.
     const MARGIN: f32 = 1.0 / (1u32 << 20) as f32;
     /// The least `2 e` taken: `2^-60`, far above the subnormal numbers.

@@ -1132,10 +1132,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     // One loop per form of the box test, so that neither carries the other's branch.
     match p.fused(&bvh.reach) {
         Some(f) => closest_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
-        None => {
-            let none = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
-            closest_from::<K, N, O, F, false>(bvh, &p, none, t_max, skip, filter, obs)
-        }
+        None => closest_from::<K, N, O, F, false>(bvh, &p, Fused::UNUSED, t_max, skip, filter, obs),
     }
 }
 
@@ -1263,10 +1260,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     // One loop per form of the box test, so that neither carries the other's branch.
     match p.fused(&bvh.reach) {
         Some(f) => any_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
-        None => {
-            let none = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
-            any_from::<K, N, O, F, false>(bvh, &p, none, t_max, skip, filter, obs)
-        }
+        None => any_from::<K, N, O, F, false>(bvh, &p, Fused::UNUSED, t_max, skip, filter, obs),
     }
 }
 
