@@ -4,24 +4,58 @@
 //! `scenes/default.toml` at its own 512x512, 1 sample, max_depth 8, 25 runs, every core.
 //! The scene is searched through its aggregate, one tree (a small scene's is one leaf):
 //! there is no second path to switch to.
+//!
+//! Cargo runs a benchmark in its crate's folder, not where `cargo bench` was typed, so a
+//! relative `SCENE.toml` that is not found there is taken from the workspace root, where
+//! the README's commands run.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Print `msg` and stop with status 2, as the command line does on bad arguments.
+fn fail(msg: impl std::fmt::Display) -> ! {
+    eprintln!("frame bench: {msg}");
+    std::process::exit(2)
+}
+
+/// The scene file `arg` names: as given where it exists, else from the workspace root.
+fn scene_file(arg: &str) -> PathBuf {
+    let given = PathBuf::from(arg);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    if given.is_relative() && !given.exists() && root.join(&given).exists() {
+        root.join(given)
+    } else {
+        given
+    }
+}
+
+/// Positional argument `i` as a number of at least 1, or `None` where it is absent.
+fn count(args: &[String], i: usize, what: &str) -> Option<usize> {
+    let arg = args.get(i)?;
+    match arg.parse::<usize>() {
+        Ok(n) if n >= 1 => Some(n),
+        _ => fail(format!("{what} must be a whole number of at least 1, not {arg:?}")),
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
-    let scene_path = args.first().map(PathBuf::from).unwrap_or_else(|| {
+    let scene_path = args.first().map(|a| scene_file(a)).unwrap_or_else(|| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml")
     });
-    let runs: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(25);
-    let threads: Option<usize> = args.get(2).and_then(|s| s.parse().ok());
+    let runs = count(&args, 1, "RUNS").unwrap_or(25);
+    let threads = count(&args, 2, "THREADS");
+    if threads.is_some_and(|t| t > 1024) {
+        fail("THREADS must be at most 1024, as for `glint render --threads`");
+    }
+    let shown = args.first().map_or("scenes/default.toml", String::as_str);
 
-    let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| panic!("{e}"));
-    let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
+    let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| fail(e));
+    let scene = glint::Scene::build(&desc).unwrap_or_else(|e| fail(e));
     // `GLINT_PACKETS=1`: Whitted's packet path (the same image), to compare the two.
     let packets = std::env::var_os("GLINT_PACKETS").is_some_and(|v| v != "0");
     // One pool of render threads for every frame, as `glint view` keeps one.
-    let mut renderer = glint::render::Renderer::new(threads).unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = glint::render::Renderer::new(threads).unwrap_or_else(|e| fail(e));
     renderer.packets = packets;
     let camera = glint::Camera::of(&desc);
     // Warm-up: page in the film and start the threads.
@@ -38,7 +72,7 @@ fn main() {
     let median = times[times.len() / 2];
     println!(
         "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, tree of {} nodes",
-        scene_path.display(),
+        shown,
         desc.render.width,
         desc.render.height,
         desc.render.samples,
