@@ -8,10 +8,9 @@ use std::path::PathBuf;
 /// The largest image side `--width` and `--height` accept.
 pub const MAX_SIDE: u32 = 32768;
 
-/// The most worker threads `--threads` accepts. More threads than cores only add
-/// switching: 10,000 threads turned a 0.01 s render into 70 s, and a thread each costs
-/// its stack. 1024 is far above any core count glint runs on.
-pub const MAX_THREADS: u64 = 1024;
+/// The most worker threads `--threads` accepts: the library's limit
+/// ([`glint::render::MAX_THREADS`]), checked while parsing.
+pub const MAX_THREADS: u64 = glint::render::MAX_THREADS as u64;
 
 const LONG_ABOUT: &str = "\
 glint is a small, fast ray tracer. It reads a scene described in a TOML file \

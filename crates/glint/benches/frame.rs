@@ -45,9 +45,6 @@ fn main() {
     });
     let runs = count(&args, 1, "RUNS").unwrap_or(25);
     let threads = count(&args, 2, "THREADS");
-    if threads.is_some_and(|t| t > 1024) {
-        fail("THREADS must be at most 1024, as for `glint render --threads`");
-    }
     let shown = args.first().map_or("scenes/default.toml", String::as_str);
 
     let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| fail(e));

@@ -131,6 +131,9 @@ pub fn render_rows(
     threads: Option<usize>,
     progress: Option<&(dyn Fn(u64, u64) + Sync)>,
 ) -> Result<(Vec<Rgb>, RenderStats), TileRenderError> {
+    if let Some(why) = crate::render::too_many_threads(threads) {
+        return Err(TileRenderError(why));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()

@@ -612,3 +612,15 @@ fn a_point_light_on_a_surface_lights_no_infinite_sample() {
         }
     }
 }
+
+/// A library caller asking for a thread per pixel gets an error naming the limit, not a
+/// million threads: the command line's `--threads` limit holds for every caller.
+#[test]
+fn a_renderer_of_more_than_1024_threads_is_refused_naming_the_limit() {
+    let err = glint::render::Renderer::new(Some(1_000_000)).err().expect("refused");
+    assert_eq!(
+        err.to_string(),
+        "cannot start the render threads: 1000000 threads asked for, at most 1024"
+    );
+    assert_eq!(glint::render::Renderer::new(Some(3)).expect("3 threads").threads(), 3);
+}
