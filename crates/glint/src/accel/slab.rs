@@ -14,8 +14,9 @@
 //! one.) The fused test is used where the CPU has a fused multiply-add instruction
 //! ([`fused`]): the wide traversals' AVX2 and AVX-512 paths, and the binary one run
 //! inside functions compiled with FMA (`Bvh::intersect_fused`). The traversals compiled without one (SSE4.1 and the baseline on such a
-//! CPU, run when asked for by name) take `f32::mul_add`'s correctly rounded library
-//! function, slower but the same numbers.
+//! CPU, run when asked for by name) take their box tests from functions compiled with
+//! FMA (`fused_boxes_fma`, `fused_enter_fma` in `accel/wide.rs`): the same numbers as
+//! `f32::mul_add`'s correctly rounded library function, without a call per plane.
 
 use crate::math::Aabb;
 

@@ -469,6 +469,35 @@ mod x86 {
     #[cfg(target_arch = "x86_64")]
     use std::arch::x86_64::*;
 
+    /// [`fused_boxes`] compiled with FMA, for the kernels whose instruction set has no
+    /// multiply-add (SSE4.1 and the baseline, which run on an FMA CPU when named by
+    /// `--traversal`; every traversal takes the fused test there, `accel/slab.rs`). Each
+    /// plane is then one instruction instead of a call of the library's `fmaf`, with the
+    /// same correctly rounded numbers; the call was ten times slower per ray (Sponza,
+    /// `bvh8-sse4.1`). Out of line, as a function of other features must be. Callers
+    /// must know the CPU has FMA.
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn fused_boxes_fma<const N: usize>(
+        node: &WideNode<N>,
+        p: &Prep,
+        f: &Fused,
+        t_max: f32,
+        near: &mut [f32; N],
+    ) -> u32 {
+        fused_boxes(node, p, f, t_max, near)
+    }
+
+    /// [`PacketRays::enter`]'s fused test compiled with FMA, as [`fused_boxes_fma`].
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn fused_enter_fma<const N: usize>(
+        rays: &PacketRays,
+        node: &WideNode<N>,
+        i: usize,
+        t: &[f32; MAX_PACKET_RAYS],
+    ) -> u32 {
+        rays.enter::<N, true>(node, i, t)
+    }
+
     /// SSE4.1 kernels: 4 lanes at a time (an 8-wide node in two halves).
     pub(super) struct Sse;
     /// AVX2 kernels: 8-wide nodes in one pass; packets as with SSE, VEX-encoded.
@@ -780,6 +809,8 @@ mod x86 {
     }
 
     impl Kernels for Sse {
+        const FMA: bool = false;
+
         #[inline(always)]
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
@@ -789,7 +820,8 @@ mod x86 {
             near: &mut [f32; N],
         ) -> u32 {
             if let Some(f) = fused {
-                return fused_boxes(node, p, f, t_max, near);
+                // SAFETY: `fused` is given only where the CPU has FMA (`Kernels::boxes`).
+                return unsafe { fused_boxes_fma(node, p, f, t_max, near) };
             }
             unsafe {
                 match N {
@@ -812,6 +844,8 @@ mod x86 {
     }
 
     impl Kernels for Avx {
+        const FMA: bool = true;
+
         #[inline(always)]
         unsafe fn boxes<const N: usize>(
             node: &WideNode<N>,
@@ -821,7 +855,11 @@ mod x86 {
             near: &mut [f32; N],
         ) -> u32 {
             if N != 8 {
-                return unsafe { Sse::boxes(node, p, fused, t_max, near) };
+                // The fused test inline, where FMA is enabled, not `Sse`'s call of it.
+                if let Some(f) = fused {
+                    return fused_boxes(node, p, f, t_max, near);
+                }
+                return unsafe { Sse::boxes(node, p, None, t_max, near) };
             }
             if let Some(f) = fused {
                 // SAFETY: AVX2 and FMA are enabled wherever `Avx` is instantiated.
@@ -875,6 +913,12 @@ mod x86 {
 /// The two kernels of a traversal, one implementation per instruction set. `unsafe`:
 /// callable only where that instruction set is enabled.
 trait Kernels {
+    /// Whether the kernel's instruction set has a fused multiply-add, so that
+    /// `f32::mul_add` compiles to one instruction in it.
+    const FMA: bool;
+
+    /// The box test of `node`'s children; the fused one with `fused`, which is given
+    /// only where the CPU has FMA ([`slab::fused`]).
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
         p: &Prep,
@@ -894,6 +938,9 @@ trait Kernels {
 struct Portable;
 
 impl Kernels for Portable {
+    // The baseline of x86 has no multiply-add; aarch64's has.
+    const FMA: bool = !cfg!(any(target_arch = "x86", target_arch = "x86_64"));
+
     #[inline(always)]
     unsafe fn boxes<const N: usize>(
         node: &WideNode<N>,
@@ -903,6 +950,10 @@ impl Kernels for Portable {
         near: &mut [f32; N],
     ) -> u32 {
         match fused {
+            // SAFETY: `fused` is given only where the CPU has FMA (`Kernels::boxes`).
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Some(f) => unsafe { x86::fused_boxes_fma(node, p, f, t_max, near) },
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
             Some(f) => fused_boxes(node, p, f, t_max, near),
             None => boxes(node, p, t_max, near),
         }
@@ -1480,6 +1531,23 @@ impl PacketRays {
         ok.iter().enumerate().fold(0, |m, (i, &b)| m | b << i)
     }
 
+    /// [`PacketRays::enter`] in the code of kernel `K`, or, for a fused packet where `K`
+    /// has no FMA, in a function compiled with it (as `fused_boxes_fma`).
+    #[inline(always)]
+    fn enter_in<K: Kernels, const N: usize, const FUSED: bool>(
+        &self,
+        node: &WideNode<N>,
+        i: usize,
+        t: &[f32; MAX_PACKET_RAYS],
+    ) -> u32 {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if FUSED && !K::FMA {
+            // SAFETY: a packet is fused only where the CPU has FMA (`slab::fused`).
+            return unsafe { x86::fused_enter_fma(self, node, i, t) };
+        }
+        self.enter::<N, FUSED>(node, i, t)
+    }
+
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
     /// `k`): for each ray exactly the test of [`boxes`], or of [`fused_boxes`] where the
     /// packet is fused (so a packet culls nothing the ray alone would visit), 16 rays at
@@ -1598,7 +1666,7 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
             let node = &bvh.nodes[code as usize];
             let base = sp;
             for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter::<N, FUSED>(node, i, &cull) & mask;
+                let m = rays.enter_in::<K, N, FUSED>(node, i, &cull) & mask;
                 if m == 0 {
                     continue;
                 }
@@ -1695,7 +1763,7 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
-                let m = rays.enter::<N, FUSED>(node, i, &cull) & mask;
+                let m = rays.enter_in::<K, N, FUSED>(node, i, &cull) & mask;
                 if m != 0 {
                     stack[sp] = (node.child[i], m);
                     sp += 1;
@@ -1991,8 +2059,8 @@ pub(super) mod tests {
     /// missed and no entry distance is above the exact one, also for origins a million
     /// box sizes away (where `P s - o s` cancels) and for direction components down to
     /// 1e-30. Without the margin it fails. Run on the lane loops (the fused instruction
-    /// or the library's `fmaf`, the same numbers), and on the AVX kernel where the CPU has
-    /// it.
+    /// or the library's `fmaf`, the same numbers), and where the CPU has FMA on the AVX
+    /// kernel and on the lane loops compiled with FMA for the SSE4.1 and baseline ones.
     #[test]
     fn fused_slab_test_is_conservative() {
         let mut rng = Rng(0xf05e_d5ab);
@@ -2035,6 +2103,11 @@ pub(super) mod tests {
                     <x86::Avx as Kernels>::boxes(&node, &prep, Some(&f), t_max, &mut avx)
                 };
                 assert_eq!((m, avx.map(f32::to_bits)), (mask, near.map(f32::to_bits)));
+                // And the SSE4.1 and baseline kernels' test, compiled with FMA for them.
+                let mut sse = [0.0; 8];
+                // SAFETY: FMA is supported (checked above).
+                let m = unsafe { x86::fused_boxes_fma(&node, &prep, &f, t_max, &mut sse) };
+                assert_eq!((m, sse.map(f32::to_bits)), (mask, near.map(f32::to_bits)));
             }
             // The binary tree's fused test, where this machine's traversals take it,
             // gives every box the same answer, bit for bit.
