@@ -9,8 +9,8 @@ use std::path::PathBuf;
 pub const MAX_SIDE: u32 = 32768;
 
 /// The most worker threads `--threads` accepts: the library's limit
-/// ([`glint::render::MAX_THREADS`]), checked while parsing.
-pub const MAX_THREADS: u64 = glint::render::MAX_THREADS as u64;
+/// ([`glint::pool::MAX_THREADS`]), checked while parsing.
+pub const MAX_THREADS: u64 = glint::pool::MAX_THREADS as u64;
 
 const LONG_ABOUT: &str = "\
 glint is a small, fast ray tracer. It reads a scene described in a TOML file \

@@ -184,10 +184,7 @@ fn run(o: &Options) -> Result<(), String> {
     let positions: Vec<[f32; 3]> = obj.positions.iter().map(|p| p.to_array()).collect();
     let indices: Vec<[u32; 3]> = obj.triangles.iter().map(|t| [t[0].v, t[1].v, t[2].v]).collect();
     let s = Setup { tris, setup };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(o.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| e.to_string())?;
+    let pool = glint::pool::thread_pool(o.threads, false).map_err(|e| e.to_string())?;
     let threads = pool.current_num_threads();
     let device = Device::new(Some(threads))?;
     let runs = o.runs;

@@ -479,22 +479,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs the whole benchmark on `threads` threads (`None`: every core): three builds,
 /// then for each kind one warm-up frame and `frames` timed ones. Fails only when the
-/// thread pool cannot be made.
+/// thread pool cannot be made (more than [`crate::pool::MAX_THREADS`] threads, or none
+/// could start).
 pub fn run(
     obj: &ObjMesh,
     options: &BenchOptions,
     frames: u32,
     threads: Option<usize>,
-) -> Result<BenchReport, rayon::ThreadPoolBuildError> {
-    let ftz = options.ftz;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .start_handler(move |_| {
-            if ftz {
-                crate::fp::enable_ftz_daz();
-            }
-        })
-        .build()?;
+) -> Result<BenchReport, crate::pool::PoolError> {
+    let pool = crate::pool::thread_pool(threads, options.ftz)?;
     // Built on the pool, so that `--threads` bounds the build as it bounds the rays (on
     // the global pool a one-thread bench built on every core).
     let builds: Vec<(f64, Mesh)> = (0..3)

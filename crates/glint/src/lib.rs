@@ -47,6 +47,7 @@ pub mod obj;
 pub mod obj_mtl;
 pub mod output;
 pub mod parts;
+pub mod pool;
 pub mod ray_log;
 pub mod render;
 pub mod sampling;

@@ -61,20 +61,8 @@ impl RenderStats {
     }
 }
 
-/// The most render threads a [`Renderer`] starts. More threads than cores only add
-/// switching: 10,000 threads turned a 0.01 s render into 70 s, and each thread costs its
-/// stack. 1024 is far above any core count glint runs on.
-pub const MAX_THREADS: usize = 1024;
-
-/// Why `threads` may not be started, where it is over [`MAX_THREADS`].
-pub(crate) fn too_many_threads(threads: Option<usize>) -> Option<String> {
-    threads
-        .filter(|&t| t > MAX_THREADS)
-        .map(|t| format!("{t} threads asked for, at most {MAX_THREADS}"))
-}
-
-/// A render that could not start (more than [`MAX_THREADS`] threads asked for, or the
-/// thread pool could not be made).
+/// A render that could not start (more than [`crate::pool::MAX_THREADS`] threads asked
+/// for, or the thread pool could not be made).
 #[derive(Debug, thiserror::Error)]
 #[error("cannot start the render threads: {0}")]
 pub struct RenderError(String);
@@ -100,15 +88,10 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// `threads`: `None` uses every core; at most [`MAX_THREADS`].
+    /// `threads`: `None` uses every core; at most [`crate::pool::MAX_THREADS`].
     pub fn new(threads: Option<usize>) -> Result<Renderer, RenderError> {
-        if let Some(why) = too_many_threads(threads) {
-            return Err(RenderError(why));
-        }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.unwrap_or(0))
-            .build()
-            .map_err(|e| RenderError(e.to_string()))?;
+        let pool =
+            crate::pool::thread_pool(threads, false).map_err(|e| RenderError(e.to_string()))?;
         Ok(Renderer { pool, packets: false })
     }
 

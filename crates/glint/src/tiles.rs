@@ -131,13 +131,8 @@ pub fn render_rows(
     threads: Option<usize>,
     progress: Option<&(dyn Fn(u64, u64) + Sync)>,
 ) -> Result<(Vec<Rgb>, RenderStats), TileRenderError> {
-    if let Some(why) = crate::render::too_many_threads(threads) {
-        return Err(TileRenderError(why));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| TileRenderError(e.to_string()))?;
+    let pool =
+        crate::pool::thread_pool(threads, false).map_err(|e| TileRenderError(e.to_string()))?;
     let start = Instant::now();
     let width = camera.width as usize;
     let height = camera.height;
