@@ -1540,8 +1540,9 @@ impl PacketRays {
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
     ) -> u32 {
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        // Only x86 has kernels without FMA (aarch64's baseline has it).
         if FUSED && !K::FMA {
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             // SAFETY: a packet is fused only where the CPU has FMA (`slab::fused`).
             return unsafe { x86::fused_enter_fma(self, node, i, t) };
         }
