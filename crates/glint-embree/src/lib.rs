@@ -36,6 +36,32 @@ pub struct Options {
 pub const USAGE: &str = "usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,ty,tz] \
 [--threads N] [--runs 6] [--frames 2] [--quality fast|sah|spatial] [--embree low|medium|high]";
 
+/// What `--help` prints: the usage line, then what each option does.
+pub const HELP: &str =
+    "glint-vs-embree: the rays of `glint bench` (docs/bench-rays.md) cast by glint \
+and by Embree 3 in turns on the same threads; per ray kind the median Mrays/s of each, \
+the ratio glint / Embree, single rays and packets (glint's 16 against Embree's \
+rtcIntersect8/rtcOccluded8), both builds' times, and a check that both found the same \
+checksums (it stops with status 1 where they differ).
+
+usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,ty,tz] [--threads N] [--runs 6] \
+[--frames 2] [--quality fast|sah|spatial] [--embree low|medium|high]
+
+  MESH.obj                      the mesh (OBJ), e.g. ../shared/data/meshes/bunny.obj
+  --camera px,py,pz,tx,ty,tz    camera position and target (default: in front of the mesh,
+                                framing it; Sponza is measured from -14,2.5,0,10,5,0)
+  --threads N                   threads of both tracers (default: every core)
+  --runs N                      runs of each tracer, in turns; medians over them (default 6)
+  --frames N                    timed frames of each ray kind per run (default 2)
+  --quality fast|sah|spatial    glint's tree (default sah)
+  --embree low|medium|high      Embree's build quality (default medium)
+  --help, -h                    this text";
+
+/// Whether the arguments ask for [`HELP`].
+pub fn asks_for_help(args: &[String]) -> bool {
+    args.iter().any(|a| a == "--help" || a == "-h")
+}
+
 impl Options {
     /// Parses the arguments after the program name.
     pub fn parse(args: &[String]) -> Result<Options, String> {
@@ -192,6 +218,22 @@ mod tests {
             let e = Options::parse(&args(bad)).unwrap_err();
             assert!(e.contains(says), "{bad:?}: {e}");
         }
+    }
+
+    #[test]
+    fn help_explains_every_option_of_the_usage_line() {
+        assert!(asks_for_help(&args("m.obj --help")) && asks_for_help(&args("-h")));
+        assert!(!asks_for_help(&args("m.obj --threads 2")));
+        let options: Vec<&str> = USAGE.split(['[', ' ']).filter(|w| w.starts_with("--")).collect();
+        assert_eq!(options.len(), 6, "{options:?}");
+        for option in options {
+            let explained = HELP.lines().any(|l| l.trim_start().starts_with(option));
+            assert!(explained, "{option} is not explained in HELP");
+        }
+        // The defaults HELP states are the parser's.
+        let o = Options::parse(&args("m.obj")).unwrap();
+        assert_eq!((o.runs, o.frames, o.embree_quality, o.threads), (6, 2, 1, None));
+        assert_eq!(o.quality, BuildQuality::Sah);
     }
 
     #[test]

@@ -13,6 +13,10 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if glint_embree::asks_for_help(&args) {
+        println!("{}", glint_embree::HELP);
+        return;
+    }
     if let Err(e) = Options::parse(&args).and_then(|o| run(&o)) {
         eprintln!("glint-vs-embree: {e}");
         std::process::exit(1);
