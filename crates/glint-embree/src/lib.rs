@@ -36,18 +36,16 @@ pub struct Options {
 pub const USAGE: &str = "usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,ty,tz] \
 [--threads N] [--runs 6] [--frames 2] [--quality fast|sah|spatial] [--embree low|medium|high]";
 
-/// What `--help` prints: the usage line, then what each option does.
-pub const HELP: &str =
-    "glint-vs-embree: the rays of `glint bench` (docs/bench-rays.md) cast by glint \
-and by Embree 3 in turns on the same threads; per ray kind the median Mrays/s of each, \
-the ratio glint / Embree, single rays and packets (glint's 16 against Embree's \
+/// What the tool does, the first part of [`help`].
+const ABOUT: &str = "glint-vs-embree: the rays of `glint bench` (docs/bench-rays.md) cast by \
+glint and by Embree 3 in turns on the same threads; per ray kind the median Mrays/s of \
+each, the ratio glint / Embree, single rays and packets (glint's 16 against Embree's \
 rtcIntersect8/rtcOccluded8), both builds' times, and a check that both found the same \
-checksums (it stops with status 1 where they differ).
+checksums (it stops with status 1 where they differ).";
 
-usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,ty,tz] [--threads N] [--runs 6] \
-[--frames 2] [--quality fast|sah|spatial] [--embree low|medium|high]
-
-  MESH.obj                      the mesh (OBJ), e.g. ../shared/data/meshes/bunny.obj
+/// Each argument of [`USAGE`] with what it does and its default, the last part of [`help`].
+const OPTIONS: &str =
+    "  MESH.obj                      the mesh (OBJ), e.g. ../shared/data/meshes/bunny.obj
   --camera px,py,pz,tx,ty,tz    camera position and target (default: in front of the mesh,
                                 framing it; Sponza is measured from -14,2.5,0,10,5,0)
   --threads N                   threads of both tracers (default: every core)
@@ -57,7 +55,12 @@ usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,ty,tz] [--threads N] [--ru
   --embree low|medium|high      Embree's build quality (default medium)
   --help, -h                    this text";
 
-/// Whether the arguments ask for [`HELP`].
+/// What `--help` prints: what the tool does, the usage line, what each option does.
+pub fn help() -> String {
+    format!("{ABOUT}\n\n{USAGE}\n\n{OPTIONS}")
+}
+
+/// Whether the arguments ask for [`help`].
 pub fn asks_for_help(args: &[String]) -> bool {
     args.iter().any(|a| a == "--help" || a == "-h")
 }
@@ -227,10 +230,10 @@ mod tests {
         let options: Vec<&str> = USAGE.split(['[', ' ']).filter(|w| w.starts_with("--")).collect();
         assert_eq!(options.len(), 6, "{options:?}");
         for option in options {
-            let explained = HELP.lines().any(|l| l.trim_start().starts_with(option));
-            assert!(explained, "{option} is not explained in HELP");
+            let explained = help().lines().any(|l| l.trim_start().starts_with(option));
+            assert!(explained, "{option} is not explained in the help");
         }
-        // The defaults HELP states are the parser's.
+        // The defaults the help states are the parser's.
         let o = Options::parse(&args("m.obj")).unwrap();
         assert_eq!((o.runs, o.frames, o.embree_quality, o.threads), (6, 2, 1, None));
         assert_eq!(o.quality, BuildQuality::Sah);

@@ -14,7 +14,7 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if glint_embree::asks_for_help(&args) {
-        println!("{}", glint_embree::HELP);
+        println!("{}", glint_embree::help());
         return;
     }
     if let Err(e) = Options::parse(&args).and_then(|o| run(&o)) {
