@@ -24,13 +24,15 @@
 //! The leaving rule (skip the surface a ray starts from) is [`admit`]'s, asked for every
 //! kind of item.
 
-use super::bvh::{Bvh, MAX_DEPTH, Node, cull_bound, lanes};
+use super::bvh::{Bvh, MAX_DEPTH, Node, cull_bound, cull_bound4, lanes};
 use super::query::{Admit, Leaving, LeavingKind, PrimHit, admit, blocks_admitted, hit_admitted};
-use super::sphere_packets::{FromLane, LANES, SpherePacket};
+use super::rays4::{Rays4, lane_mask};
+use super::sphere_packets::{FromLane, FromRays, LANES, SpherePacket};
 use super::wide::{MAX_PACKET_RAYS, Observer};
 use crate::geometry::{Hit, NO_PART, Plane, Shape, Sphere};
 use crate::ids::PrimId;
 use crate::math::{Aabb, Ray};
+use glam::Vec4;
 
 /// Most primitives in one leaf: a subtree of this many or fewer becomes a leaf. Eight is
 /// two sphere packets, and the builder's own largest leaf.
@@ -477,6 +479,9 @@ impl Aggregate {
         from: Leaving,
         hits: &mut [Option<PrimHit>],
     ) {
+        if self.small_packets() {
+            return self.intersect_small16(rays, t_max, from, hits);
+        }
         if !self.packets_pay() {
             for (ray, hit) in rays.iter().zip(hits) {
                 *hit = self.intersect(ray, t_max, from);
@@ -586,6 +591,9 @@ impl Aggregate {
         from: &[Leaving],
         blocked: &mut [bool],
     ) {
+        if self.small_packets() {
+            return self.occluded_small16(rays, t_max, from, blocked);
+        }
         if !self.packets_pay() {
             for (((ray, &t), &f), b) in rays.iter().zip(t_max).zip(from).zip(blocked) {
                 *b = self.occluded(ray, t, f);
@@ -693,10 +701,149 @@ impl Aggregate {
         });
     }
 
+    /// Whether a packet is traced four rays at a time ([`Aggregate::intersect_small16`]):
+    /// a tree of one leaf of spheres and nothing else bounded, the lecture's small scenes.
+    #[inline(always)]
+    fn small_packets(&self) -> bool {
+        self.leaves.len() == 1 && self.items.is_empty() && !self.spheres.is_empty()
+    }
+
+    /// [`Aggregate::intersect_packet16`] for a tree of one leaf of spheres: the planes, the
+    /// leaf's box and its spheres each tested four rays at a time ([`Rays4`]), with the
+    /// same arithmetic per ray as the single-ray query, so the same hits bit for bit. A
+    /// group of four with at most [`SPARSE`] rays in the box tests them ray by ray.
+    fn intersect_small16(
+        &self,
+        rays: &[Ray],
+        t_max: f32,
+        from: Leaving,
+        hits: &mut [Option<PrimHit>],
+    ) {
+        let fs = self.sphere_left(from);
+        // Every ray of the packet leaves the same sphere, if any, under the same rule.
+        let mut from_rays = FromRays::default();
+        if fs.packet != usize::MAX {
+            from_rays.add(fs.lane, fs.admit, 0xF);
+        }
+        let root = self.tree.nodes[0].bounds();
+        let planes_admitted: SmallPlanes = self
+            .planes
+            .iter()
+            .filter(|(i, _)| admit(from, *i, LeavingKind::Flat) == Admit::All)
+            .collect();
+        for (rays, hits) in rays.chunks(4).zip(hits.chunks_mut(4)) {
+            let r4 = Rays4::gather(rays, 0);
+            let live_bits = (1u32 << rays.len()) - 1;
+            let live = lane_mask(live_bits);
+            let mut t = Vec4::splat(t_max);
+            let mut prim = [u32::MAX; LANES];
+            // The planes in primitive order per ray.
+            for (i, plane) in &planes_admitted {
+                let (meets, at) = r4.plane(plane.normal, plane.offset, live, t);
+                t = Vec4::select(meets, at, t);
+                let meets = meets.bitmask();
+                for (lane, p) in prim.iter_mut().enumerate() {
+                    if meets & (1 << lane) != 0 {
+                        *p = i.0;
+                    }
+                }
+            }
+            let inside = r4.enter(&root, cull_bound4(t)).bitmask() & live_bits;
+            if inside.count_ones() > SPARSE {
+                for (s, p) in self.spheres.iter().enumerate() {
+                    let from = if s == fs.packet { from_rays } else { FromRays::default() };
+                    p.closest4(&r4, inside, &from, &mut t, &mut prim);
+                }
+            }
+            let t = t.to_array();
+            for (lane, hit) in hits.iter_mut().enumerate() {
+                *hit = (prim[lane] != u32::MAX)
+                    .then(|| PrimHit { prim: PrimId(prim[lane]), hit: Hit::at(t[lane]) });
+                if inside.count_ones() <= SPARSE && inside & (1 << lane) != 0 {
+                    let mut tk = t[lane];
+                    for (s, p) in self.spheres.iter().enumerate() {
+                        if let Some((j, ts)) = p.closest(&rays[lane], tk, fs.lane_in(s)) {
+                            tk = ts;
+                            *hit = Some(PrimHit { prim: p.prim(j), hit: Hit::at(ts) });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Aggregate::occluded_packet16`] for a tree of one leaf of spheres, four rays at a
+    /// time as [`Aggregate::intersect_small16`].
+    fn occluded_small16(
+        &self,
+        rays: &[Ray],
+        t_max: &[f32],
+        from: &[Leaving],
+        blocked: &mut [bool],
+    ) {
+        let root = self.tree.nodes[0].bounds();
+        let groups = rays.chunks(4).zip(t_max.chunks(4)).zip(from.chunks(4));
+        for (((rays, t_max), from), blocked) in groups.zip(blocked.chunks_mut(4)) {
+            let r4 = Rays4::gather(rays, 0);
+            let mut padded = [0.0f32; 4];
+            padded[..rays.len()].copy_from_slice(t_max);
+            let t = Vec4::from_array(padded);
+            // The rays not blocked so far.
+            let mut open = (1u32 << rays.len()) - 1;
+            for (i, plane) in &self.planes {
+                // The rays that do not leave this plane.
+                let mut live = 0;
+                for (k, f) in from.iter().enumerate() {
+                    if admit(*f, *i, LeavingKind::Flat) == Admit::All {
+                        live |= 1 << k;
+                    }
+                }
+                let (meets, _) = r4.plane(plane.normal, plane.offset, lane_mask(live & open), t);
+                open &= !meets.bitmask();
+            }
+            let inside = open & r4.enter(&root, cull_bound4(t)).bitmask();
+            if inside != 0 {
+                let fs: [FromSphere; 4] = std::array::from_fn(|k| {
+                    from.get(k).map_or(FromSphere::NONE, |f| self.sphere_left(*f))
+                });
+                if inside.count_ones() > SPARSE {
+                    let mut live = inside;
+                    for (s, p) in self.spheres.iter().enumerate() {
+                        if live == 0 {
+                            break;
+                        }
+                        let mut leaving = FromRays::default();
+                        for (k, f) in fs.iter().enumerate() {
+                            if f.packet == s {
+                                leaving.add(f.lane, f.admit, 1 << k);
+                            }
+                        }
+                        live &= !p.blocks4(&r4, live, &leaving, t);
+                    }
+                    open &= !(inside & !live);
+                } else {
+                    for k in bits(inside as u16) {
+                        let spheres = self.spheres.iter().enumerate();
+                        if spheres
+                            .clone()
+                            .any(|(s, p)| p.blocks(&rays[k], t_max[k], fs[k].lane_in(s)))
+                        {
+                            open &= !(1 << k);
+                        }
+                    }
+                }
+            }
+            for (k, b) in blocked.iter_mut().enumerate() {
+                *b = open & (1 << k) == 0;
+            }
+        }
+    }
+
     /// Whether tracing rays together can save anything: a tree with inner nodes (whose
     /// boxes a packet tests once for all its rays) or a mesh (whose own packet query does).
-    /// A tree of one leaf of spheres and simple shapes tests every primitive per ray
-    /// either way, and its packets are answered ray by ray, which measured faster.
+    /// A tree of one leaf with shapes other than spheres tests every primitive per ray
+    /// either way, and its packets are answered ray by ray, which measured faster; one of
+    /// spheres alone goes four rays at a time ([`Aggregate::small_packets`]).
     #[inline(always)]
     fn packets_pay(&self) -> bool {
         self.leaves.len() > 1 || self.items.iter().any(|i| matches!(i.shape, Shape::Mesh(_)))
@@ -772,6 +919,14 @@ impl Aggregate {
         }
     }
 }
+
+/// Planes a packet's rays do not leave, in primitive order.
+type SmallPlanes<'a> = smallvec::SmallVec<[&'a (PrimId, Plane); 4]>;
+
+/// In a group of four rays of a small scene's packet ([`Aggregate::intersect_small16`]),
+/// the most rays in the leaf's box that are tested ray by ray (each against four spheres
+/// at once) rather than four rays at a time, which pays only when most lanes are live.
+const SPARSE: u32 = 1;
 
 /// The indices of the set bits of `mask`, lowest first.
 #[inline(always)]

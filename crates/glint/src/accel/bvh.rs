@@ -238,7 +238,15 @@ const ROUND_UP: f32 = 1.0 + 2.0 * gamma(3);
 /// nearest hit.
 #[inline(always)]
 pub(crate) fn cull_bound(t: f32) -> f32 {
-    t * (1.0 + 1.0 / 262_144.0)
+    t * CULL_SCALE
+}
+
+const CULL_SCALE: f32 = 1.0 + 1.0 / 262_144.0;
+
+/// [`cull_bound`] of four distances.
+#[inline(always)]
+pub(super) fn cull_bound4(t: glam::Vec4) -> glam::Vec4 {
+    t * glam::Vec4::splat(CULL_SCALE)
 }
 
 /// The hierarchy: nodes (root at 0, node 1 unused so that siblings share a 64-byte cache

@@ -5,6 +5,7 @@ mod build;
 mod bvh;
 mod collapse;
 pub mod query;
+mod rays4;
 mod slab;
 mod sphere_packets;
 mod wide;

@@ -4,6 +4,7 @@
 //! spheres, and this is their hot loop.
 
 use super::query::Admit;
+use super::rays4::{Rays4, lane_mask};
 use crate::geometry::Sphere;
 use crate::ids::PrimId;
 use crate::math::Ray;
@@ -173,6 +174,112 @@ impl SpherePacket {
     }
 }
 
+/// Of four rays side by side, the ones that leave a sphere of one packet, per sphere lane
+/// `j` as bit masks of the rays: `exit[j]` go into sphere `j` (only its far root counts,
+/// [`Admit::Exit`]), `skip[j]` leave it outward (none of it does).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct FromRays {
+    pub exit: [u32; LANES],
+    pub skip: [u32; LANES],
+}
+
+impl FromRays {
+    /// Rays of `rays` (a bit mask) that leave lane `lane` under rule `admit`, added.
+    #[inline(always)]
+    pub(super) fn add(&mut self, lane: usize, admit: Admit, rays: u32) {
+        match admit {
+            Admit::All => {}
+            Admit::Exit => self.exit[lane] |= rays,
+            _ => self.skip[lane] |= rays,
+        }
+    }
+}
+
+impl SpherePacket {
+    /// The sphere of `lane` as splatted `(cx, cy, cz, r^2)`, or `None` for a padding lane.
+    #[inline(always)]
+    fn splat(&self, lane: usize) -> Option<(Vec4, Vec4, Vec4, Vec4)> {
+        (self.prim[lane] != u32::MAX).then(|| {
+            (
+                Vec4::splat(self.cx[lane]),
+                Vec4::splat(self.cy[lane]),
+                Vec4::splat(self.cz[lane]),
+                Vec4::splat(self.r2[lane]),
+            )
+        })
+    }
+
+    /// [`SpherePacket::closest`] for the rays `live` (a bit mask) of `r` at once, each
+    /// below its own bound `t[k]`: where a sphere is hit closer, `t[k]` and `prim[k]` take
+    /// its distance and primitive. Spheres are tried in lane order and a hit must be
+    /// strictly closer, so of equal distances the lowest lane wins, as in `closest`; each
+    /// lane's arithmetic is `roots`' own, operation for operation, so the distances are
+    /// the same bit for bit.
+    #[inline(always)]
+    pub(super) fn closest4(
+        &self,
+        r: &Rays4,
+        live: u32,
+        from: &FromRays,
+        t: &mut Vec4,
+        prim: &mut [u32; LANES],
+    ) {
+        // The primitive of each ray's closest hit so far, as the bits of a float lane, so
+        // that a hit replaces it with the same select as its distance.
+        let mut ids = Vec4::from_array(prim.map(f32::from_bits));
+        for j in 0..LANES {
+            let Some((cx, cy, cz, r2)) = self.splat(j) else { break };
+            let (ocx, ocy, ocz) = (r.ox - cx, r.oy - cy, r.oz - cz);
+            let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
+            let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
+            let disc = r2 - (lx * lx + ly * ly + lz * lz);
+            let meets = disc.cmpge(Vec4::ZERO) & lane_mask(live & !from.skip[j]);
+            if !meets.any() {
+                continue;
+            }
+            let c = ocx * ocx + ocy * ocy + ocz * ocz - r2;
+            let q = -(half_b + disc.max(Vec4::ZERO).sqrt().copysign(half_b));
+            let (ta, tb) = (q, c / q);
+            let (near, far) = (ta.min(tb), ta.max(tb));
+            let hit = Vec4::select(near.cmpgt(Vec4::ZERO), near, far);
+            // Rays going into this sphere from its surface take its far root only.
+            let hit = Vec4::select(lane_mask(from.exit[j]), far, hit);
+            let closer = hit.cmpgt(Vec4::ZERO) & hit.cmplt(*t) & meets;
+            *t = Vec4::select(closer, hit, *t);
+            ids = Vec4::select(closer, Vec4::splat(f32::from_bits(self.prim[j])), ids);
+        }
+        *prim = ids.to_array().map(f32::to_bits);
+    }
+
+    /// [`SpherePacket::blocks`] for the rays `live` of `r` at once, each within its own
+    /// `(0, t_max[k])`: the bit mask of the rays some sphere of the packet blocks, with
+    /// `blocks`' arithmetic lane for lane.
+    #[inline(always)]
+    pub(super) fn blocks4(&self, r: &Rays4, live: u32, from: &FromRays, t_max: Vec4) -> u32 {
+        let mut open = lane_mask(live);
+        for j in 0..LANES {
+            let Some((cx, cy, cz, r2)) = self.splat(j) else { break };
+            let (ocx, ocy, ocz) = (r.ox - cx, r.oy - cy, r.oz - cz);
+            let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
+            let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
+            let disc = r2 - (lx * lx + ly * ly + lz * lz);
+            let meets = disc.cmpge(Vec4::ZERO) & open & !lane_mask(from.skip[j]);
+            if !meets.any() {
+                continue;
+            }
+            let sq = disc.max(Vec4::ZERO).sqrt();
+            let (near, far) = (-half_b - sq, -half_b + sq);
+            let far_in = far.cmpgt(Vec4::ZERO) & far.cmplt(t_max);
+            let near_in = near.cmpgt(Vec4::ZERO) & near.cmplt(t_max) & !lane_mask(from.exit[j]);
+            open &= !((near_in | far_in) & meets);
+            if !open.any() {
+                break;
+            }
+        }
+        live & !open.bitmask()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +345,72 @@ mod tests {
             let blocked = packets.iter().any(|p| p.blocks(&ray, t_max, None));
             assert_eq!(expected.is_some(), blocked);
         }
+    }
+
+    /// Four rays at a time against one packet: the distance and the sphere each ray's own
+    /// test finds, bit for bit, for every rule a ray can leave a lane of the packet under.
+    #[test]
+    fn four_rays_at_a_time_find_what_each_ray_finds_alone() {
+        let mut state = 0x9e37_79b9u32;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        let spheres: Vec<Sphere> = (0..3)
+            .map(|_| Sphere::new(Vec3::new(rnd() * 4.0 - 2.0, rnd() * 4.0 - 2.0, 0.0), 0.3 + rnd()))
+            .collect();
+        let pairs: Vec<(PrimId, &Sphere)> =
+            spheres.iter().enumerate().map(|(i, s)| (PrimId(i as u32 + 7), s)).collect();
+        let packet = SpherePacket::new(&pairs);
+        let (mut hits, mut blocks) = (0, 0);
+        for _ in 0..20_000 {
+            let rays: Vec<Ray> = (0..4)
+                .map(|_| {
+                    let o = Vec3::new(rnd() * 8.0 - 4.0, rnd() * 8.0 - 4.0, rnd() * 4.0 - 2.0);
+                    Ray::new(o, Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize())
+                })
+                .collect();
+            let bound: Vec<f32> = (0..4).map(|_| rnd() * 10.0).collect();
+            let live = (rnd() * 16.0) as u32 & 0xF;
+            // Each ray leaves nothing, or lane 1 inward (its exit) or outward (skipped).
+            let rules: Vec<FromLane> = (0..4)
+                .map(|_| match (rnd() * 3.0) as u32 {
+                    0 => None,
+                    1 => Some((1, Admit::Exit)),
+                    _ => Some((1, Admit::Nothing)),
+                })
+                .collect();
+            let mut from = FromRays::default();
+            for (k, rule) in rules.iter().enumerate() {
+                if let Some((lane, admit)) = rule {
+                    from.add(*lane, *admit, 1 << k);
+                }
+            }
+            let r4 = Rays4::gather(&rays, 0);
+            let mut t = Vec4::from_slice(&bound);
+            let mut prim = [u32::MAX; LANES];
+            packet.closest4(&r4, live, &from, &mut t, &mut prim);
+            let t4 = Vec4::from_slice(&bound);
+            let blocked = packet.blocks4(&r4, live, &from, t4);
+            for k in 0..4 {
+                let alone = if live & (1 << k) != 0 {
+                    packet.closest(&rays[k], bound[k], rules[k])
+                } else {
+                    None
+                };
+                let four = (prim[k] != u32::MAX).then(|| (prim[k], t[k].to_bits()));
+                let expected = alone.map(|(lane, tk)| (packet.prim(lane).0, tk.to_bits()));
+                assert_eq!(four, expected, "ray {k} {:?}", rays[k]);
+                let blocks_alone =
+                    live & (1 << k) != 0 && packet.blocks(&rays[k], bound[k], rules[k]);
+                assert_eq!(blocked & (1 << k) != 0, blocks_alone, "ray {k} {:?}", rays[k]);
+                hits += usize::from(alone.is_some());
+                blocks += usize::from(blocks_alone);
+            }
+        }
+        assert!(hits > 2_000 && blocks > 2_000, "{hits} hits, {blocks} blocked");
     }
 
     #[test]
