@@ -720,11 +720,11 @@ impl Aggregate {
         hits: &mut [Option<PrimHit>],
     ) {
         let fs = self.sphere_left(from);
-        // Every ray of the packet leaves the same sphere, if any, under the same rule.
-        let mut from_rays = FromRays::default();
-        if fs.packet != usize::MAX {
-            from_rays.add(fs.lane, fs.admit, 0xF);
-        }
+        // Every ray of the packet leaves the same sphere, if any, the same way.
+        let from_rays = match self.sphere_slot.get(from.prim.index()) {
+            Some(&slot) if slot != u32::MAX => FromRays::new([Some((slot, from.inward)); LANES]),
+            _ => FromRays::none(),
+        };
         let root = self.tree.nodes[0].bounds();
         let planes_admitted: SmallPlanes = self
             .planes
@@ -751,8 +751,7 @@ impl Aggregate {
             let inside = r4.enter(&root, cull_bound4(t)).bitmask() & live_bits;
             if inside.count_ones() > SPARSE {
                 for (s, p) in self.spheres.iter().enumerate() {
-                    let from = if s == fs.packet { from_rays } else { FromRays::default() };
-                    p.closest4(&r4, inside, &from, &mut t, &mut prim);
+                    p.closest4((s * LANES) as u32, &r4, inside, &from_rays, &mut t, &mut prim);
                 }
             }
             let t = t.to_array();
@@ -802,34 +801,26 @@ impl Aggregate {
                 open &= !meets.bitmask();
             }
             let inside = open & r4.enter(&root, cull_bound4(t)).bitmask();
-            if inside != 0 {
-                let fs: [FromSphere; 4] = std::array::from_fn(|k| {
-                    from.get(k).map_or(FromSphere::NONE, |f| self.sphere_left(*f))
-                });
-                if inside.count_ones() > SPARSE {
-                    let mut live = inside;
-                    for (s, p) in self.spheres.iter().enumerate() {
-                        if live == 0 {
-                            break;
-                        }
-                        let mut leaving = FromRays::default();
-                        for (k, f) in fs.iter().enumerate() {
-                            if f.packet == s {
-                                leaving.add(f.lane, f.admit, 1 << k);
-                            }
-                        }
-                        live &= !p.blocks4(&r4, live, &leaving, t);
+            if inside.count_ones() > SPARSE {
+                let leaving = FromRays::new(std::array::from_fn(|k| {
+                    let f = from.get(k)?;
+                    let slot = *self.sphere_slot.get(f.prim.index())?;
+                    (slot != u32::MAX).then_some((slot, f.inward))
+                }));
+                let mut live = inside;
+                for (s, p) in self.spheres.iter().enumerate() {
+                    live &= !p.blocks4((s * LANES) as u32, &r4, live, &leaving, t);
+                    if live == 0 {
+                        break;
                     }
-                    open &= !(inside & !live);
-                } else {
-                    for k in bits(inside as u16) {
-                        let spheres = self.spheres.iter().enumerate();
-                        if spheres
-                            .clone()
-                            .any(|(s, p)| p.blocks(&rays[k], t_max[k], fs[k].lane_in(s)))
-                        {
-                            open &= !(1 << k);
-                        }
+                }
+                open &= !(inside & !live);
+            } else {
+                for k in bits(inside as u16) {
+                    let fs = self.sphere_left(from[k]);
+                    let mut spheres = self.spheres.iter().enumerate();
+                    if spheres.any(|(s, p)| p.blocks(&rays[k], t_max[k], fs.lane_in(s))) {
+                        open &= !(1 << k);
                     }
                 }
             }

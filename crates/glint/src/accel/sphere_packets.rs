@@ -174,24 +174,38 @@ impl SpherePacket {
     }
 }
 
-/// Of four rays side by side, the ones that leave a sphere of one packet, per sphere lane
-/// `j` as bit masks of the rays: `exit[j]` go into sphere `j` (only its far root counts,
-/// [`Admit::Exit`]), `skip[j]` leave it outward (none of it does).
-#[derive(Clone, Copy, Debug, Default)]
+/// Of four rays side by side, the sphere each leaves, in SIMD lanes so that each sphere
+/// finds the rays that leave it with one compare: `slot` is the sphere's slot in the
+/// aggregate (`packet * LANES + lane`) as a float, -1 for a ray that leaves no sphere, and
+/// `inward` whether the ray goes into it (only its far root counts, [`Admit::Exit`]) or out
+/// of it (none of it does). Slots are exact as floats below 2^24; the small scenes that use
+/// this have a tree of one leaf, at most `LEAF_ITEMS` spheres.
+#[derive(Clone, Copy, Debug)]
 pub(super) struct FromRays {
-    pub exit: [u32; LANES],
-    pub skip: [u32; LANES],
+    slot: Vec4,
+    inward: BVec4A,
 }
 
 impl FromRays {
-    /// Rays of `rays` (a bit mask) that leave lane `lane` under rule `admit`, added.
+    /// Rays that leave no sphere.
     #[inline(always)]
-    pub(super) fn add(&mut self, lane: usize, admit: Admit, rays: u32) {
-        match admit {
-            Admit::All => {}
-            Admit::Exit => self.exit[lane] |= rays,
-            _ => self.skip[lane] |= rays,
-        }
+    pub(super) fn none() -> FromRays {
+        FromRays { slot: Vec4::NEG_ONE, inward: BVec4A::new(false, false, false, false) }
+    }
+
+    /// For each ray, the slot of the sphere it leaves and whether it goes into it.
+    #[inline(always)]
+    pub(super) fn new(rays: [Option<(u32, bool)>; LANES]) -> FromRays {
+        let slot = rays.map(|r| r.map_or(-1.0, |(slot, _)| slot as f32));
+        let inward = rays.map(|r| r.is_some_and(|(_, inward)| inward));
+        FromRays { slot: Vec4::from_array(slot), inward: BVec4A::from_array(inward) }
+    }
+
+    /// The rays that go into the sphere of `slot`, and those that leave it outward.
+    #[inline(always)]
+    fn at(&self, slot: u32) -> (BVec4A, BVec4A) {
+        let leaving = self.slot.cmpeq(Vec4::splat(slot as f32));
+        (leaving & self.inward, leaving & !self.inward)
     }
 }
 
@@ -218,6 +232,7 @@ impl SpherePacket {
     #[inline(always)]
     pub(super) fn closest4(
         &self,
+        first_slot: u32,
         r: &Rays4,
         live: u32,
         from: &FromRays,
@@ -233,7 +248,8 @@ impl SpherePacket {
             let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
             let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
             let disc = r2 - (lx * lx + ly * ly + lz * lz);
-            let meets = disc.cmpge(Vec4::ZERO) & lane_mask(live & !from.skip[j]);
+            let (exit, skip) = from.at(first_slot + j as u32);
+            let meets = disc.cmpge(Vec4::ZERO) & lane_mask(live) & !skip;
             if !meets.any() {
                 continue;
             }
@@ -243,7 +259,7 @@ impl SpherePacket {
             let (near, far) = (ta.min(tb), ta.max(tb));
             let hit = Vec4::select(near.cmpgt(Vec4::ZERO), near, far);
             // Rays going into this sphere from its surface take its far root only.
-            let hit = Vec4::select(lane_mask(from.exit[j]), far, hit);
+            let hit = Vec4::select(exit, far, hit);
             let closer = hit.cmpgt(Vec4::ZERO) & hit.cmplt(*t) & meets;
             *t = Vec4::select(closer, hit, *t);
             ids = Vec4::select(closer, Vec4::splat(f32::from_bits(self.prim[j])), ids);
@@ -255,7 +271,14 @@ impl SpherePacket {
     /// `(0, t_max[k])`: the bit mask of the rays some sphere of the packet blocks, with
     /// `blocks`' arithmetic lane for lane.
     #[inline(always)]
-    pub(super) fn blocks4(&self, r: &Rays4, live: u32, from: &FromRays, t_max: Vec4) -> u32 {
+    pub(super) fn blocks4(
+        &self,
+        first_slot: u32,
+        r: &Rays4,
+        live: u32,
+        from: &FromRays,
+        t_max: Vec4,
+    ) -> u32 {
         let mut open = lane_mask(live);
         for j in 0..LANES {
             let Some((cx, cy, cz, r2)) = self.splat(j) else { break };
@@ -263,14 +286,15 @@ impl SpherePacket {
             let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
             let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
             let disc = r2 - (lx * lx + ly * ly + lz * lz);
-            let meets = disc.cmpge(Vec4::ZERO) & open & !lane_mask(from.skip[j]);
+            let (exit, skip) = from.at(first_slot + j as u32);
+            let meets = disc.cmpge(Vec4::ZERO) & open & !skip;
             if !meets.any() {
                 continue;
             }
             let sq = disc.max(Vec4::ZERO).sqrt();
             let (near, far) = (-half_b - sq, -half_b + sq);
             let far_in = far.cmpgt(Vec4::ZERO) & far.cmplt(t_max);
-            let near_in = near.cmpgt(Vec4::ZERO) & near.cmplt(t_max) & !lane_mask(from.exit[j]);
+            let near_in = near.cmpgt(Vec4::ZERO) & near.cmplt(t_max) & !exit;
             open &= !((near_in | far_in) & meets);
             if !open.any() {
                 break;
@@ -382,18 +406,16 @@ mod tests {
                     _ => Some((1, Admit::Nothing)),
                 })
                 .collect();
-            let mut from = FromRays::default();
-            for (k, rule) in rules.iter().enumerate() {
-                if let Some((lane, admit)) = rule {
-                    from.add(*lane, *admit, 1 << k);
-                }
-            }
+            // The packet's first slot is 4 (the aggregate's second packet).
+            let from = FromRays::new(std::array::from_fn(|k| {
+                rules[k].map(|(lane, admit)| (4 + lane as u32, admit == Admit::Exit))
+            }));
             let r4 = Rays4::gather(&rays, 0);
             let mut t = Vec4::from_slice(&bound);
             let mut prim = [u32::MAX; LANES];
-            packet.closest4(&r4, live, &from, &mut t, &mut prim);
+            packet.closest4(4, &r4, live, &from, &mut t, &mut prim);
             let t4 = Vec4::from_slice(&bound);
-            let blocked = packet.blocks4(&r4, live, &from, t4);
+            let blocked = packet.blocks4(4, &r4, live, &from, t4);
             for k in 0..4 {
                 let alone = if live & (1 << k) != 0 {
                     packet.closest(&rays[k], bound[k], rules[k])
