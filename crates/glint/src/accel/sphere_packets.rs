@@ -375,13 +375,8 @@ mod tests {
     /// test finds, bit for bit, for every rule a ray can leave a lane of the packet under.
     #[test]
     fn four_rays_at_a_time_find_what_each_ray_finds_alone() {
-        let mut state = 0x9e37_79b9u32;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            state as f32 / u32::MAX as f32
-        };
+        let mut rng = crate::test_rng::Rng(0x9e37_79b9);
+        let mut rnd = move || rng.next();
         let spheres: Vec<Sphere> = (0..3)
             .map(|_| Sphere::new(Vec3::new(rnd() * 4.0 - 2.0, rnd() * 4.0 - 2.0, 0.0), 0.3 + rnd()))
             .collect();
