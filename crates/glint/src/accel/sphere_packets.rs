@@ -210,17 +210,23 @@ impl FromRays {
 }
 
 impl SpherePacket {
-    /// The sphere of `lane` as splatted `(cx, cy, cz, r^2)`, or `None` for a padding lane.
+    /// Sphere `lane` against four rays, as `roots` and `blocks` begin for one ray: for
+    /// `oc = o - c`, `half_b = oc . d`, `c = |oc|^2 - r^2` and the discriminant from the
+    /// closest approach, `r^2 - |oc - d half_b|^2`. `None` for a padding lane.
     #[inline(always)]
-    fn splat(&self, lane: usize) -> Option<(Vec4, Vec4, Vec4, Vec4)> {
-        (self.prim[lane] != u32::MAX).then(|| {
-            (
-                Vec4::splat(self.cx[lane]),
-                Vec4::splat(self.cy[lane]),
-                Vec4::splat(self.cz[lane]),
-                Vec4::splat(self.r2[lane]),
-            )
-        })
+    fn approach4(&self, lane: usize, r: &Rays4) -> Option<(Vec4, Vec4, Vec4)> {
+        if self.prim[lane] == u32::MAX {
+            return None;
+        }
+        let r2 = Vec4::splat(self.r2[lane]);
+        let ocx = r.ox - Vec4::splat(self.cx[lane]);
+        let ocy = r.oy - Vec4::splat(self.cy[lane]);
+        let ocz = r.oz - Vec4::splat(self.cz[lane]);
+        let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
+        let c = ocx * ocx + ocy * ocy + ocz * ocz - r2;
+        let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
+        let disc = r2 - (lx * lx + ly * ly + lz * lz);
+        Some((half_b, c, disc))
     }
 
     /// [`SpherePacket::closest`] for the rays `live` (a bit mask) of `r` at once, each
@@ -243,17 +249,12 @@ impl SpherePacket {
         // that a hit replaces it with the same select as its distance.
         let mut ids = Vec4::from_array(prim.map(f32::from_bits));
         for j in 0..LANES {
-            let Some((cx, cy, cz, r2)) = self.splat(j) else { break };
-            let (ocx, ocy, ocz) = (r.ox - cx, r.oy - cy, r.oz - cz);
-            let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
-            let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
-            let disc = r2 - (lx * lx + ly * ly + lz * lz);
+            let Some((half_b, c, disc)) = self.approach4(j, r) else { break };
             let (exit, skip) = from.at(first_slot + j as u32);
             let meets = disc.cmpge(Vec4::ZERO) & lane_mask(live) & !skip;
             if !meets.any() {
                 continue;
             }
-            let c = ocx * ocx + ocy * ocy + ocz * ocz - r2;
             let q = -(half_b + disc.max(Vec4::ZERO).sqrt().copysign(half_b));
             let (ta, tb) = (q, c / q);
             let (near, far) = (ta.min(tb), ta.max(tb));
@@ -281,11 +282,7 @@ impl SpherePacket {
     ) -> u32 {
         let mut open = lane_mask(live);
         for j in 0..LANES {
-            let Some((cx, cy, cz, r2)) = self.splat(j) else { break };
-            let (ocx, ocy, ocz) = (r.ox - cx, r.oy - cy, r.oz - cz);
-            let half_b = ocx * r.dx + ocy * r.dy + ocz * r.dz;
-            let (lx, ly, lz) = (ocx - r.dx * half_b, ocy - r.dy * half_b, ocz - r.dz * half_b);
-            let disc = r2 - (lx * lx + ly * ly + lz * lz);
+            let Some((half_b, _, disc)) = self.approach4(j, r) else { break };
             let (exit, skip) = from.at(first_slot + j as u32);
             let meets = disc.cmpge(Vec4::ZERO) & open & !skip;
             if !meets.any() {
