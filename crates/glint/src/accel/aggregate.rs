@@ -69,6 +69,14 @@ impl FromSphere {
     fn lane_in(&self, packet: usize) -> FromLane {
         (packet == self.packet).then_some((self.lane, self.admit))
     }
+
+    /// Its slot (`packet * LANES + lane`) and whether the ray goes into it, as
+    /// [`FromRays`] takes them; `None` for a ray that leaves no sphere.
+    #[inline(always)]
+    fn slot(&self) -> Option<(u32, bool)> {
+        let slot = self.packet.checked_mul(LANES)? + self.lane;
+        Some((slot as u32, self.admit == Admit::Exit))
+    }
 }
 
 /// Every primitive of a scene, ready to be intersected; see the module documentation.
@@ -721,10 +729,7 @@ impl Aggregate {
     ) {
         let fs = self.sphere_left(from);
         // Every ray of the packet leaves the same sphere, if any, the same way.
-        let from_rays = match self.sphere_slot.get(from.prim.index()) {
-            Some(&slot) if slot != u32::MAX => FromRays::new([Some((slot, from.inward)); LANES]),
-            _ => FromRays::none(),
-        };
+        let from_rays = FromRays::new([fs.slot(); LANES]);
         let root = self.tree.nodes[0].bounds();
         let planes_admitted: SmallPlanes = self
             .planes
@@ -749,7 +754,8 @@ impl Aggregate {
                 }
             }
             let inside = r4.enter(&root, cull_bound4(t)).bitmask() & live_bits;
-            if inside.count_ones() > SPARSE {
+            let alone = inside.count_ones() <= SPARSE;
+            if !alone {
                 for (s, p) in self.spheres.iter().enumerate() {
                     p.closest4((s * LANES) as u32, &r4, inside, &from_rays, &mut t, &mut prim);
                 }
@@ -758,14 +764,11 @@ impl Aggregate {
             for (lane, hit) in hits.iter_mut().enumerate() {
                 *hit = (prim[lane] != u32::MAX)
                     .then(|| PrimHit { prim: PrimId(prim[lane]), hit: Hit::at(t[lane]) });
-                if inside.count_ones() <= SPARSE && inside & (1 << lane) != 0 {
-                    let mut tk = t[lane];
-                    for (s, p) in self.spheres.iter().enumerate() {
-                        if let Some((j, ts)) = p.closest(&rays[lane], tk, fs.lane_in(s)) {
-                            tk = ts;
-                            *hit = Some(PrimHit { prim: p.prim(j), hit: Hit::at(ts) });
-                        }
-                    }
+                if alone && inside & (1 << lane) != 0 {
+                    // The single-ray query's own leaf, below the plane it may have hit.
+                    let leaf =
+                        self.leaf_closest(self.all(), &rays[lane], t[lane], from, fs, &mut ());
+                    *hit = leaf.or(*hit);
                 }
             }
         }
@@ -801,11 +804,11 @@ impl Aggregate {
                 open &= !meets.bitmask();
             }
             let inside = open & r4.enter(&root, cull_bound4(t)).bitmask();
-            if inside.count_ones() > SPARSE {
+            if inside == 0 {
+                // Nothing to ask of the spheres.
+            } else if inside.count_ones() > SPARSE {
                 let leaving = FromRays::new(std::array::from_fn(|k| {
-                    let f = from.get(k)?;
-                    let slot = *self.sphere_slot.get(f.prim.index())?;
-                    (slot != u32::MAX).then_some((slot, f.inward))
+                    from.get(k).and_then(|f| self.sphere_left(*f).slot())
                 }));
                 let mut live = inside;
                 for (s, p) in self.spheres.iter().enumerate() {
@@ -817,9 +820,9 @@ impl Aggregate {
                 open &= !(inside & !live);
             } else {
                 for k in bits(inside as u16) {
+                    // The single-ray query's own leaf.
                     let fs = self.sphere_left(from[k]);
-                    let mut spheres = self.spheres.iter().enumerate();
-                    if spheres.any(|(s, p)| p.blocks(&rays[k], t_max[k], fs.lane_in(s))) {
+                    if self.leaf_blocks(self.all(), &rays[k], t_max[k], from[k], fs, &mut ()) {
                         open &= !(1 << k);
                     }
                 }

@@ -187,12 +187,6 @@ pub(super) struct FromRays {
 }
 
 impl FromRays {
-    /// Rays that leave no sphere.
-    #[inline(always)]
-    pub(super) fn none() -> FromRays {
-        FromRays { slot: Vec4::NEG_ONE, inward: BVec4A::new(false, false, false, false) }
-    }
-
     /// For each ray, the slot of the sphere it leaves and whether it goes into it.
     #[inline(always)]
     pub(super) fn new(rays: [Option<(u32, bool)>; LANES]) -> FromRays {
