@@ -55,6 +55,10 @@ pub struct Scene {
     /// What the queries search: every primitive's shape, made once by [`Scene::new`]
     /// (a change to `primitives` afterwards is not seen by it).
     accel: Aggregate,
+    /// What each material reads of the textures, by [`crate::ids::MaterialId`], found
+    /// once by [`Scene::new`] like `accel` (a change to `materials` or `textures`
+    /// afterwards is not seen by it).
+    pub(crate) material_reads: Vec<crate::texture::Reads>,
 }
 
 impl Scene {
@@ -75,6 +79,8 @@ impl Scene {
         lights: Vec<Light>,
     ) -> Scene {
         let accel = Aggregate::new(primitives.iter().map(|p| &p.shape));
+        let material_reads =
+            materials.iter().map(|m| crate::texture::Reads::of(m, &textures)).collect();
         Scene {
             primitives,
             materials,
@@ -84,6 +90,7 @@ impl Scene {
             sky: None,
             background_color: Rgb::ZERO,
             accel,
+            material_reads,
         }
     }
 

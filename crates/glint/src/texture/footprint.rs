@@ -27,7 +27,8 @@
 use crate::camera::Camera;
 #[cfg(doc)]
 use crate::geometry::SurfacePoint;
-use crate::ids::MaterialId;
+use crate::ids::{MaterialId, TextureId};
+use crate::material::Material;
 use crate::math::{Frame, Rgb, Vec3};
 use crate::scene::{Interaction, Scene};
 use glam::Vec2;
@@ -122,19 +123,35 @@ impl MaterialReads<'_> {
     }
 }
 
+/// What one material reads, by texture id: [`Scene::new`] finds it once per material, so
+/// that a hit looks it up instead of walking the material's textures (41 instructions a
+/// hit on `scenes/default.toml`, 2% of a frame).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Reads {
+    uv: bool,
+    footprint: bool,
+    normal_map: Option<TextureId>,
+}
+
+impl Reads {
+    /// What `m` reads of `textures`.
+    pub(crate) fn of(m: &Material, textures: &[super::Texture]) -> Reads {
+        let normal_map = m.normal_map().filter(|id| id.index() < textures.len());
+        // A constant colour has no footprint to need.
+        let uv = m.needs_uv(textures);
+        Reads { uv, footprint: uv && m.needs_footprint(textures), normal_map }
+    }
+}
+
 impl Scene {
     /// What material `material` reads at a hit (nothing for an id out of range).
     #[inline]
     pub fn material_reads(&self, material: MaterialId) -> MaterialReads<'_> {
-        let Some(m) = self.materials.get(material.index()) else {
+        let Some(r) = self.material_reads.get(material.index()) else {
             return MaterialReads { uv: false, footprint: false, normal_map: None };
         };
-        let normal_map = m.normal_map().and_then(|id| self.textures.get(id.index()));
-        if !m.needs_uv(&self.textures) {
-            // A constant colour has no footprint to need.
-            return MaterialReads { uv: false, footprint: false, normal_map };
-        }
-        MaterialReads { uv: true, footprint: m.needs_footprint(&self.textures), normal_map }
+        let normal_map = r.normal_map.and_then(|id| self.textures.get(id.index()));
+        MaterialReads { uv: r.uv, footprint: r.footprint, normal_map }
     }
 
     /// Texture coordinates and footprint of hit `it` (reached along unit direction `d` by

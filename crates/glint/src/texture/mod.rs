@@ -15,6 +15,7 @@ pub mod noise;
 pub mod sky;
 
 pub use self::image::{Filter, Image, Wrap};
+pub(crate) use footprint::Reads;
 pub use footprint::{Cone, MaterialReads, TexCoord, shading_normal_reading, tex_coord_reading};
 pub use mipmap::MipMap;
 pub use noise::{Noise, NoiseKind};
