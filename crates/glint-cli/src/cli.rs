@@ -316,9 +316,10 @@ pub struct RenderArgs {
     pub exposure: Option<f32>,
 
     /// Trace the Whitted integrator's camera rays, and the shadow rays from where they
-    /// land, as packets of 4x4 pixels. The image is the same bit for bit; it is off by
-    /// default because on the scenes measured so far it is slower (see the README's
-    /// "Speed"). The path tracer always traces one ray at a time.
+    /// land, as packets of 4x4 pixels. The image is the same bit for bit, exact ties between
+    /// surfaces included; it is off by default because on the scenes measured so far it is
+    /// no faster (see the README's "Speed"). The path tracer always traces one ray at a
+    /// time.
     #[arg(long)]
     pub packets: bool,
 

@@ -38,8 +38,9 @@ pub struct RenderOptions<'a> {
     /// Called from worker threads as tiles finish, with (pixels done, pixels in all).
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
     /// Trace Whitted's camera rays, and the shadow rays from where they land, as packets
-    /// of 4x4 pixels ([`Whitted::radiance_packet`]). The image is the same bit for bit;
-    /// off by default because on the scenes measured it is slower (README, "Speed").
+    /// of 4x4 pixels ([`Whitted::radiance_packet`]). The image is the same bit for bit,
+    /// exact ties between surfaces included (README, "The scene's aggregate"); off by
+    /// default because on the scenes measured it is no faster (README, "Speed").
     pub packets: bool,
 }
 

@@ -131,8 +131,8 @@ impl Scene {
     }
 
     /// The closest hit with `0 < t < t_max`, leaving out the surface the ray starts from.
-    /// `ray.d` must be unit length. Of two primitives at exactly the same distance, the
-    /// first the aggregate tests wins (its documentation gives the order).
+    /// `ray.d` must be unit length. Of two primitives at exactly the same distance, the one
+    /// of the lower index wins (the aggregate's documentation gives the rule).
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32, from: Leaving) -> Option<PrimHit> {
         self.accel.intersect(ray, t_max, from)
@@ -172,7 +172,7 @@ impl Scene {
 
     /// The closest hits of a packet of rays that all leave `from` (camera rays:
     /// [`Leaving::NOTHING`]): `hits[k]` is what [`Scene::intersect`] gives `rays[k]`
-    /// (but for exact ties between primitives). Made for blocks of camera rays, e.g. 4x4
+    /// (exact ties included: they go to the lower index). Made for blocks of camera rays, e.g. 4x4
     /// pixels: up to [`crate::accel::MAX_PACKET_RAYS`] rays are traced together, more in packets of
     /// that many; `rays` and `hits` should be as long (the shorter decides).
     #[inline]

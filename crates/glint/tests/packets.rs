@@ -224,3 +224,116 @@ fn packets_give_the_single_ray_answers_exactly() {
         );
     }
 }
+
+/// Floor tiles and wall tiles of one unit (quads, in many leaves of the tree) and, last in
+/// the file, a plane through the wall: rays straight down onto the tiles' shared edges and
+/// corners, and straight at the wall's, meet two to four tiles (and the plane) at exactly
+/// the same distance.
+fn tiles_text() -> String {
+    let mut text = String::from(HEAD);
+    let quad = |corner: [i32; 3], u: [i32; 3], v: [i32; 3]| {
+        format!(
+            "[[objects]]\ntype = \"quad\"\ncorner = {corner:?}\nedge_u = {u:?}\nedge_v = {v:?}\n\
+             material = \"m\"\n\n"
+        )
+    };
+    for x in -3..3 {
+        for z in -3..3 {
+            text += &quad([x, 0, z], [0, 0, 1], [1, 0, 0]);
+        }
+        for y in 0..3 {
+            text += &quad([x, y, -3], [1, 0, 0], [0, 1, 0]);
+        }
+    }
+    text + "[[objects]]\ntype = \"plane\"\nnormal = [0, 0, 1]\noffset = 3\nmaterial = \"m\"\n\n"
+}
+
+/// Three unit spheres resting on a plane listed after them (a tree of one leaf, whose
+/// packets go four rays at a time): a ray from within a sphere straight down leaves it at
+/// its lowest point, where the plane is, at exactly the same distance (1, 1.25, 1.5 or
+/// 1.75 from the heights it starts at).
+fn resting_spheres() -> (Scene, Vec<Ray>) {
+    let mut text = String::from(HEAD);
+    let centres = [[-2.0f32, 1.0, 0.0], [0.0, 1.0, -1.0], [2.5, 1.0, 0.5]];
+    for c in centres {
+        text += &format!(
+            "[[objects]]\ntype = \"sphere\"\ncenter = {c:?}\nradius = 1\nmaterial = \"m\"\n\n"
+        );
+    }
+    text += "[[objects]]\ntype = \"plane\"\nnormal = [0, 1, 0]\noffset = 0\nmaterial = \"m\"\n\n";
+    let (scene, _) = from_text(&text);
+    assert_eq!(scene.aggregate().nodes(), 1);
+    let mut rays = Vec::new();
+    for i in 0..64 {
+        let c = centres[i % 3];
+        let y = 1.0 + 0.25 * (i % 4) as f32;
+        rays.push(Ray::new(Vec3::new(c[0], y, c[2]), Vec3::NEG_Y));
+    }
+    (scene, rays)
+}
+
+#[test]
+fn exact_ties_go_to_the_lower_index_in_every_query() {
+    let (scene, _) = from_text(&tiles_text());
+    assert!(scene.aggregate().leaves() > 4, "the tiles must fill many leaves");
+    ties_go_to_the_lower_index(&scene, &tile_edge_rays(), 1000);
+    let (scene, rays) = resting_spheres();
+    ties_go_to_the_lower_index(&scene, &rays, 64);
+}
+
+/// Rays straight down onto the tiles' shared edges and corners, and straight at the
+/// wall's.
+fn tile_edge_rays() -> Vec<Ray> {
+    let mut rnd = Rnd(0x1357_9bdf);
+    // On a shared edge (one coordinate a whole number) or a corner (both).
+    let mut edge = |corner: bool| -> (f32, f32) {
+        let whole = (rnd.next() * 2.9).round();
+        let free = rnd.next() * 2.9;
+        let other = if corner { (rnd.next() * 2.9).round() } else { free };
+        if rnd.next() < 0.0 { (whole, other) } else { (other, whole) }
+    };
+    let mut rays = Vec::new();
+    for i in 0..4096 {
+        let (a, b) = edge(i % 3 == 0);
+        rays.push(if i % 2 == 0 {
+            Ray::new(Vec3::new(a, 7.0, b), Vec3::NEG_Y)
+        } else {
+            Ray::new(Vec3::new(a, b.abs(), 9.0), Vec3::NEG_Z)
+        });
+    }
+    rays
+}
+
+/// Each ray's closest hit, single and in packets of 16, is the nearest of every
+/// primitive's own hit and of equals the lowest index; at least `min_ties` rays meet a tie.
+fn ties_go_to_the_lower_index(scene: &Scene, rays: &[Ray], min_ties: usize) {
+    let mut ties = 0;
+    for ray in rays {
+        // Independently of the aggregate: every primitive's own test, the nearest and of
+        // equals the lowest index.
+        let mut expected: Option<(f32, usize)> = None;
+        for (i, p) in scene.primitives.iter().enumerate() {
+            if let Some(h) = p.shape.intersect(ray, f32::INFINITY) {
+                match expected {
+                    Some((t, _)) if h.t == t => ties += 1,
+                    Some((t, _)) if h.t > t => {}
+                    _ => expected = Some((h.t, i)),
+                }
+            }
+        }
+        let got = scene.intersect(ray, f32::INFINITY, Leaving::NOTHING);
+        assert_eq!(
+            got.map(|h| (h.hit.t.to_bits(), h.prim.index())),
+            expected.map(|(t, i)| (t.to_bits(), i)),
+            "single ray {ray:?}"
+        );
+    }
+    assert!(ties >= min_ties, "the rays must meet exact ties ({ties})");
+    for block in rays.chunks(16) {
+        let mut hits = vec![None; block.len()];
+        scene.intersect_packet(block, f32::INFINITY, Leaving::NOTHING, &mut hits);
+        for (ray, hit) in block.iter().zip(hits) {
+            same(hit, scene.intersect(ray, f32::INFINITY, Leaving::NOTHING), "tie", ray);
+        }
+    }
+}

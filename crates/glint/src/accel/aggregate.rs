@@ -12,14 +12,11 @@
 //!
 //! # Which hit wins a tie
 //!
-//! A hit is taken only when it is strictly closer than the closest so far, so of two
-//! primitives at exactly the same distance the first tested wins: the planes in primitive
-//! order, then the leaves in the order the traversal reaches them (front to back by box
-//! entry), within a leaf the spheres in primitive order (of one packet the lowest lane),
-//! then the leaf's other primitives in primitive order. The packet queries keep that order
-//! within a leaf but may reach the leaves of a packet in another order than a single ray
-//! would, so they agree with the single-ray queries on every hit but exact ties between
-//! primitives in different leaves.
+//! Of two primitives at exactly the same distance the one of the lower primitive index
+//! wins, whatever order they are tested in: the rule of `accel/ties.rs`, with
+//! [`tie_bound`] asked of the lowest index a test can report and [`takes_tie`] of the one
+//! it did. Within a sphere packet, whose lanes are in primitive order, the nearest lane is
+//! the lowest of equals; a mesh keeps the same rule among its own triangles.
 //!
 //! The leaving rule (skip the surface a ray starts from) is [`admit`]'s, asked for every
 //! kind of item.
@@ -28,6 +25,7 @@ use super::bvh::{Bvh, MAX_DEPTH, Node, cull_bound, cull_bound4, lanes};
 use super::query::{Admit, Leaving, LeavingKind, PrimHit, admit, blocks_admitted, hit_admitted};
 use super::rays4::{Rays4, lane_mask};
 use super::sphere_packets::{FromLane, FromRays, LANES, SpherePacket};
+use super::ties::{takes_tie, tie_bound};
 use super::wide::{MAX_PACKET_RAYS, Observer};
 use crate::geometry::{Hit, NO_PART, Plane, Shape, Sphere};
 use crate::ids::PrimId;
@@ -287,13 +285,13 @@ impl Aggregate {
             return match leaf {
                 Some(()) => {
                     let fs = self.sphere_left(from);
-                    self.leaf_closest(self.all(), ray, t_max, from, fs, obs).or(best)
+                    self.leaf_closest(self.all(), ray, t_max, best, from, fs, obs)
                 }
                 None => best,
             };
         }
         let fs = self.sphere_left(from);
-        self.intersect_tree(ray, t_max, from, fs, obs).or(best)
+        self.intersect_tree(ray, t_max, best, from, fs, obs)
     }
 
     /// The closest hit in a tree with inner nodes. Out of line, so that the small scenes'
@@ -303,57 +301,63 @@ impl Aggregate {
         &self,
         ray: &Ray,
         t_max: f32,
+        mut best: Option<PrimHit>,
         from: Leaving,
         fs: FromSphere,
         obs: &mut O,
     ) -> Option<PrimHit> {
-        let mut best = None;
         self.tree.intersect_reporting(
             ray,
             t_max,
             |leaf, t_max, obs| {
-                let found =
-                    self.leaf_closest(self.leaves[leaf as usize], ray, t_max, from, fs, obs)?;
-                let t = found.hit.t;
-                best = Some(found);
-                Some(t)
+                let leaf = self.leaves[leaf as usize];
+                best = self.leaf_closest(leaf, ray, t_max, best, from, fs, obs);
+                best.map(|b| b.hit.t)
             },
             obs,
         );
         best
     }
 
-    /// The closest hit within `(0, t_max)` of leaf `leaf`'s primitives.
+    /// The closest hit of `best` (at `t_max`, or the query's bound where `None`) and leaf
+    /// `leaf`'s primitives within `(0, t_max)`, ties going to the lower index.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn leaf_closest<O: Observer>(
         &self,
         leaf: Leaf,
         ray: &Ray,
         mut t_max: f32,
+        mut best: Option<PrimHit>,
         from: Leaving,
         fs: FromSphere,
         obs: &mut O,
     ) -> Option<PrimHit> {
-        let mut best = None;
         let first = leaf.spheres.0 as usize;
         for (j, p) in self.spheres[first..leaf.spheres.1 as usize].iter().enumerate() {
             let k = first + j;
             obs.prims(p.len());
-            if let Some((lane, t)) = p.closest(ray, t_max, fs.lane_in(k)) {
+            let was = best.map(|b| b.prim);
+            // Lane 0 holds the packet's lowest index.
+            let bound = tie_bound(was, t_max, p.prim(0));
+            if let Some((lane, t)) = p.closest(ray, bound, fs.lane_in(k))
+                && takes_tie(was, t_max, t, p.prim(lane))
+            {
                 t_max = t;
                 best = Some(PrimHit { prim: p.prim(lane), hit: Hit::at(t) });
             }
         }
         for item in &self.items[leaf.items.0 as usize..leaf.items.1 as usize] {
             let rule = admit(from, item.prim, item.kind);
+            let bound = tie_bound(best.map(|b| b.prim), t_max, item.prim);
             let hit = match &item.shape {
                 Shape::Mesh(m) => {
                     let skip = rule.skipped_part();
-                    m.intersect_observed(ray, t_max, skip, obs)
+                    m.intersect_observed(ray, bound, skip, obs)
                 }
                 shape => {
                     obs.prims(1);
-                    hit_admitted(shape, ray, t_max, rule)
+                    hit_admitted(shape, ray, bound, rule)
                 }
             };
             if let Some(hit) = hit {
@@ -520,7 +524,12 @@ impl Aggregate {
             for s in leaf.spheres.0 as usize..leaf.spheres.1 as usize {
                 let p = &self.spheres[s];
                 for k in bits(mask) {
-                    if let Some((lane, tk)) = p.closest(&rays[k], t[k], fs.lane_in(s)) {
+                    // As in `leaf_closest`.
+                    let was = hits[k].map(|h| h.prim);
+                    let bound = tie_bound(was, t[k], p.prim(0));
+                    if let Some((lane, tk)) = p.closest(&rays[k], bound, fs.lane_in(s))
+                        && takes_tie(was, t[k], tk, p.prim(lane))
+                    {
                         t[k] = tk;
                         hits[k] = Some(PrimHit { prim: p.prim(lane), hit: Hit::at(tk) });
                     }
@@ -540,15 +549,17 @@ impl Aggregate {
                         for k in bits(mask) {
                             sub[m_count] = rays[k];
                             which[m_count] = k;
-                            bound = bound.max(t[k]);
+                            bound = bound.max(tie_bound(hits[k].map(|h| h.prim), t[k], item.prim));
                             m_count += 1;
                         }
                         let mut found = [None; MAX_PACKET_RAYS];
                         m.intersect_packet(&sub[..m_count], bound, skip, &mut found[..m_count]);
                         for (j, hit) in found[..m_count].iter().enumerate() {
                             let k = which[j];
+                            let was = hits[k].map(|h| h.prim);
                             if let Some(hit) = hit
-                                && hit.t < t[k]
+                                && hit.t <= t[k]
+                                && takes_tie(was, t[k], hit.t, item.prim)
                             {
                                 t[k] = hit.t;
                                 hits[k] = Some(PrimHit { prim: item.prim, hit: *hit });
@@ -557,7 +568,8 @@ impl Aggregate {
                     }
                     shape => {
                         for k in bits(mask) {
-                            if let Some(hit) = hit_admitted(shape, &rays[k], t[k], rule) {
+                            let bound = tie_bound(hits[k].map(|h| h.prim), t[k], item.prim);
+                            if let Some(hit) = hit_admitted(shape, &rays[k], bound, rule) {
                                 t[k] = hit.t;
                                 hits[k] = Some(PrimHit { prim: item.prim, hit });
                             }
@@ -766,9 +778,8 @@ impl Aggregate {
                     .then(|| PrimHit { prim: PrimId(prim[lane]), hit: Hit::at(t[lane]) });
                 if alone && inside & (1 << lane) != 0 {
                     // The single-ray query's own leaf, below the plane it may have hit.
-                    let leaf =
-                        self.leaf_closest(self.all(), &rays[lane], t[lane], from, fs, &mut ());
-                    *hit = leaf.or(*hit);
+                    let (ray, t) = (&rays[lane], t[lane]);
+                    *hit = self.leaf_closest(self.all(), ray, t, *hit, from, fs, &mut ());
                 }
             }
         }

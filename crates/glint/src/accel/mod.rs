@@ -8,6 +8,7 @@ pub mod query;
 mod rays4;
 mod slab;
 mod sphere_packets;
+mod ties;
 mod wide;
 
 pub use aggregate::{Aggregate, LEAF_ITEMS};
@@ -15,6 +16,7 @@ pub use aggregate::{Aggregate, LEAF_ITEMS};
 pub use build::{BINS, BuildQuality, SPATIAL_BUDGET, triangle_bounds};
 pub use bvh::{Bvh, Node};
 pub use query::{Leaving, PrimHit};
+pub(crate) use ties::{just_above, takes_tie};
 pub use wide::{
     AllHits, HitFilter, Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh,
     WideNode,

@@ -256,10 +256,30 @@ impl SpherePacket {
             // Rays going into this sphere from its surface take its far root only.
             let hit = Vec4::select(exit, far, hit);
             let closer = hit.cmpgt(Vec4::ZERO) & hit.cmplt(*t) & meets;
+            // As close as the hit so far, of a higher index (a plane's), it goes to this
+            // sphere: the tie rule of `aggregate.rs`. Exact ties are rare, so it is one
+            // compare unless there is one.
+            let tie = (hit.cmpgt(Vec4::ZERO) & hit.cmpeq(*t) & meets).bitmask();
+            let closer = if tie != 0 { closer | self.takes_ties(j, tie, ids) } else { closer };
             *t = Vec4::select(closer, hit, *t);
             ids = Vec4::select(closer, Vec4::splat(f32::from_bits(self.prim[j])), ids);
         }
         *prim = ids.to_array().map(f32::to_bits);
+    }
+
+    /// Of the rays `tie` whose hit so far (primitive `ids`, as float bits; `u32::MAX` for
+    /// none, whose distance is the query's bound) is exactly as close as sphere `j`'s,
+    /// those whose primitive has a higher index than the sphere's.
+    #[cold]
+    fn takes_ties(&self, j: usize, tie: u32, ids: Vec4) -> glam::BVec4A {
+        let ids = ids.to_array().map(f32::to_bits);
+        let mut taken = 0;
+        for (lane, &id) in ids.iter().enumerate() {
+            if tie & (1 << lane) != 0 && id != u32::MAX && self.prim[j] < id {
+                taken |= 1 << lane;
+            }
+        }
+        lane_mask(taken)
     }
 
     /// [`SpherePacket::blocks`] for the rays `live` of `r` at once, each within its own

@@ -29,6 +29,7 @@
 
 use super::bvh::cull_bound;
 use super::slab::{self, Fused, distance};
+use super::ties::{just_above, takes_tie};
 use crate::geometry::{Hit, Shear};
 use crate::math::{Aabb, Ray, gamma};
 use std::mem::MaybeUninit;
@@ -1161,6 +1162,22 @@ pub(super) fn leaf_packets(code: u32) -> std::ops::Range<usize> {
     first..first + count
 }
 
+/// The nearest lane of the hits `mask` (not empty) at distances `t`: of equals, the one of
+/// the lowest slot (the tie rule, `accel/ties.rs`).
+#[inline(always)]
+fn nearest(mask: u32, t: &[f32; PACKET], slot: &[u32; PACKET]) -> usize {
+    let mut lane = mask.trailing_zeros() as usize;
+    let mut rest = mask & (mask - 1);
+    while rest != 0 {
+        let l = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        if t[l] < t[lane] || (t[l] == t[lane] && slot[l] < slot[lane]) {
+            lane = l;
+        }
+    }
+    lane
+}
+
 #[inline(always)]
 fn lanes(slot: &[u32; PACKET]) -> u32 {
     slot.iter().filter(|&&s| s != u32::MAX).count() as u32
@@ -1200,8 +1217,12 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
 ) -> Option<Hit> {
     let fused = if FUSED { Some(&f) } else { None };
     let mut best: Option<Hit> = None;
-    // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]).
+    // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]),
+    // and at `t_max` itself once there is a hit, for the tie rule (`accel/ties.rs`):
+    // `bound`, kept beside `t_max` rather than found at every leaf.
     let mut cull = cull_bound(t_max);
+    let mut bound = t_max;
+    let mut best_slot = u32::MAX;
     let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut code = 0u32;
@@ -1257,24 +1278,21 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, t, a, b) = unsafe { K::packet(pk, p, t_max, skip) };
+                let (mask, t, a, b) = unsafe { K::packet(pk, p, bound, skip) };
                 // Cut-out hits leave the mask before the nearest is chosen, so a hole in
                 // front lets the next triangle behind it win.
                 let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
                 if mask != 0 {
-                    // The nearest lane; the first of equals, as a loop over the slots.
-                    let mut lane = mask.trailing_zeros() as usize;
-                    let mut rest = mask & (mask - 1);
-                    while rest != 0 {
-                        let l = rest.trailing_zeros() as usize;
-                        rest &= rest - 1;
-                        if t[l] < t[lane] {
-                            lane = l;
-                        }
+                    let lane = nearest(mask, &t, &pk.slot);
+                    // `takes_tie`, with the slot a plain `u32` (`u32::MAX`: no hit yet),
+                    // which callgrind counted 0.2% cheaper than `best`'s `Option`.
+                    if t[lane] < t_max || pk.slot[lane] < best_slot {
+                        best_slot = pk.slot[lane];
+                        t_max = t[lane];
+                        bound = just_above(t_max);
+                        cull = cull_bound(t_max);
+                        best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
                     }
-                    t_max = t[lane];
-                    cull = cull_bound(t_max);
-                    best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
                 }
             }
         }
@@ -1687,17 +1705,19 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
         } else {
             for k in rays_of(mask) {
                 for pk in &bvh.packets[leaf_packets(code)] {
+                    // As in `closest`; `hits` starts empty.
+                    let bound = if hits[k].is_some() { just_above(t[k]) } else { t[k] };
                     // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-                    let (m, tt, a, b) = unsafe { K::packet(pk, &rays.preps[k], t[k], skip) };
+                    let (m, tt, a, b) = unsafe { K::packet(pk, &rays.preps[k], bound, skip) };
                     let m = if m != 0 { filter.lanes(m, &pk.slot, &a, &b) } else { 0 };
                     if m != 0 {
-                        // The nearest lane; the first of equals, as in `closest`.
-                        let lane = rays_of(m).fold(m.trailing_zeros() as usize, |l, x| {
-                            if tt[x] < tt[l] { x } else { l }
-                        });
-                        t[k] = tt[lane];
-                        cull[k] = cull_bound(t[k]);
-                        hits[k] = Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
+                        let lane = nearest(m, &tt, &pk.slot);
+                        if takes_tie(hits[k].map(|h| h.part), t[k], tt[lane], pk.slot[lane]) {
+                            t[k] = tt[lane];
+                            cull[k] = cull_bound(t[k]);
+                            hits[k] =
+                                Some(Hit::with_part(tt[lane], a[lane], b[lane], pk.slot[lane]));
+                        }
                     }
                 }
             }
@@ -1808,7 +1828,7 @@ impl<const N: usize> WideBvh<N> {
     /// together, each node's child boxes tested against all its rays at once (for each ray
     /// exactly its own box test, so no node a ray needs is culled), and each ray tests the
     /// triangles of the leaves it reaches with its own distance bound. The hits are those
-    /// [`WideBvh::intersect`] finds, but for exact ties in distance. Packets whose rays
+    /// [`WideBvh::intersect`] finds, exact ties included (`accel/ties.rs`). Packets whose rays
     /// point to both sides of an axis (or along one) are traced ray by ray. Best for
     /// coherent rays: camera rays of a small tile, shadow rays toward one light.
     pub fn intersect_packet(

@@ -14,6 +14,7 @@ use super::alpha_mask::{AlphaMask, MaskFilter};
 use super::{Hit, RayTri, SurfacePoint};
 use crate::accel::{
     AllHits, BuildQuality, Bvh, HitFilter, Isa, MAX_PACKET_RAYS, Observer, TriPacket, WideBvh,
+    just_above, takes_tie,
 };
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
@@ -284,7 +285,7 @@ impl Mesh {
         // compare slots only, so their packets name each copy by the triangle's first
         // slot (every copy has the same vertices, normals and uvs), the hits they report
         // are first slots, and a skipped slot is turned into its first slot
-        // (`Mesh::wide_skip`): a ray leaving a triangle skips every copy of it.
+        // (`Mesh::first_slot`): a ray leaving a triangle skips every copy of it.
         if self.first_copy.is_empty() && self.tris.len() > self.triangles {
             self.first_copy = first_copies(&self.file_index);
         }
@@ -315,10 +316,11 @@ impl Mesh {
         self.traversal
     }
 
-    /// The slot the wide tree's leaves skip for `skip`: its triangle's first slot.
+    /// The first slot of the triangle at `slot`: how the wide tree's packets name it, so
+    /// the slot they skip for a ray leaving it, and the slot the tie rule compares.
     #[inline(always)]
-    fn wide_skip(&self, skip: u32) -> u32 {
-        self.first_copy.get(skip as usize).copied().unwrap_or(skip)
+    fn first_slot(&self, slot: u32) -> u32 {
+        self.first_copy.get(slot as usize).copied().unwrap_or(slot)
     }
 
     /// Cuts the mesh out where `mask` (looked up at each hit's [`Mesh::uv`]) is below its
@@ -457,10 +459,10 @@ impl Mesh {
     ) -> Option<Hit> {
         match (&self.wide, self.traversal) {
             (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                w.intersect_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
+                w.intersect_filtered(isa, ray, t_max, self.first_slot(skip), filter, obs)
             }
             (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                w.intersect_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
+                w.intersect_filtered(isa, ray, t_max, self.first_slot(skip), filter, obs)
             }
             _ => self.intersect_binary_with(ray, t_max, skip, filter, obs),
         }
@@ -500,10 +502,10 @@ impl Mesh {
     ) -> bool {
         match (&self.wide, self.traversal) {
             (Wide::W8(w), Traversal::Bvh8(isa)) => {
-                w.occluded_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
+                w.occluded_filtered(isa, ray, t_max, self.first_slot(skip), filter, obs)
             }
             (Wide::W4(w), Traversal::Bvh4(isa)) => {
-                w.occluded_filtered(isa, ray, t_max, self.wide_skip(skip), filter, obs)
+                w.occluded_filtered(isa, ray, t_max, self.first_slot(skip), filter, obs)
             }
             _ => self.occluded_binary_with(ray, t_max, skip, filter, obs),
         }
@@ -511,7 +513,7 @@ impl Mesh {
 
     /// The closest hits of a packet of coherent rays (`hits[k]` for `rays[k]`, up to
     /// [`MAX_PACKET_RAYS`] of them; more are done in packets of that many), as
-    /// [`Mesh::intersect`] finds them but for exact ties in distance. Through the wide
+    /// [`Mesh::intersect`] finds them, exact ties included. Through the wide
     /// tree with one interval box test per node for the whole packet; the binary
     /// traversal does them ray by ray.
     pub fn intersect_packet(&self, rays: &[Ray], t_max: f32, skip: u32, hits: &mut [Option<Hit>]) {
@@ -536,7 +538,7 @@ impl Mesh {
         hits: &mut [Option<Hit>],
     ) {
         let n = rays.len().min(hits.len());
-        let wide_skip = self.wide_skip(skip);
+        let wide_skip = self.first_slot(skip);
         for (r, h) in rays[..n].chunks(MAX_PACKET_RAYS).zip(hits[..n].chunks_mut(MAX_PACKET_RAYS)) {
             match (&self.wide, self.traversal) {
                 (Wide::W8(w), Traversal::Bvh8(isa)) => {
@@ -579,7 +581,7 @@ impl Mesh {
             .chunks(MAX_PACKET_RAYS)
             .zip(t_max[..n].chunks(MAX_PACKET_RAYS))
             .zip(blocked[..n].chunks_mut(MAX_PACKET_RAYS));
-        let wide_skip = self.wide_skip(skip);
+        let wide_skip = self.first_slot(skip);
         for ((r, t), b) in chunks {
             match (&self.wide, self.traversal) {
                 (Wide::W8(w), Traversal::Bvh8(isa)) => {
@@ -634,18 +636,25 @@ impl Mesh {
                 return None;
             }
             tests += 1;
-            let hit = rt.intersect(&self.tris[slot as usize], t_max, slot)?;
+            // After a hit, hits at its distance too: ties go to the lower first slot, as in
+            // the wide trees (`accel/ties.rs`), and as there decided on a hit only.
+            let bound = if best.is_some() { just_above(t_max) } else { t_max };
+            let hit = rt.intersect(&self.tris[slot as usize], bound, slot)?;
             // Another leaf's copy of the skipped triangle: checked only on a hit, where
             // it costs nothing on the rays that miss.
             if self.same_triangle(slot, skip) || !filter.keep(slot, hit.a, hit.b) {
                 return None;
             }
-            best = Some(hit);
+            let key = self.first_slot(slot);
+            if !takes_tie(best.map(|(k, _)| k), t_max, hit.t, key) {
+                return None;
+            }
+            best = Some((key, hit));
             Some(hit.t)
         };
         self.bvh.intersect_fused(ray, t_max, leaf, obs);
         obs.prims(tests);
-        best
+        best.map(|(_, hit)| hit)
     }
 
     /// Any hit through the binary BVH (the reference).
@@ -1125,5 +1134,97 @@ mod tests {
         };
         assert_eq!(count(0.3), (true, 1, 2));
         assert_eq!(count(3.0), (false, 0, 0));
+    }
+
+    /// Of two triangles at exactly the same distance (a ray through the edge or the
+    /// corner they share) the one of the lower slot wins, a cut triangle's copies all
+    /// counting as its first slot, in every traversal and in packets: the tie rule of
+    /// `accel/ties.rs`, checked against every triangle's own test on rays aimed at the
+    /// shared edges of a grid that fills many leaves. Before the rule the wide trees
+    /// took whichever triangle they reached first.
+    #[test]
+    fn exact_ties_between_triangles_go_to_the_lower_slot_in_every_traversal() {
+        let mut tris = Vec::new();
+        let at = |x: u32, z: u32| Vec3::new(x as f32, 0.0, z as f32);
+        for x in 0..24 {
+            for z in 0..24 {
+                tris.push([at(x, z), at(x + 1, z), at(x + 1, z + 1)]);
+                tris.push([at(x, z), at(x + 1, z + 1), at(x, z + 1)]);
+            }
+        }
+        let mut rng = Rng(0x7135_9bdf);
+        // Blocks of 16 coherent rays (one sign per axis), each aimed at a grid line or a
+        // grid point from above.
+        let mut rays = Vec::new();
+        for block in 0..256 {
+            let (sx, sz) =
+                (if block & 1 == 0 { 1.0 } else { -1.0 }, if block & 2 == 0 { 1.0 } else { -1.0 });
+            for k in 0..16 {
+                let whole = |r: &mut Rng| (1.0 + r.next() * 22.0).round();
+                let (mut x, mut z) = (whole(&mut rng), 1.0 + rng.next() * 22.0);
+                if k % 3 == 0 {
+                    z = whole(&mut rng);
+                }
+                if k % 2 == 0 {
+                    (x, z) = (z, x);
+                }
+                let d = if block % 8 < 4 {
+                    Vec3::NEG_Y
+                } else {
+                    Vec3::new(sx * rng.next() * 0.5, -1.0, sz * rng.next() * 0.5).normalize()
+                };
+                rays.push(Ray::new(Vec3::new(x, 0.0, z) - d * (3.0 + rng.next() * 5.0), d));
+            }
+        }
+        for quality in [BuildQuality::Sah, BuildQuality::Spatial] {
+            let built = Mesh::from_triangles_with(&tris, quality);
+            // Every triangle's own test, independently of the trees: the nearest hit, and
+            // of equals the lowest first slot.
+            let mut first = std::collections::HashMap::new();
+            for s in 0..built.slots() as u32 {
+                first.entry(built.file_index(s)).or_insert(s);
+            }
+            let key = |slot: u32| first[&built.file_index(slot)];
+            let mut ties = 0;
+            let expected: Vec<Option<(u32, u32)>> = rays
+                .iter()
+                .map(|ray| {
+                    let rt = RayTri::new(ray);
+                    let mut best: Option<(f32, u32)> = None;
+                    for s in 0..built.slots() as u32 {
+                        let Some(h) = rt.intersect(built.triangle(s).unwrap(), f32::INFINITY, s)
+                        else {
+                            continue;
+                        };
+                        match best {
+                            Some((t, k)) if h.t == t && key(s) != k => {
+                                ties += 1;
+                                best = Some((t, k.min(key(s))));
+                            }
+                            Some((t, _)) if h.t >= t => {}
+                            _ => best = Some((h.t, key(s))),
+                        }
+                    }
+                    best.map(|(t, k)| (t.to_bits(), k))
+                })
+                .collect();
+            assert!(ties >= 500, "{quality:?}: the rays must meet exact ties ({ties})");
+            let got = |h: Option<Hit>| h.map(|h| (h.t.to_bits(), key(h.part)));
+            for traversal in Traversal::supported() {
+                let mut mesh = built.clone();
+                assert_eq!(mesh.set_traversal(traversal), traversal);
+                for (ray, e) in rays.iter().zip(&expected) {
+                    let hit = mesh.intersect(ray, f32::INFINITY, NO_PART);
+                    assert_eq!(got(hit), *e, "{quality:?} {traversal:?} {ray:?}");
+                }
+                for (block, e) in rays.chunks(16).zip(expected.chunks(16)) {
+                    let mut hits = [None; 16];
+                    mesh.intersect_packet(block, f32::INFINITY, NO_PART, &mut hits);
+                    for (h, e) in hits.iter().zip(e) {
+                        assert_eq!(got(*h), *e, "{quality:?} {traversal:?} packet");
+                    }
+                }
+            }
+        }
     }
 }
