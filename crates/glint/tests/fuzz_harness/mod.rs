@@ -135,6 +135,20 @@ fn build_and_render(mut desc: glint::SceneDesc) {
     assert!(took < RENDER_TIME_LIMIT, "8x8 render took {took:?}");
     assert!(film.pixels.iter().all(|p| p.is_finite()), "non-finite pixel");
     assert_eq!(stats.non_finite, 0, "non-finite samples (replaced by black) in\n{desc:#?}");
+    // Whitted's packet path must give the same image bit for bit (the packets of 4x4
+    // pixels, the four-rays-at-a-time small-scene queries and the shadow packets against
+    // the single-ray queries), on every scene the fuzzer makes, not only the tests' own.
+    if desc.render.integrator == glint::desc::IntegratorKind::Whitted {
+        let options = glint::RenderOptions { packets: true, ..options };
+        let (packed, _) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options)
+            .expect("a one-thread pool");
+        let same = film
+            .pixels
+            .iter()
+            .zip(&packed.pixels)
+            .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits));
+        assert!(same, "the packet path's image differs from single rays' in\n{desc:#?}");
+    }
 }
 
 /// A number as TOML text, from the ranges where `f32` trouble starts.
