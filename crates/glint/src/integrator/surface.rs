@@ -34,34 +34,22 @@ impl Surface {
     /// Out of line on purpose: inlined, the record (about 190 bytes) was built in one
     /// stack slot and copied to its caller's by a `memcpy` call at every hit; called, it is
     /// written straight into the caller's slot. Callgrind, the frame bench's warm-up and
-    /// one frame of `scenes/default.toml`: 1,065.7 M -> 1,036.8 M instructions.
+    /// one frame of `scenes/default.toml`: 1,065.7 M -> 1,034.5 M instructions.
     #[inline(never)]
     pub fn new(scene: &Scene, ray: &Ray, hit: PrimHit, cone: Cone) -> Surface {
         // The material is looked up once for the surface record, the lookup point and
         // the normal map.
         let reads = scene.material_reads(scene.primitives[hit.prim.index()].material);
+        let it = scene.interaction_reading(ray, hit, &reads);
         let wo = -ray.d;
-        // The interaction is made in its place in the record and the rest is filled in
-        // from it there: made beside it, it was moved in by a 100-byte copy.
-        let mut s = Surface {
-            it: scene.interaction_reading(ray, hit, &reads),
-            wo,
-            front: false,
-            ng: wo,
-            n: wo,
-            frame: Frame::new(Vec3::X, Vec3::Y, Vec3::Z),
-            tc: TexCoord::default(),
-        };
-        let sp = &s.it.surface;
+        let sp = &it.surface;
         let front = sp.ng.dot(wo) > 0.0;
         let ng = if front { sp.ng } else { -sp.ng };
         let ns = if front { sp.ns } else { -sp.ns };
         let n = if ns.dot(wo) > 0.0 { ns } else { ng };
-        (s.front, s.ng, s.n) = (front, ng, n);
-        s.tc = tex_coord_reading(&s.it, ray.d, cone, &reads);
-        let shading = shading_normal_reading(&s.it, &s.tc, n, wo, reads.normal_map);
-        s.frame = Frame::from_z(shading);
-        s
+        let tc = tex_coord_reading(&it, ray.d, cone, &reads);
+        let shading = shading_normal_reading(&it, &tc, n, wo, reads.normal_map);
+        Surface { it, wo, front, ng, n, frame: Frame::from_z(shading), tc }
     }
 
     /// The material of the primitive hit.
