@@ -134,12 +134,12 @@ pub(crate) struct Reads {
 }
 
 impl Reads {
-    /// What `m` reads of `textures`.
+    /// What `m` reads of `textures` (a normal map's id out of range is dropped where it
+    /// is looked up, [`Scene::material_reads`]).
     pub(crate) fn of(m: &Material, textures: &[super::Texture]) -> Reads {
-        let normal_map = m.normal_map().filter(|id| id.index() < textures.len());
         // A constant colour has no footprint to need.
         let uv = m.needs_uv(textures);
-        Reads { uv, footprint: uv && m.needs_footprint(textures), normal_map }
+        Reads { uv, footprint: uv && m.needs_footprint(textures), normal_map: m.normal_map() }
     }
 }
 
