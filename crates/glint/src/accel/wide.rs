@@ -46,6 +46,7 @@ pub(super) const MAX_WIDE_DEPTH: usize = 64;
 
 /// Traversal stack entries: at most `N` per level on the way down, `N <= 8`.
 const STACK: usize = MAX_WIDE_DEPTH * 8;
+const _: () = assert!(STACK.is_power_of_two());
 
 /// Child code of an unused lane.
 pub(super) const EMPTY: u32 = LEAF;
@@ -1183,6 +1184,17 @@ fn lanes(slot: &[u32; PACKET]) -> u32 {
     slot.iter().filter(|&&s| s != u32::MAX).count() as u32
 }
 
+/// Stack index `sp` of a packet traversal: below [`STACK`] by the depth bound of the
+/// collapse (a level leaves at most `N - 1` more entries than it found, `N <= 8`), which
+/// `& (STACK - 1)` tells the compiler, so that the pushes and pops carry no index check.
+/// (The single-ray loops keep their checks: masked there, `glint bench` ran Sponza's
+/// shadow rays 4% slower.)
+#[inline(always)]
+fn slot(sp: usize) -> usize {
+    debug_assert!(sp < STACK);
+    sp & (STACK - 1)
+}
+
 /// The closest-hit traversal, nearest child first.
 #[inline(always)]
 fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
@@ -1676,7 +1688,9 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
     let mut cull = t.map(cull_bound);
-    let mut stack = [(0u32, 0u32, 0.0f32); STACK];
+    // Uninitialised, as in `closest`: zeroing its 6 KiB was half the instructions of a
+    // bunny packet (a `memset` call per packet).
+    let mut stack = [const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK];
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
     let mut lower = [0.0f32; N];
@@ -1695,11 +1709,12 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
                 let d = lower[i];
                 // Sorted descending by distance above `base`, so the nearest is on top.
                 let mut j = sp;
-                while j > base && stack[j - 1].2 < d {
-                    stack[j] = stack[j - 1];
+                // SAFETY: slots base..sp were written above.
+                while j > base && unsafe { stack[slot(j - 1)].assume_init() }.2 < d {
+                    stack[slot(j)] = stack[slot(j - 1)];
                     j -= 1;
                 }
-                stack[j] = (node.child[i], m, d);
+                stack[slot(j)] = MaybeUninit::new((node.child[i], m, d));
                 sp += 1;
             }
         } else {
@@ -1729,7 +1744,8 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
                 return;
             }
             sp -= 1;
-            let (c, m, d) = stack[sp];
+            // SAFETY: every slot below sp has been written.
+            let (c, m, d) = unsafe { stack[slot(sp)].assume_init() };
             let live = below(d, &cull) & m;
             if live != 0 {
                 (code, mask) = (c, live);
@@ -1776,7 +1792,7 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = t.map(cull_bound);
     let mut alive = (1u32 << rays.n) - 1;
-    let mut stack = [(0u32, 0u32); STACK];
+    let mut stack = [const { MaybeUninit::<(u32, u32)>::uninit() }; STACK];
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, alive);
     let mut lower = [0.0f32; N];
@@ -1786,7 +1802,7 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
             for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
                 let m = rays.enter_in::<K, N, FUSED>(node, i, &cull) & mask;
                 if m != 0 {
-                    stack[sp] = (node.child[i], m);
+                    stack[slot(sp)] = MaybeUninit::new((node.child[i], m));
                     sp += 1;
                 }
             }
@@ -1813,7 +1829,8 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
                 return;
             }
             sp -= 1;
-            let (c, m) = stack[sp];
+            // SAFETY: every slot below sp has been written.
+            let (c, m) = unsafe { stack[slot(sp)].assume_init() };
             if m & alive != 0 {
                 (code, mask) = (c, m & alive);
                 break;
