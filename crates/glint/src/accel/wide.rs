@@ -1187,8 +1187,9 @@ fn lanes(slot: &[u32; PACKET]) -> u32 {
 /// Stack index `sp` of a packet traversal: below [`STACK`] by the depth bound of the
 /// collapse (a level leaves at most `N - 1` more entries than it found, `N <= 8`), which
 /// `& (STACK - 1)` tells the compiler, so that the pushes and pops carry no index check.
-/// (The single-ray loops keep their checks: masked there, `glint bench` ran Sponza's
-/// shadow rays 4% slower.)
+/// Were that bound ever broken, the index would wrap onto slots already written: a wrong
+/// traversal, never a read of a slot not written. (The single-ray loops keep their
+/// checks: masked there, `glint bench` ran Sponza's shadow rays 4% slower.)
 #[inline(always)]
 fn slot(sp: usize) -> usize {
     debug_assert!(sp < STACK);
