@@ -16,7 +16,7 @@ pub use aggregate::{Aggregate, LEAF_ITEMS};
 pub use build::{BINS, BuildQuality, SPATIAL_BUDGET, triangle_bounds};
 pub use bvh::{Bvh, Node};
 pub use query::{Leaving, PrimHit};
-pub(crate) use ties::{just_above, takes_tie};
+pub(crate) use ties::tie_bound;
 pub use wide::{
     AllHits, HitFilter, Isa, MAX_PACKET_RAYS, Observer, PACKET, TraversalStats, TriPacket, WideBvh,
     WideNode,

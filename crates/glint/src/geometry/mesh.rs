@@ -14,7 +14,7 @@ use super::alpha_mask::{AlphaMask, MaskFilter};
 use super::{Hit, RayTri, SurfacePoint};
 use crate::accel::{
     AllHits, BuildQuality, Bvh, HitFilter, Isa, MAX_PACKET_RAYS, Observer, TriPacket, WideBvh,
-    just_above, takes_tie,
+    tie_bound,
 };
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use crate::obj::{self, ObjMesh};
@@ -636,17 +636,15 @@ impl Mesh {
                 return None;
             }
             tests += 1;
-            // After a hit, hits at its distance too: ties go to the lower first slot, as in
-            // the wide trees (`accel/ties.rs`), and as there decided on a hit only.
-            let bound = if best.is_some() { just_above(t_max) } else { t_max };
+            // Hits closer than the closest so far, and at its distance too where this
+            // triangle's first slot is the lower (the tie rule, `accel/ties.rs`, as the
+            // aggregate asks it of a primitive): every hit found is then taken.
+            let key = self.first_slot(slot);
+            let bound = tie_bound(best.map(|(k, _)| k), t_max, key);
             let hit = rt.intersect(&self.tris[slot as usize], bound, slot)?;
             // Another leaf's copy of the skipped triangle: checked only on a hit, where
             // it costs nothing on the rays that miss.
             if self.same_triangle(slot, skip) || !filter.keep(slot, hit.a, hit.b) {
-                return None;
-            }
-            let key = self.first_slot(slot);
-            if !takes_tie(best.map(|(k, _)| k), t_max, hit.t, key) {
                 return None;
             }
             best = Some((key, hit));
