@@ -1,7 +1,7 @@
 //! The spatial split builder (SBVH; Stich, Friedrich and Dietrich 2009). At every node the
 //! best binned object split is found as in [`super::sah`]; where its two boxes overlap by
 //! more than a small fraction of the root's area, spatial splits are tried too: the
-//! node's box is cut into `BINS` slabs along each axis, every reference (a triangle, or
+//! node's box is cut into `SLABS` slabs along each axis, every reference (a triangle, or
 //! the part of one, with a box) is chopped at the slab planes, and the plane of least SAH
 //! cost counts a straddling reference on both sides. A spatial split that wins cuts its
 //! straddling references in two, unless putting one wholly on one side is cheaper
@@ -16,8 +16,8 @@
 //! box widened by their rounding error, so a box never misses a point of its part.
 
 use super::{
-    BINS, Binning, Bvh, Costs, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split,
-    half_area, intersection, is_empty, partition, relocate,
+    Binning, Bvh, Costs, MAX_DEPTH, MAX_LEAF, Node, Prim, append_relocated, best_split, half_area,
+    intersection, is_empty, partition, relocate,
 };
 use crate::math::{Aabb, Vec3};
 
@@ -25,6 +25,12 @@ use crate::math::{Aabb, Vec3};
 /// this fraction of the root's area (the paper's alpha): elsewhere they rarely win, and
 /// trying them costs most of the build time.
 const MIN_OVERLAP: f32 = 1e-5;
+
+/// Bins per axis of this build's object splits, and slabs per axis of its spatial
+/// splits. Not the SAH build's 32 ([`BINS`](super::BINS)): with 32 object bins, Sponza's
+/// spatial tree cost its camera rays 10% more triangle tests and its shadow rays 19%
+/// more (`glint bench --stats`), and took longer to build.
+const SLABS: usize = 16;
 
 /// What every node of the build reads.
 struct Ctx<'a> {
@@ -85,8 +91,8 @@ fn node(
         return leaf(order, &refs);
     }
     let area = half_area(&bounds);
-    let binning = Binning::new::<BINS>(&cb, count);
-    let object = best_split::<BINS>(&refs, &binning, ctx.costs);
+    let binning = Binning::new::<SLABS>(&cb, count);
+    let object = best_split::<SLABS>(&refs, &binning, ctx.costs);
     let overlap = object.map_or(f32::INFINITY, |s| {
         let o = intersection(&s.left.0, &s.right.0);
         if is_empty(&o) { 0.0 } else { half_area(&o) }
@@ -169,25 +175,25 @@ struct SpatialSplit {
     right: (Aabb, u32),
 }
 
-/// The position of plane `k` (of `0..=BINS`) of the slabs of `bounds` along `axis`;
+/// The position of plane `k` (of `0..=SLABS`) of the slabs of `bounds` along `axis`;
 /// binning and splitting both use this one expression, so they cut at the same place.
 #[inline]
 fn plane(bounds: &Aabb, axis: usize, k: usize) -> f32 {
     let (lo, hi) = (bounds.min[axis], bounds.max[axis]);
-    if k == BINS { hi } else { lo + (hi - lo) * (k as f32 / BINS as f32) }
+    if k == SLABS { hi } else { lo + (hi - lo) * (k as f32 / SLABS as f32) }
 }
 
 /// The slab of `bounds` along `axis` that coordinate `x` lies in.
 #[inline]
 fn slab(bounds: &Aabb, axis: usize, x: f32) -> usize {
     let (lo, hi) = (bounds.min[axis], bounds.max[axis]);
-    let k = ((x - lo) / (hi - lo) * BINS as f32) as usize;
-    let mut k = k.min(BINS - 1);
+    let k = ((x - lo) / (hi - lo) * SLABS as f32) as usize;
+    let mut k = k.min(SLABS - 1);
     // The division can land a coordinate one slab off its planes; the planes decide.
     while k > 0 && x < plane(bounds, axis, k) {
         k -= 1;
     }
-    while k + 1 < BINS && x >= plane(bounds, axis, k + 1) {
+    while k + 1 < SLABS && x >= plane(bounds, axis, k + 1) {
         k += 1;
     }
     k
@@ -199,8 +205,8 @@ fn best_spatial(ctx: &Ctx, refs: &[Prim], bounds: &Aabb) -> Option<SpatialSplit>
         if bounds.max[axis] <= bounds.min[axis] {
             continue;
         }
-        let mut boxes = [Aabb::EMPTY; BINS];
-        let (mut enter, mut exit) = ([0u32; BINS], [0u32; BINS]);
+        let mut boxes = [Aabb::EMPTY; SLABS];
+        let (mut enter, mut exit) = ([0u32; SLABS], [0u32; SLABS]);
         for r in refs {
             let b = r.bounds();
             let (first, last) = (slab(bounds, axis, b.min[axis]), slab(bounds, axis, b.max[axis]));
@@ -217,15 +223,15 @@ fn best_spatial(ctx: &Ctx, refs: &[Prim], bounds: &Aabb) -> Option<SpatialSplit>
         }
         // Sweep: references entering at or left of a slab are on the left of the plane
         // after it; those leaving at or right of a slab, on its right.
-        let mut right = [(Aabb::EMPTY, 0u32); BINS];
+        let mut right = [(Aabb::EMPTY, 0u32); SLABS];
         let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-        for k in (1..BINS).rev() {
+        for k in (1..SLABS).rev() {
             acc = acc.union(boxes[k]);
             n += exit[k];
             right[k] = (acc, n);
         }
         let (mut acc, mut n) = (Aabb::EMPTY, 0u32);
-        for k in 1..BINS {
+        for k in 1..SLABS {
             acc = acc.union(boxes[k - 1]);
             n += enter[k - 1];
             let (rb, rn) = right[k];
