@@ -463,7 +463,7 @@ impl<const N: usize> Bins<N> {
 }
 
 /// The best object split of `items` under `binning`, binned with an array no larger than
-/// the bins in use. Small nodes, the great majority, use 4 or 8 bins (`4 + count / 20`),
+/// the bins in use. Small nodes, the great majority, use 4, 8 or 16 bins (`4 + count / 20`),
 /// and filling, moving and sweeping the unused bins of an `N = 16` array was a third of
 /// the build's time (callgrind, bunny). Only the first `binning.n` bins ever hold items,
 /// so the split, and the tree, are the same as with the full array.
@@ -475,6 +475,7 @@ fn best_split<const N: usize>(
     match binning.n {
         n if n <= 4 => best_split_in::<4>(items, binning, costs),
         n if n <= 8 => best_split_in::<8>(items, binning, costs),
+        n if n <= 16 => best_split_in::<16>(items, binning, costs),
         _ => best_split_in::<N>(items, binning, costs),
     }
 }
