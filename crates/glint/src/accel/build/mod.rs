@@ -125,8 +125,9 @@ impl BuildQuality {
 
 /// Bins per axis of the SAH build: Embree's count (`NUM_OBJECT_BINS` of its SAH
 /// builder). Against 16, Sponza's tree costs its camera rays 15% fewer node visits and
-/// 4% fewer triangle tests (`glint bench --stats`), at a build time within 1%: only
-/// nodes of 260 items or more use over 16 (`Binning::new`).
+/// 4% fewer triangle tests (`glint bench --stats`), for the same build instructions
+/// (callgrind) and 1-2% more build time: only nodes of 260 items or more use over 16
+/// (`Binning::new`).
 pub const BINS: usize = 32;
 
 /// Bins per axis of [`BuildQuality::Fast`].
