@@ -190,7 +190,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub ftz: bool,
 
-    /// How good a BVH to build: fast (binned SAH, 8 bins at big nodes), sah (16 bins, the
+    /// How good a BVH to build: fast (binned SAH, 8 bins at big nodes), sah (32 bins, the
     /// default, as for every mesh of a scene) or spatial (spatial splits, SBVH: a slower
     /// build and fewer triangle tests on meshes of long thin triangles such as Sponza).
     #[arg(long, value_name = "QUALITY", value_parser = parse_quality, default_value = "sah")]

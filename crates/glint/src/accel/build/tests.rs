@@ -275,10 +275,11 @@ fn degenerate_triangles_and_nan_vertices() {
 
 #[test]
 fn narrow_bin_arrays_find_the_split_of_the_full_array() {
-    // `best_split` bins small nodes in 4- or 8-bin arrays; the full `BINS` array over the
-    // same binning is the reference, for every node size where the choice switches.
+    // `best_split` bins small nodes in 4-, 8- or 16-bin arrays; the full `BINS` array over
+    // the same binning is the reference, for every node size where the choice switches
+    // (`4 + count / 20` bins: 5 at 20 items, 9 at 100, 17 at 260, all 32 from 560).
     let mut rng = Rng(0x5eed_0007);
-    for count in [2, 3, 5, 19, 20, 21, 79, 80, 81, 200, 500] {
+    for count in [2, 3, 5, 19, 20, 21, 79, 80, 81, 99, 100, 101, 200, 259, 260, 261, 500, 560] {
         let tris = random_triangles(&mut rng, count, 10.0, 1.0, count % 2 == 0);
         let items: Vec<Prim> = tris
             .iter()
