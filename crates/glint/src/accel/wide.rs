@@ -717,16 +717,17 @@ mod x86 {
     unsafe fn packet_lanes<V: Lanes>(
         pk: &TriPacket,
         at: usize,
-        p: &Prep,
+        o: &[f32; 3],
+        shear: &Shear,
         t_max: f32,
         skip: u32,
         out: &mut ([f32; PACKET], [f32; PACKET], [f32; PACKET]),
     ) -> u32 {
         unsafe {
-            let [kx, ky, kz] = p.shear.k;
-            let [sx, sy, sz] = p.shear.s;
+            let [kx, ky, kz] = shear.k;
+            let [sx, sy, sz] = shear.s;
             let (nsx, nsy, sz) = (V::splat(-sx), V::splat(-sy), V::splat(sz));
-            let (ox, oy, oz) = (V::splat(p.o[kx]), V::splat(p.o[ky]), V::splat(p.o[kz]));
+            let (ox, oy, oz) = (V::splat(o[kx]), V::splat(o[ky]), V::splat(o[kz]));
             // Macros, not closures: a closure is a function of its own, compiled without
             // the instruction set of the traversal it sits in, and LLVM may leave it (and
             // every intrinsic in it) out of line (an 8-lane test ran at a third of the
@@ -795,7 +796,8 @@ mod x86 {
     #[inline(always)]
     unsafe fn packet_in<V: Lanes>(
         pk: &TriPacket,
-        p: &Prep,
+        o: &[f32; 3],
+        shear: &Shear,
         t_max: f32,
         skip: u32,
     ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
@@ -804,7 +806,7 @@ mod x86 {
         let mut at = 0;
         while at < PACKET && pk.slot[at] != u32::MAX {
             // SAFETY: the caller has `V`'s instruction set.
-            mask |= unsafe { packet_lanes::<V>(pk, at, p, t_max, skip, &mut out) };
+            mask |= unsafe { packet_lanes::<V>(pk, at, o, shear, t_max, skip, &mut out) };
             at += V::W;
         }
         (mask, out.0, out.1, out.2)
@@ -837,11 +839,12 @@ mod x86 {
         #[inline(always)]
         unsafe fn packet(
             pk: &TriPacket,
-            p: &Prep,
+            o: &[f32; 3],
+            shear: &Shear,
             t_max: f32,
             skip: u32,
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-            unsafe { packet_in::<__m128>(pk, p, t_max, skip) }
+            unsafe { packet_in::<__m128>(pk, o, shear, t_max, skip) }
         }
     }
 
@@ -903,11 +906,12 @@ mod x86 {
         #[inline(always)]
         unsafe fn packet(
             pk: &TriPacket,
-            p: &Prep,
+            o: &[f32; 3],
+            shear: &Shear,
             t_max: f32,
             skip: u32,
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-            unsafe { packet_in::<__m256>(pk, p, t_max, skip) }
+            unsafe { packet_in::<__m256>(pk, o, shear, t_max, skip) }
         }
     }
 }
@@ -928,9 +932,12 @@ trait Kernels {
         t_max: f32,
         near: &mut [f32; N],
     ) -> u32;
+    /// The triangle test of packet `pk` for a ray from `o` sheared by `shear` (all a
+    /// leaf needs of its ray).
     unsafe fn packet(
         pk: &TriPacket,
-        p: &Prep,
+        o: &[f32; 3],
+        shear: &Shear,
         t_max: f32,
         skip: u32,
     ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]);
@@ -964,11 +971,12 @@ impl Kernels for Portable {
     #[inline(always)]
     unsafe fn packet(
         pk: &TriPacket,
-        p: &Prep,
+        o: &[f32; 3],
+        shear: &Shear,
         t_max: f32,
         skip: u32,
     ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-        packet(pk, p, t_max, skip)
+        packet(pk, o, shear, t_max, skip)
     }
 }
 
@@ -1088,14 +1096,15 @@ fn fused_boxes<const N: usize>(
 #[inline(always)]
 fn packet(
     pk: &TriPacket,
-    p: &Prep,
+    o: &[f32; 3],
+    shear: &Shear,
     t_max: f32,
     skip: u32,
 ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
-    let [kx, ky, kz] = p.shear.k;
-    let [sx, sy, sz] = p.shear.s;
+    let [kx, ky, kz] = shear.k;
+    let [sx, sy, sz] = shear.s;
     let (nsx, nsy) = (-sx, -sy);
-    let (ox, oy, oz) = (p.o[kx], p.o[ky], p.o[kz]);
+    let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
     // Sheared vertices: x, y, z per vertex, per lane.
     let mut s = [[[0.0f32; PACKET]; 3]; 3];
     for (vertex, sv) in s.iter_mut().enumerate() {
@@ -1291,7 +1300,7 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, t, a, b) = unsafe { K::packet(pk, p, bound, skip) };
+                let (mask, t, a, b) = unsafe { K::packet(pk, &p.o, &p.shear, bound, skip) };
                 // Cut-out hits leave the mask before the nearest is chosen, so a hole in
                 // front lets the next triangle behind it win.
                 let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
@@ -1385,7 +1394,7 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, _, a, b) = unsafe { K::packet(pk, p, t_max, skip) };
+                let (mask, _, a, b) = unsafe { K::packet(pk, &p.o, &p.shear, t_max, skip) };
                 if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
                     return true;
                 }
@@ -1408,7 +1417,9 @@ pub const MAX_PACKET_RAYS: usize = 16;
 /// sign on every axis (camera rays of a small block, shadow rays toward one light): the
 /// near and far planes of a box are then the same for all of them.
 pub(super) struct PacketRays {
-    preps: [Prep; MAX_PACKET_RAYS],
+    /// Each ray's [`Shear`], lane `k` ray `k`: its axes and its factors.
+    shear_k: [[u32; MAX_PACKET_RAYS]; 3],
+    shear_s: [[f32; MAX_PACKET_RAYS]; 3],
     n: usize,
     o: [[f32; MAX_PACKET_RAYS]; 3],
     inv: [[f32; MAX_PACKET_RAYS]; 3],
@@ -1447,8 +1458,17 @@ impl PacketRays {
                 (o[a][k], d[a][k]) = (ok[a], dk[a]);
             }
         }
-        // As `Prep::new`'s `recip`: the same correctly rounded quotient.
-        let inv: [[f32; K]; 3] = std::array::from_fn(|a| std::array::from_fn(|k| 1.0 / d[a][k]));
+        // As `Prep::new`'s `recip`: the same correctly rounded quotient. Plain loops over
+        // the lanes, here and below, not `array::from_fn`: its closures are compiled
+        // out of line, without the kernel's instruction set, and their arrays moved by
+        // `memcpy` calls (callgrind, Sponza's shadow packets: about a third of
+        // `any_packet_avx2`'s instructions were making the packet).
+        let mut inv = [[0.0f32; K]; 3];
+        for a in 0..3 {
+            for k in 0..K {
+                inv[a][k] = 1.0 / d[a][k];
+            }
+        }
         let neg = [inv[0][0] < 0.0, inv[1][0] < 0.0, inv[2][0] < 0.0];
         let mut coherent = true;
         for a in 0..3 {
@@ -1460,10 +1480,7 @@ impl PacketRays {
         if !coherent {
             return None;
         }
-        let range = |x: &[f32; K]| {
-            x.iter()
-                .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &v| [min(v, lo), max(v, hi)])
-        };
+        let range = |x: &[f32; K]| [least(x), greatest(x)];
         // Each ray's constants as `Fused::new` makes them, all 16 lanes at once; the
         // packet takes the fused test where every ray has them and the machine uses it.
         // The greatest `c_near - c_far` per axis is taken as a tree of pairs
@@ -1480,22 +1497,45 @@ impl PacketRays {
                 width[a][k] = cn - cf;
             }
         }
-        let margin = width.each_ref().map(greatest);
+        let margin = [greatest(&width[0]), greatest(&width[1]), greatest(&width[2])];
         // A ray without the constants takes the unfused test alone, so a packet that
         // holds one goes back to single rays, as an incoherent one does.
         let fused = slab::fused();
         if fused && !usable {
             return None;
         }
-        // Only the rays in use test triangles: the unused lanes' shear is the first ray's.
-        let first = Shear::new(rays[0].d);
+        // Each ray's shear, `Shear::new` across the lanes (the unused lanes hold the
+        // first ray, so they take its shear): the dominant axis by the same comparisons,
+        // the components picked by selects, the same quotients.
+        let (mut shear_k, mut shear_s) = ([[0u32; K]; 3], [[0.0f32; K]; 3]);
+        for k in 0..K {
+            let (dx, dy, dz) = (d[0][k], d[1][k], d[2][k]);
+            let (ax, ay, az) = (dx.abs(), dy.abs(), dz.abs());
+            let kz: u32 = if ax > ay {
+                if ax > az { 0 } else { 2 }
+            } else if ay > az {
+                1
+            } else {
+                2
+            };
+            let pick = |axis: u32| match axis {
+                0 => dx,
+                1 => dy,
+                _ => dz,
+            };
+            let dkz = pick(kz);
+            let next = |axis: u32| if axis == 2 { 0 } else { axis + 1 };
+            let (a, b) = (next(kz), next(next(kz)));
+            // Keep the winding, as `Shear::new` does.
+            let (kx, ky) = if dkz < 0.0 { (b, a) } else { (a, b) };
+            (shear_k[0][k], shear_k[1][k], shear_k[2][k]) = (kx, ky, kz);
+            shear_s[0][k] = pick(kx) / dkz;
+            shear_s[1][k] = pick(ky) / dkz;
+            shear_s[2][k] = 1.0 / dkz;
+        }
         Some(PacketRays {
-            preps: std::array::from_fn(|k| Prep {
-                o: [o[0][k], o[1][k], o[2][k]],
-                inv_d: [inv[0][k], inv[1][k], inv[2][k]],
-                neg,
-                shear: if k > 0 && k < n { Shear::new(rays[k].d) } else { first },
-            }),
+            shear_k,
+            shear_s,
             n,
             o_range: [range(&o[0]), range(&o[1]), range(&o[2])],
             inv_range: [range(&inv[0]), range(&inv[1]), range(&inv[2])],
@@ -1507,6 +1547,22 @@ impl PacketRays {
             c_far,
             margin,
         })
+    }
+
+    /// Ray `k`'s origin.
+    #[inline(always)]
+    fn origin(&self, k: usize) -> [f32; 3] {
+        [self.o[0][k], self.o[1][k], self.o[2][k]]
+    }
+
+    /// Ray `k`'s shear, as `Shear::new` makes it of its direction.
+    #[inline(always)]
+    fn shear(&self, k: usize) -> Shear {
+        let (a, s) = (&self.shear_k, &self.shear_s);
+        Shear {
+            k: [a[0][k] as usize, a[1][k] as usize, a[2][k] as usize],
+            s: [s[0][k], s[1][k], s[2][k]],
+        }
     }
 
     /// The children of `node` that some ray of the packet may enter before `bound` (bit
@@ -1626,9 +1682,40 @@ impl PacketRays {
 /// a chain of 16 dependent steps).
 #[inline(always)]
 fn greatest(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
-    let h: [f32; 8] = std::array::from_fn(|k| max(t[k], t[k + 8]));
-    let q: [f32; 4] = std::array::from_fn(|k| max(h[k], h[k + 4]));
+    // Loops, not `array::from_fn`, whose closures stay out of line (see `PacketRays::new`).
+    let mut h = [0.0f32; 8];
+    for k in 0..8 {
+        h[k] = max(t[k], t[k + 8]);
+    }
+    let mut q = [0.0f32; 4];
+    for k in 0..4 {
+        q[k] = max(h[k], h[k + 4]);
+    }
     max(max(q[0], q[2]), max(q[1], q[3]))
+}
+
+/// [`cull_bound`] of each ray's bound, in a loop (see [`greatest`]).
+#[inline(always)]
+fn culls(t: &[f32; MAX_PACKET_RAYS]) -> [f32; MAX_PACKET_RAYS] {
+    let mut c = [0.0f32; MAX_PACKET_RAYS];
+    for k in 0..MAX_PACKET_RAYS {
+        c[k] = cull_bound(t[k]);
+    }
+    c
+}
+
+/// The least of a packet's values, as [`greatest`] takes the greatest.
+#[inline(always)]
+fn least(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
+    let mut h = [0.0f32; 8];
+    for k in 0..8 {
+        h[k] = min(t[k], t[k + 8]);
+    }
+    let mut q = [0.0f32; 4];
+    for k in 0..4 {
+        q[k] = min(h[k], h[k + 4]);
+    }
+    min(min(q[0], q[2]), min(q[1], q[3]))
 }
 
 /// Bit `k` set where `d < t[k]`.
@@ -1688,7 +1775,7 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
     // Each ray's bound for leaves, and for boxes ([`cull_bound`]).
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].fill(t_max);
-    let mut cull = t.map(cull_bound);
+    let mut cull = culls(&t);
     // Uninitialised, as in `closest`: zeroing its 6 KiB was half the instructions of a
     // bunny packet (a `memset` call per packet).
     let mut stack = [const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK];
@@ -1724,7 +1811,8 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
                     // As in `closest`; `hits` starts empty.
                     let bound = if hits[k].is_some() { just_above(t[k]) } else { t[k] };
                     // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-                    let (m, tt, a, b) = unsafe { K::packet(pk, &rays.preps[k], bound, skip) };
+                    let (m, tt, a, b) =
+                        unsafe { K::packet(pk, &rays.origin(k), &rays.shear(k), bound, skip) };
                     let m = if m != 0 { filter.lanes(m, &pk.slot, &a, &b) } else { 0 };
                     if m != 0 {
                         let lane = nearest(m, &tt, &pk.slot);
@@ -1791,7 +1879,7 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
 ) {
     let mut t = [f32::NEG_INFINITY; MAX_PACKET_RAYS];
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
-    let mut cull = t.map(cull_bound);
+    let mut cull = culls(&t);
     let mut alive = (1u32 << rays.n) - 1;
     let mut stack = [const { MaybeUninit::<(u32, u32)>::uninit() }; STACK];
     let mut sp = 0usize;
@@ -1811,7 +1899,8 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
             for k in rays_of(mask & alive) {
                 for pk in &bvh.packets[leaf_packets(code)] {
                     // SAFETY: as in `closest_packet`.
-                    let (m, _, a, b) = unsafe { K::packet(pk, &rays.preps[k], t[k], skip) };
+                    let (m, _, a, b) =
+                        unsafe { K::packet(pk, &rays.origin(k), &rays.shear(k), t[k], skip) };
                     if m != 0 && filter.lanes(m, &pk.slot, &a, &b) != 0 {
                         blocked[k] = true;
                         alive &= !(1 << k);
@@ -2053,6 +2142,12 @@ pub(super) mod tests {
             for (k, (ray, &bound)) in rays.iter().zip(&bound).enumerate() {
                 let mut near = [0.0; 8];
                 let prep = Prep::new(ray);
+                // What the leaves take of the ray: its origin, and its shear as
+                // `Shear::new` makes it, bit for bit (made across the lanes here).
+                let (shear, own) = (packet.shear(k), prep.shear);
+                assert_eq!(packet.origin(k).map(f32::to_bits), prep.o.map(f32::to_bits));
+                assert_eq!(shear.k, own.k, "ray {k} {ray:?}");
+                assert_eq!(shear.s.map(f32::to_bits), own.s.map(f32::to_bits), "ray {k}");
                 let m = match packet.fused {
                     true => {
                         let f = Fused::of(prep.o, prep.inv_d, &reach).expect("usable");
