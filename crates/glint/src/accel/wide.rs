@@ -1690,16 +1690,28 @@ impl PacketRays {
 /// a chain of 16 dependent steps).
 #[inline(always)]
 fn greatest(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
-    // Loops, not `array::from_fn`, whose closures stay out of line (see `PacketRays::new`).
+    pairwise(t, max)
+}
+
+/// The least of a packet's values, as [`greatest`] takes the greatest.
+#[inline(always)]
+fn least(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
+    pairwise(t, min)
+}
+
+/// `pick` (`min` or `max`) of 16 values as a tree of pairs, in loops: `array::from_fn`'s
+/// closures stay out of line (see `PacketRays::new`).
+#[inline(always)]
+fn pairwise(t: &[f32; MAX_PACKET_RAYS], pick: fn(f32, f32) -> f32) -> f32 {
     let mut h = [0.0f32; 8];
     for k in 0..8 {
-        h[k] = max(t[k], t[k + 8]);
+        h[k] = pick(t[k], t[k + 8]);
     }
     let mut q = [0.0f32; 4];
     for k in 0..4 {
-        q[k] = max(h[k], h[k + 4]);
+        q[k] = pick(h[k], h[k + 4]);
     }
-    max(max(q[0], q[2]), max(q[1], q[3]))
+    pick(pick(q[0], q[2]), pick(q[1], q[3]))
 }
 
 /// [`cull_bound`] of each ray's bound, in a loop (see [`greatest`]).
@@ -1710,20 +1722,6 @@ fn culls(t: &[f32; MAX_PACKET_RAYS]) -> [f32; MAX_PACKET_RAYS] {
         c[k] = cull_bound(t[k]);
     }
     c
-}
-
-/// The least of a packet's values, as [`greatest`] takes the greatest.
-#[inline(always)]
-fn least(t: &[f32; MAX_PACKET_RAYS]) -> f32 {
-    let mut h = [0.0f32; 8];
-    for k in 0..8 {
-        h[k] = min(t[k], t[k + 8]);
-    }
-    let mut q = [0.0f32; 4];
-    for k in 0..4 {
-        q[k] = min(h[k], h[k + 4]);
-    }
-    min(min(q[0], q[2]), min(q[1], q[3]))
 }
 
 /// Bit `k` set where `d < t[k]`.
