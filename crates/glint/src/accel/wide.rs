@@ -2146,7 +2146,7 @@ pub(super) mod tests {
             // on each axis: `may_enter` picks its corners by the rays' signs, and must
             // find the same entry bounds and children.
             let (mut corners, mut lower4) = (0u32, [0.0f32; 8]);
-            for i in 0..8 {
+            for (i, low) in lower4.iter_mut().enumerate() {
                 let (mut tn, mut tf) = (0.0f32, f32::INFINITY);
                 for a in 0..3 {
                     let m = if packet.fused { packet.margin[a] } else { 0.0 };
@@ -2160,13 +2160,13 @@ pub(super) mod tests {
                     let most = max(max(e0 * i0, e0 * i1), max(e1 * i0, e1 * i1));
                     (tn, tf) = (max(tn, least - m), min(tf, most + m));
                 }
-                lower4[i] = tn;
+                *low = tn;
                 corners |= u32::from(tn <= tf * ROUND_UP && tn < greatest(&bound)) << i;
             }
             assert_eq!(may, corners, "round {round}");
-            for i in 0..8 {
+            for (picked, four) in lower.iter().zip(&lower4) {
                 // Equal, not bit for bit: a zero may carry either sign.
-                assert!(lower[i] == lower4[i], "round {round}: {} {}", lower[i], lower4[i]);
+                assert!(picked == four, "round {round}: {picked} {four}");
             }
             // Each ray's own test, as a single ray traversal makes it, and the packet's
             // 16-ray test of it.
