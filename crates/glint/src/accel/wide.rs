@@ -1813,12 +1813,13 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
             }
         } else {
             for k in rays_of(mask) {
+                // What the triangle tests take of ray `k`, once for the leaf.
+                let (o, shear) = (rays.origin(k), rays.shear(k));
                 for pk in &bvh.packets[leaf_packets(code)] {
                     // As in `closest`; `hits` starts empty.
                     let bound = if hits[k].is_some() { just_above(t[k]) } else { t[k] };
                     // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-                    let (m, tt, a, b) =
-                        unsafe { K::packet(pk, &rays.origin(k), &rays.shear(k), bound, skip) };
+                    let (m, tt, a, b) = unsafe { K::packet(pk, &o, &shear, bound, skip) };
                     let m = if m != 0 { filter.lanes(m, &pk.slot, &a, &b) } else { 0 };
                     if m != 0 {
                         let lane = nearest(m, &tt, &pk.slot);
@@ -1903,10 +1904,10 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
             }
         } else {
             for k in rays_of(mask & alive) {
+                let (o, shear) = (rays.origin(k), rays.shear(k));
                 for pk in &bvh.packets[leaf_packets(code)] {
                     // SAFETY: as in `closest_packet`.
-                    let (m, _, a, b) =
-                        unsafe { K::packet(pk, &rays.origin(k), &rays.shear(k), t[k], skip) };
+                    let (m, _, a, b) = unsafe { K::packet(pk, &o, &shear, t[k], skip) };
                     if m != 0 && filter.lanes(m, &pk.slot, &a, &b) != 0 {
                         blocked[k] = true;
                         alive &= !(1 << k);
