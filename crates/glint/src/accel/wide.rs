@@ -1505,33 +1505,23 @@ impl PacketRays {
             return None;
         }
         // Each ray's shear, `Shear::new` across the lanes (the unused lanes hold the
-        // first ray, so they take its shear): the dominant axis by the same comparisons,
-        // the components picked by selects, the same quotients.
+        // first ray, so they take its shear): `Shear::new`'s own axes and quotients, with
+        // the components picked by selects (read by index, as `Shear::new` reads them,
+        // they cost Sponza's packets 5-10% more instructions in callgrind).
         let (mut shear_k, mut shear_s) = ([[0u32; K]; 3], [[0.0f32; K]; 3]);
         for k in 0..K {
             let (dx, dy, dz) = (d[0][k], d[1][k], d[2][k]);
-            let (ax, ay, az) = (dx.abs(), dy.abs(), dz.abs());
-            let kz: u32 = if ax > ay {
-                if ax > az { 0 } else { 2 }
-            } else if ay > az {
-                1
-            } else {
-                2
-            };
-            let pick = |axis: u32| match axis {
+            let pick = |axis: usize| match axis {
                 0 => dx,
                 1 => dy,
                 _ => dz,
             };
-            let dkz = pick(kz);
-            let next = |axis: u32| if axis == 2 { 0 } else { axis + 1 };
-            let (a, b) = (next(kz), next(next(kz)));
-            // Keep the winding, as `Shear::new` does.
-            let (kx, ky) = if dkz < 0.0 { (b, a) } else { (a, b) };
-            (shear_k[0][k], shear_k[1][k], shear_k[2][k]) = (kx, ky, kz);
-            shear_s[0][k] = pick(kx) / dkz;
-            shear_s[1][k] = pick(ky) / dkz;
-            shear_s[2][k] = 1.0 / dkz;
+            let kz = Shear::dominant([dx, dy, dz]);
+            let [kx, ky, kz] = Shear::axes(kz, pick(kz) < 0.0);
+            (shear_k[0][k], shear_k[1][k], shear_k[2][k]) = (kx as u32, ky as u32, kz as u32);
+            shear_s[0][k] = pick(kx) / pick(kz);
+            shear_s[1][k] = pick(ky) / pick(kz);
+            shear_s[2][k] = 1.0 / pick(kz);
         }
         Some(PacketRays {
             shear_k,

@@ -94,22 +94,33 @@ impl Shear {
         // An array, not the vector: `Vec3`'s indexing by a run-time axis is a match, three
         // branches per component read, and this runs once per ray of every traversal.
         let d = d.to_array();
+        let kz = Shear::dominant(d);
+        let [kx, ky, kz] = Shear::axes(kz, d[kz] < 0.0);
+        Shear { k: [kx, ky, kz], s: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]] }
+    }
+
+    /// `kz`: the axis of `d`'s largest component (of equals, the later axis). The wide
+    /// BVH's packets make their 16 rays' shears with this and [`Shear::axes`] too.
+    #[inline(always)]
+    pub fn dominant(d: [f32; 3]) -> usize {
         let a = [d[0].abs(), d[1].abs(), d[2].abs()];
-        let kz = if a[0] > a[1] {
+        if a[0] > a[1] {
             if a[0] > a[2] { 0 } else { 2 }
         } else if a[1] > a[2] {
             1
         } else {
             2
-        };
-        let next = |k: usize| if k == 2 { 0 } else { k + 1 };
-        let mut kx = next(kz);
-        let mut ky = next(kx);
-        // Keep the winding: a negative z would mirror the sheared space.
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
         }
-        Shear { k: [kx, ky, kz], s: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]] }
+    }
+
+    /// `[kx, ky, kz]` for the dominant axis `kz`, the other two in turn after it, swapped
+    /// where the direction is `negative` along `kz`: that keeps the winding, which a
+    /// negative z would mirror in the sheared space.
+    #[inline(always)]
+    pub fn axes(kz: usize, negative: bool) -> [usize; 3] {
+        let next = |k: usize| if k == 2 { 0 } else { k + 1 };
+        let (a, b) = (next(kz), next(next(kz)));
+        if negative { [b, a, kz] } else { [a, b, kz] }
     }
 }
 
