@@ -31,7 +31,7 @@ use super::bvh::cull_bound;
 use super::slab::{self, Fused, distance};
 use super::ties::{just_above, takes_tie};
 use crate::geometry::{Hit, Shear};
-use crate::math::{Aabb, Ray, gamma};
+use crate::math::{Aabb, Ray, Vec3, gamma};
 use std::mem::MaybeUninit;
 
 /// Triangles per packet: one AVX vector of 8 lanes (two SSE vectors). Eight rather than
@@ -980,14 +980,17 @@ impl Kernels for Portable {
     }
 }
 
-/// What a traversal needs of its ray, computed once.
+/// What a traversal's box tests need of its ray, computed once. The triangle tests' shear
+/// is not here: a traversal makes it at its first leaf ([`Prep::shear`]), so that a ray
+/// that reaches none (most of the bunny's camera rays that miss it) does not pay for its
+/// two divisions and its dominant-axis branches.
 #[derive(Clone, Copy)]
 struct Prep {
     o: [f32; 3],
+    d: Vec3,
     inv_d: [f32; 3],
     /// Per axis, whether the near plane of a box is its `hi` side (negative direction).
     neg: [bool; 3],
-    shear: Shear,
 }
 
 impl Prep {
@@ -996,10 +999,16 @@ impl Prep {
         let inv = ray.d.recip();
         Prep {
             o: ray.o.to_array(),
+            d: ray.d,
             inv_d: inv.to_array(),
             neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
-            shear: Shear::new(ray.d),
         }
+    }
+
+    /// The ray's shear for the triangle tests.
+    #[inline(always)]
+    fn shear(&self) -> Shear {
+        Shear::new(self.d)
     }
 
     /// The constants of the fused slab test for a tree of `reach` ([`WideBvh::reach`]),
@@ -1249,58 +1258,33 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     let mut sp = 0usize;
     let mut code = 0u32;
     let mut near = [0.0f32; N];
+    // The inner nodes down to the first leaf, which a ray may never reach (most of the
+    // bunny's camera rays that miss it): the shear of the triangle tests is made there.
+    // Two loops, not a check at every leaf, so that the second keeps the shear's
+    // constants in registers as before.
+    while code & LEAF == 0 {
+        let next =
+            closest_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
+        match next.or_else(|| pop_nearer(&stack, &mut sp, cull)) {
+            Some(c) => code = c,
+            None => return None,
+        }
+    }
+    let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let node = &bvh.nodes[code as usize];
-            obs.node();
-            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, p, fused, cull, &mut near) };
-            match mask.count_ones() {
-                0 => {}
-                1 => {
-                    code = node.child[mask.trailing_zeros() as usize];
-                    continue;
-                }
-                2 => {
-                    // The commonest case after one: visit the nearer, push the farther.
-                    let i = mask.trailing_zeros() as usize;
-                    let j = (mask & (mask - 1)).trailing_zeros() as usize;
-                    let (a, b) = (key(near[i], node.child[i]), key(near[j], node.child[j]));
-                    let (first, then) = if b < a { (b, a) } else { (a, b) };
-                    stack[sp] = MaybeUninit::new(then);
-                    sp += 1;
-                    code = first as u32;
-                    continue;
-                }
-                k => {
-                    // Push the hit children, then sort them so that the nearest is on
-                    // top (insertion sort of at most N keys, descending).
-                    let base = sp;
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let kv = key(near[i], node.child[i]);
-                        let mut j = sp;
-                        // SAFETY: slots base..sp were written above.
-                        while j > base && unsafe { stack[j - 1].assume_init() } < kv {
-                            stack[j] = stack[j - 1];
-                            j -= 1;
-                        }
-                        stack[j] = MaybeUninit::new(kv);
-                        sp += 1;
-                    }
-                    debug_assert_eq!(sp - base, k as usize);
-                    sp -= 1;
-                    // SAFETY: slot sp was written in this loop.
-                    code = unsafe { stack[sp].assume_init() } as u32;
-                    continue;
-                }
+            let next = closest_node::<K, N, O>(
+                bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs,
+            );
+            if let Some(c) = next {
+                code = c;
+                continue;
             }
         } else {
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, t, a, b) = unsafe { K::packet(pk, &p.o, &p.shear, bound, skip) };
+                let (mask, t, a, b) = unsafe { K::packet(pk, &p.o, &shear, bound, skip) };
                 // Cut-out hits leave the mask before the nearest is chosen, so a hole in
                 // front lets the next triangle behind it win.
                 let mask = if mask != 0 { filter.lanes(mask, &pk.slot, &a, &b) } else { 0 };
@@ -1318,20 +1302,84 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
                 }
             }
         }
-        // Pop the next entry that may still hold something closer than t_max.
-        loop {
-            if sp == 0 {
-                return best;
-            }
-            sp -= 1;
-            // SAFETY: every slot below sp has been written.
-            let kv = unsafe { stack[sp].assume_init() };
-            if f32::from_bits((kv >> 32) as u32) < cull {
-                code = kv as u32;
-                break;
-            }
+        match pop_nearer(&stack, &mut sp, cull) {
+            Some(c) => code = c,
+            None => return best,
         }
     }
+}
+
+/// One inner node `code` of the closest-hit traversal: the child to visit next, nearest
+/// first, with the other children it enters pushed so that the nearer are popped first;
+/// `None` where it enters none.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn closest_node<K: Kernels, const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    code: u32,
+    p: &Prep,
+    fused: Option<&Fused>,
+    cull: f32,
+    near: &mut [f32; N],
+    stack: &mut [MaybeUninit<u64>; STACK],
+    sp: &mut usize,
+    obs: &mut O,
+) -> Option<u32> {
+    let node = &bvh.nodes[code as usize];
+    obs.node();
+    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+    let mut mask = unsafe { K::boxes(node, p, fused, cull, near) };
+    match mask.count_ones() {
+        0 => None,
+        1 => Some(node.child[mask.trailing_zeros() as usize]),
+        2 => {
+            // The commonest case after one: visit the nearer, push the farther.
+            let i = mask.trailing_zeros() as usize;
+            let j = (mask & (mask - 1)).trailing_zeros() as usize;
+            let (a, b) = (key(near[i], node.child[i]), key(near[j], node.child[j]));
+            let (first, then) = if b < a { (b, a) } else { (a, b) };
+            stack[*sp] = MaybeUninit::new(then);
+            *sp += 1;
+            Some(first as u32)
+        }
+        k => {
+            // Push the hit children, then sort them so that the nearest is on top
+            // (insertion sort of at most N keys, descending).
+            let base = *sp;
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let kv = key(near[i], node.child[i]);
+                let mut j = *sp;
+                // SAFETY: slots base..sp were written above.
+                while j > base && unsafe { stack[j - 1].assume_init() } < kv {
+                    stack[j] = stack[j - 1];
+                    j -= 1;
+                }
+                stack[j] = MaybeUninit::new(kv);
+                *sp += 1;
+            }
+            debug_assert_eq!(*sp - base, k as usize);
+            *sp -= 1;
+            // SAFETY: slot sp was written in this loop.
+            Some(unsafe { stack[*sp].assume_init() } as u32)
+        }
+    }
+}
+
+/// The next entry of the closest-hit stack that may still hold something nearer than
+/// `cull`; `None` once the stack is empty.
+#[inline(always)]
+fn pop_nearer(stack: &[MaybeUninit<u64>; STACK], sp: &mut usize, cull: f32) -> Option<u32> {
+    while *sp > 0 {
+        *sp -= 1;
+        // SAFETY: every slot below sp has been written.
+        let kv = unsafe { stack[*sp].assume_init() };
+        if f32::from_bits((kv >> 32) as u32) < cull {
+            return Some(kv as u32);
+        }
+    }
+    None
 }
 
 /// The any-hit traversal: stops at the first triangle hit.
@@ -1372,41 +1420,80 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
     let mut sp = 0usize;
     let mut code = 0u32;
     let mut near = [0.0f32; N];
+    // As in `closest_from`: the shear is made at the first leaf reached.
+    while code & LEAF == 0 {
+        let next =
+            any_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
+        match next.or_else(|| pop(&stack, &mut sp)) {
+            Some(c) => code = c,
+            None => return false,
+        }
+    }
+    let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let node = &bvh.nodes[code as usize];
-            obs.node();
-            // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-            let mut mask = unsafe { K::boxes(node, p, fused, cull, &mut near) };
-            if mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                code = node.child[i];
-                while mask != 0 {
-                    let j = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    stack[sp] = MaybeUninit::new(node.child[j]);
-                    sp += 1;
-                }
+            let next =
+                any_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
+            if let Some(c) = next {
+                code = c;
                 continue;
             }
         } else {
             for pk in &bvh.packets[leaf_packets(code)] {
                 obs.prims(lanes(&pk.slot));
                 // SAFETY: as for `K::boxes`.
-                let (mask, _, a, b) = unsafe { K::packet(pk, &p.o, &p.shear, t_max, skip) };
+                let (mask, _, a, b) = unsafe { K::packet(pk, &p.o, &shear, t_max, skip) };
                 if mask != 0 && filter.lanes(mask, &pk.slot, &a, &b) != 0 {
                     return true;
                 }
             }
         }
-        if sp == 0 {
-            return false;
+        match pop(&stack, &mut sp) {
+            Some(c) => code = c,
+            None => return false,
         }
-        sp -= 1;
-        // SAFETY: every slot below sp has been written.
-        code = unsafe { stack[sp].assume_init() };
     }
+}
+
+/// One inner node `code` of the any-hit traversal: the first child it enters, with the
+/// others pushed; `None` where it enters none.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn any_node<K: Kernels, const N: usize, O: Observer>(
+    bvh: &WideBvh<N>,
+    code: u32,
+    p: &Prep,
+    fused: Option<&Fused>,
+    cull: f32,
+    near: &mut [f32; N],
+    stack: &mut [MaybeUninit<u32>; STACK],
+    sp: &mut usize,
+    obs: &mut O,
+) -> Option<u32> {
+    let node = &bvh.nodes[code as usize];
+    obs.node();
+    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+    let mut mask = unsafe { K::boxes(node, p, fused, cull, near) };
+    if mask == 0 {
+        return None;
+    }
+    let i = mask.trailing_zeros() as usize;
+    mask &= mask - 1;
+    while mask != 0 {
+        let j = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        stack[*sp] = MaybeUninit::new(node.child[j]);
+        *sp += 1;
+    }
+    Some(node.child[i])
+}
+
+/// The top of the any-hit stack; `None` once it is empty.
+#[inline(always)]
+fn pop(stack: &[MaybeUninit<u32>; STACK], sp: &mut usize) -> Option<u32> {
+    *sp = sp.checked_sub(1)?;
+    // SAFETY: every slot below sp has been written.
+    Some(unsafe { stack[*sp].assume_init() })
 }
 
 /// Most rays in one packet of [`WideBvh::intersect_packet`] / [`WideBvh::occluded_packet`].
@@ -2167,7 +2254,7 @@ pub(super) mod tests {
                 let prep = Prep::new(ray);
                 // What the leaves take of the ray: its origin, and its shear as
                 // `Shear::new` makes it, bit for bit (made across the lanes here).
-                let (shear, own) = (packet.shear(k), prep.shear);
+                let (shear, own) = (packet.shear(k), prep.shear());
                 assert_eq!(packet.origin(k).map(f32::to_bits), prep.o.map(f32::to_bits));
                 assert_eq!(shear.k, own.k, "ray {k} {ray:?}");
                 assert_eq!(shear.s.map(f32::to_bits), own.s.map(f32::to_bits), "ray {k}");
