@@ -1260,8 +1260,9 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     let mut near = [0.0f32; N];
     // The inner nodes down to the first leaf, which a ray may never reach (most of the
     // bunny's camera rays that miss it): the shear of the triangle tests is made there.
-    // Two loops, not a check at every leaf, so that the second keeps the shear's
-    // constants in registers as before.
+    // Two loops, not a check at every leaf: with a check, the triangle test broadcast the
+    // shear's constants again at every leaf (+3.4% of the bunny's closest-hit
+    // instructions); here they are made once, before the second loop.
     while code & LEAF == 0 {
         let next =
             closest_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
