@@ -1248,10 +1248,10 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
 ) -> Option<Hit> {
     let fused = if FUSED { Some(&f) } else { None };
     let mut best: Option<Hit> = None;
-    // Boxes are culled against `cull`, leaves take hits within `t_max` ([`cull_bound`]),
+    // Boxes are culled against `test.cull`, leaves take hits within `t_max` ([`cull_bound`]),
     // and at `t_max` itself once there is a hit, for the tie rule (`accel/ties.rs`):
     // `bound`, kept beside `t_max` rather than found at every leaf.
-    let mut cull = cull_bound(t_max);
+    let mut test = BoxTest { bvh, p, fused, cull: cull_bound(t_max) };
     let mut bound = t_max;
     let mut best_slot = u32::MAX;
     let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
@@ -1264,9 +1264,8 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     // shear's constants again at every leaf (+3.4% of the bunny's closest-hit
     // instructions); here they are made once, before the second loop.
     while code & LEAF == 0 {
-        let next =
-            closest_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
-        match next.or_else(|| pop_nearer(&stack, &mut sp, cull)) {
+        let next = closest_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
+        match next.or_else(|| pop_nearer(&stack, &mut sp, test.cull)) {
             Some(c) => code = c,
             None => return None,
         }
@@ -1274,9 +1273,7 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let next = closest_node::<K, N, O>(
-                bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs,
-            );
+            let next = closest_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
             if let Some(c) = next {
                 code = c;
                 continue;
@@ -1297,16 +1294,42 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
                         best_slot = pk.slot[lane];
                         t_max = t[lane];
                         bound = just_above(t_max);
-                        cull = cull_bound(t_max);
+                        test.cull = cull_bound(t_max);
                         best = Some(Hit::with_part(t[lane], a[lane], b[lane], pk.slot[lane]));
                     }
                 }
             }
         }
-        match pop_nearer(&stack, &mut sp, cull) {
+        match pop_nearer(&stack, &mut sp, test.cull) {
             Some(c) => code = c,
             None => return best,
         }
+    }
+}
+
+/// What the box test of every inner node of one ray's traversal reads: the tree, the ray,
+/// the fused test's constants where it has them, and the distance boxes are culled at.
+struct BoxTest<'a, const N: usize> {
+    bvh: &'a WideBvh<N>,
+    p: &'a Prep,
+    fused: Option<&'a Fused>,
+    cull: f32,
+}
+
+impl<const N: usize> BoxTest<'_, N> {
+    /// Inner node `code` (counted in `obs`) and the mask of the children the ray enters
+    /// before `cull`, their entry distances in `near`.
+    #[inline(always)]
+    fn enter<K: Kernels, O: Observer>(
+        &self,
+        code: u32,
+        near: &mut [f32; N],
+        obs: &mut O,
+    ) -> (&WideNode<N>, u32) {
+        let node = &self.bvh.nodes[code as usize];
+        obs.node();
+        // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+        (node, unsafe { K::boxes(node, self.p, self.fused, self.cull, near) })
     }
 }
 
@@ -1314,22 +1337,15 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
 /// first, with the other children it enters pushed so that the nearer are popped first;
 /// `None` where it enters none.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn closest_node<K: Kernels, const N: usize, O: Observer>(
-    bvh: &WideBvh<N>,
+    test: &BoxTest<N>,
     code: u32,
-    p: &Prep,
-    fused: Option<&Fused>,
-    cull: f32,
     near: &mut [f32; N],
     stack: &mut [MaybeUninit<u64>; STACK],
     sp: &mut usize,
     obs: &mut O,
 ) -> Option<u32> {
-    let node = &bvh.nodes[code as usize];
-    obs.node();
-    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-    let mut mask = unsafe { K::boxes(node, p, fused, cull, near) };
+    let (node, mut mask) = test.enter::<K, O>(code, near, obs);
     match mask.count_ones() {
         0 => None,
         1 => Some(node.child[mask.trailing_zeros() as usize]),
@@ -1416,15 +1432,14 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
     obs: &mut O,
 ) -> bool {
     let fused = if FUSED { Some(&f) } else { None };
-    let cull = cull_bound(t_max);
+    let test = BoxTest { bvh, p, fused, cull: cull_bound(t_max) };
     let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut code = 0u32;
     let mut near = [0.0f32; N];
     // As in `closest_from`: the shear is made at the first leaf reached.
     while code & LEAF == 0 {
-        let next =
-            any_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
+        let next = any_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
         match next.or_else(|| pop(&stack, &mut sp)) {
             Some(c) => code = c,
             None => return false,
@@ -1433,8 +1448,7 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
     let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let next =
-                any_node::<K, N, O>(bvh, code, p, fused, cull, &mut near, &mut stack, &mut sp, obs);
+            let next = any_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
             if let Some(c) = next {
                 code = c;
                 continue;
@@ -1459,22 +1473,15 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
 /// One inner node `code` of the any-hit traversal: the first child it enters, with the
 /// others pushed; `None` where it enters none.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn any_node<K: Kernels, const N: usize, O: Observer>(
-    bvh: &WideBvh<N>,
+    test: &BoxTest<N>,
     code: u32,
-    p: &Prep,
-    fused: Option<&Fused>,
-    cull: f32,
     near: &mut [f32; N],
     stack: &mut [MaybeUninit<u32>; STACK],
     sp: &mut usize,
     obs: &mut O,
 ) -> Option<u32> {
-    let node = &bvh.nodes[code as usize];
-    obs.node();
-    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-    let mut mask = unsafe { K::boxes(node, p, fused, cull, near) };
+    let (node, mut mask) = test.enter::<K, O>(code, near, obs);
     if mask == 0 {
         return None;
     }
