@@ -36,9 +36,9 @@ struct Roots {
     /// The far root: where a ray that starts on the sphere going in leaves it.
     exit: Vec4,
     /// Lanes whose `t` lies in `(0, t_max)`.
-    valid: u32,
+    valid: BVec4A,
     /// Lanes whose `exit` lies in `(0, t_max)`.
-    exit_valid: u32,
+    exit_valid: BVec4A,
 }
 
 impl SpherePacket {
@@ -102,7 +102,7 @@ impl SpherePacket {
         let t_max = Vec4::splat(t_max);
         let valid: BVec4A = meets & t.cmpgt(Vec4::ZERO) & t.cmplt(t_max);
         let exit_ok: BVec4A = meets & far.cmpgt(Vec4::ZERO) & far.cmplt(t_max);
-        Some(Roots { t, exit: far, valid: valid.bitmask(), exit_valid: exit_ok.bitmask() })
+        Some(Roots { t, exit: far, valid, exit_valid: exit_ok })
     }
 
     /// The nearest sphere hit within `(0, t_max)`, as `(lane, t)`: of equal distances the
@@ -110,28 +110,26 @@ impl SpherePacket {
     #[inline(always)]
     pub(super) fn closest(&self, ray: &Ray, t_max: f32, from: FromLane) -> Option<(usize, f32)> {
         let r = self.roots(ray, t_max)?;
-        let mut t = r.t;
-        let mut valid = r.valid;
+        let (mut t, mut valid) = (r.t, r.valid);
+        // The masks stay SIMD masks throughout: rebuilding one from bits cost about a
+        // dozen instructions at every packet a ray met.
         if let Some((lane, admit)) = from {
+            let this = lane_mask(1 << lane);
             match admit {
                 Admit::All => {}
                 // The far root only: where the ray leaves the sphere it entered.
                 Admit::Exit => {
-                    valid &= !(1 << lane);
-                    if r.exit_valid & (1 << lane) != 0 {
-                        valid |= 1 << lane;
-                        t[lane] = r.exit[lane];
-                    }
+                    t = Vec4::select(this, r.exit, t);
+                    valid = (valid & !this) | (r.exit_valid & this);
                 }
-                _ => valid &= !(1 << lane),
+                _ => valid &= !this,
             }
         }
-        if valid == 0 {
+        if !valid.any() {
             return None;
         }
         // The nearest valid lane, found without leaving the SIMD registers.
-        let mask = BVec4A::new(valid & 1 != 0, valid & 2 != 0, valid & 4 != 0, valid & 8 != 0);
-        let candidates = Vec4::select(mask, t, Vec4::INFINITY);
+        let candidates = Vec4::select(valid, t, Vec4::INFINITY);
         let nearest = candidates.min_element();
         let lane = candidates.cmpeq(Vec4::splat(nearest)).bitmask().trailing_zeros() as usize;
         Some((lane, nearest))
