@@ -1013,10 +1013,16 @@ impl Prep {
 
     /// The constants of the fused slab test for a tree of `reach` ([`WideBvh::reach`]),
     /// where the ray has them: every kernel then tests its boxes with them
-    /// ([`fused_boxes`]), else with [`boxes`].
+    /// ([`fused_boxes`]), else with [`boxes`]. A kernel `K` with FMA runs only where the
+    /// CPU has it, so it skips [`slab::fused`]'s question (6 instructions a ray).
     #[inline(always)]
-    fn fused(&self, reach: &[f32; 3]) -> Option<Fused> {
-        Fused::new(self.o, self.inv_d, reach)
+    fn fused<K: Kernels>(&self, reach: &[f32; 3]) -> Option<Fused> {
+        if K::FMA {
+            debug_assert!(slab::fused());
+            Fused::of(self.o, self.inv_d, reach)
+        } else {
+            Fused::new(self.o, self.inv_d, reach)
+        }
     }
 }
 
@@ -1229,7 +1235,7 @@ fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     }
     let p = Prep::new(ray);
     // One loop per form of the box test, so that neither carries the other's branch.
-    match p.fused(&bvh.reach) {
+    match p.fused::<K>(&bvh.reach) {
         Some(f) => closest_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
         None => closest_from::<K, N, O, F, false>(bvh, &p, Fused::UNUSED, t_max, skip, filter, obs),
     }
@@ -1414,7 +1420,7 @@ fn any<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
     }
     let p = Prep::new(ray);
     // One loop per form of the box test, so that neither carries the other's branch.
-    match p.fused(&bvh.reach) {
+    match p.fused::<K>(&bvh.reach) {
         Some(f) => any_from::<K, N, O, F, true>(bvh, &p, f, t_max, skip, filter, obs),
         None => any_from::<K, N, O, F, false>(bvh, &p, Fused::UNUSED, t_max, skip, filter, obs),
     }
