@@ -19,6 +19,7 @@
 //! `f32::mul_add`'s correctly rounded library function, without a call per plane.
 
 use crate::math::Aabb;
+use glam::Vec3A;
 
 /// Whether this machine's mesh traversals use the fused test: where the CPU has FMA (on
 /// x86, the AVX2 path's features; on aarch64 always). Elsewhere `f32::mul_add` is a
@@ -71,13 +72,17 @@ impl Fused {
     /// machine's traversals take them.
     #[inline(always)]
     pub fn of(o: [f32; 3], inv_d: [f32; 3], reach: &[f32; 3]) -> Option<Fused> {
-        let mut f = Fused { c_near: [0.0; 3], c_far: [0.0; 3] };
-        let mut usable = true;
-        for a in 0..3 {
-            (f.c_near[a], f.c_far[a]) = Fused::constants(o[a], inv_d[a], reach[a]);
-            usable &= Fused::usable(f.c_near[a], f.c_far[a]);
-        }
-        usable.then_some(f)
+        // [`Fused::constants`] and [`Fused::usable`] of the three axes in SIMD lanes, the
+        // same operations lane by lane: as a loop over the axes the compiler built the
+        // check from 8-lane compares and packs, about 20 instructions a ray.
+        let (o, s, r) = (Vec3A::from(o), Vec3A::from(inv_d), Vec3A::from(*reach));
+        let os = o * s;
+        let e = (r + o.abs()) * s.abs() * Fused::MARGIN;
+        let (c_near, c_far) = (os + e, os - e);
+        let usable = c_near.is_finite_mask()
+            & c_far.is_finite_mask()
+            & (c_near - c_far).cmpge(Vec3A::splat(Fused::FLOOR));
+        usable.all().then(|| Fused { c_near: c_near.to_array(), c_far: c_far.to_array() })
     }
 
     /// `c_near` and `c_far` on one axis, for origin `o`, inverse direction `s` and the
@@ -104,4 +109,51 @@ impl Fused {
 #[inline(always)]
 pub(crate) fn distance(p: f32, s: f32, c: f32) -> f32 {
     p.mul_add(s, -c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::Rng;
+
+    /// The scalar form the packets use, axis by axis.
+    fn by_axis(o: [f32; 3], s: [f32; 3], r: [f32; 3]) -> Option<Fused> {
+        let mut f = Fused::UNUSED;
+        let mut usable = true;
+        for a in 0..3 {
+            (f.c_near[a], f.c_far[a]) = Fused::constants(o[a], s[a], r[a]);
+            usable &= Fused::usable(f.c_near[a], f.c_far[a]);
+        }
+        usable.then_some(f)
+    }
+
+    #[test]
+    fn the_simd_constants_are_the_packets_constants_bit_for_bit() {
+        let mut rng = Rng(7);
+        // Zero and signed zero (an infinite inverse), tiny and huge values, NaN.
+        let special = [0.0, -0.0, 1e-30, 1e-45, 3.0e38, f32::INFINITY, f32::NAN];
+        let mut refused = 0;
+        for _ in 0..20_000 {
+            let mut pick = |scale: f32| {
+                let u = rng.next();
+                if u < 0.05 {
+                    special[(u * 20.0 * special.len() as f32) as usize % special.len()]
+                } else {
+                    (rng.next() * 2.0 - 1.0) * scale
+                }
+            };
+            let o = [pick(100.0), pick(1.0), pick(1e-12)];
+            let d = [pick(1.0), pick(1.0), pick(1.0)];
+            let r = [pick(50.0).abs(), pick(1e-13).abs(), pick(1e3).abs()];
+            let s = d.map(|x| 1.0 / x);
+            let bits = |f: Option<Fused>| {
+                f.map(|f| (f.c_near.map(f32::to_bits), f.c_far.map(f32::to_bits)))
+            };
+            let (simd, scalar) = (Fused::of(o, s, &r), by_axis(o, s, r));
+            assert_eq!(bits(simd), bits(scalar), "o {o:?} s {s:?} reach {r:?}");
+            refused += usize::from(scalar.is_none());
+        }
+        // Both answers were met: the check refused some rays and took the others.
+        assert!(refused > 100 && refused < 19_000, "{refused} refused");
+    }
 }
