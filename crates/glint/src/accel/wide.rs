@@ -1203,6 +1203,33 @@ fn nearest(mask: u32, t: &[f32; PACKET], slot: &[u32; PACKET]) -> usize {
     lane
 }
 
+/// Asks the caches for the child `code` of `bvh` (its node, or its leaf's first packet)
+/// ahead of its visit, as Embree's traversal does for every child it will visit or push.
+/// A hint only: it reads nothing and faults on no address.
+#[inline(always)]
+fn prefetch<const N: usize>(bvh: &WideBvh<N>, code: u32) {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        #[cfg(target_arch = "x86")]
+        use std::arch::x86::{_MM_HINT_T0, _mm_prefetch};
+        #[cfg(target_arch = "x86_64")]
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let (at, bytes) = if code & LEAF == 0 {
+            let node = bvh.nodes.as_ptr().wrapping_add(code as usize);
+            (node.cast::<i8>(), size_of::<WideNode<N>>())
+        } else {
+            let first = leaf_packets(code).start;
+            (bvh.packets.as_ptr().wrapping_add(first).cast::<i8>(), size_of::<TriPacket>())
+        };
+        for line in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch dereferences nothing; SSE is in the x86_64 baseline.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(at.wrapping_add(line)) };
+        }
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    let _ = (bvh, code);
+}
+
 #[inline(always)]
 fn lanes(slot: &[u32; PACKET]) -> u32 {
     slot.iter().filter(|&&s| s != u32::MAX).count() as u32
@@ -1496,6 +1523,7 @@ fn any_node<K: Kernels, const N: usize, O: Observer>(
     while mask != 0 {
         let j = mask.trailing_zeros() as usize;
         mask &= mask - 1;
+        prefetch(test.bvh, node.child[j]);
         stack[*sp] = MaybeUninit::new(node.child[j]);
         *sp += 1;
     }
