@@ -1204,15 +1204,13 @@ fn nearest(mask: u32, t: &[f32; PACKET], slot: &[u32; PACKET]) -> usize {
 }
 
 /// Asks the caches for the child `code` of `bvh` (its node, or its leaf's first packet)
-/// ahead of its visit, as Embree's traversal does for every child it will visit or push.
-/// A hint only: it reads nothing and faults on no address.
+/// ahead of its visit, as Embree's traversal does with the children it pushes. A hint
+/// only: it reads nothing and faults on no address. On x86_64, whose baseline has the
+/// instruction; elsewhere nothing.
 #[inline(always)]
 fn prefetch<const N: usize>(bvh: &WideBvh<N>, code: u32) {
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[cfg(target_arch = "x86_64")]
     {
-        #[cfg(target_arch = "x86")]
-        use std::arch::x86::{_MM_HINT_T0, _mm_prefetch};
-        #[cfg(target_arch = "x86_64")]
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         let (at, bytes) = if code & LEAF == 0 {
             let node = bvh.nodes.as_ptr().wrapping_add(code as usize);
@@ -1226,7 +1224,7 @@ fn prefetch<const N: usize>(bvh: &WideBvh<N>, code: u32) {
             unsafe { _mm_prefetch::<_MM_HINT_T0>(at.wrapping_add(line)) };
         }
     }
-    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    #[cfg(not(target_arch = "x86_64"))]
     let _ = (bvh, code);
 }
 
