@@ -1017,12 +1017,8 @@ impl Prep {
     /// CPU has it, so it skips [`slab::fused`]'s question (6 instructions a ray).
     #[inline(always)]
     fn fused<K: Kernels>(&self, reach: &[f32; 3]) -> Option<Fused> {
-        if K::FMA {
-            debug_assert!(slab::fused());
-            Fused::of(self.o, self.inv_d, reach)
-        } else {
-            Fused::new(self.o, self.inv_d, reach)
-        }
+        debug_assert!(!K::FMA || slab::fused());
+        Fused::of(self.o, self.inv_d, reach).filter(|_| K::FMA || slab::fused())
     }
 }
 
