@@ -19,7 +19,8 @@
 //! `f32::mul_add`'s correctly rounded library function, without a call per plane.
 
 use crate::math::Aabb;
-use glam::Vec3A;
+use glam::{BVec3A, Vec3A};
+use std::ops::{Add, BitAnd, Mul, Sub};
 
 /// Whether this machine's mesh traversals use the fused test: where the CPU has FMA (on
 /// x86, the AVX2 path's features; on aarch64 always). Elsewhere `f32::mul_add` is a
@@ -72,25 +73,23 @@ impl Fused {
     /// machine's traversals take them.
     #[inline(always)]
     pub fn of(o: [f32; 3], inv_d: [f32; 3], reach: &[f32; 3]) -> Option<Fused> {
-        // [`Fused::constants`] and [`Fused::usable`] of the three axes in SIMD lanes, the
-        // same operations lane by lane: as a loop over the axes the compiler built the
+        // The three axes in SIMD lanes: as a loop over the axes the compiler built the
         // check from 8-lane compares and packs, about 20 instructions a ray.
         let (o, s, r) = (Vec3A::from(o), Vec3A::from(inv_d), Vec3A::from(*reach));
-        let os = o * s;
-        let e = (r + o.abs()) * s.abs() * Fused::MARGIN;
-        let (c_near, c_far) = (os + e, os - e);
-        let usable = c_near.is_finite_mask()
-            & c_far.is_finite_mask()
-            & (c_near - c_far).cmpge(Vec3A::splat(Fused::FLOOR));
-        usable.all().then(|| Fused { c_near: c_near.to_array(), c_far: c_far.to_array() })
+        let (c_near, c_far) = Fused::constants(o, s, r);
+        Fused::usable(c_near, c_far)
+            .all()
+            .then(|| Fused { c_near: c_near.to_array(), c_far: c_far.to_array() })
     }
 
-    /// `c_near` and `c_far` on one axis, for origin `o`, inverse direction `s` and the
-    /// tree's reach `r` on that axis: `o s ± e`, `e = 16 u (r + |o|) |s|`.
+    /// `c_near` and `c_far` for origin `o`, inverse direction `s` and the tree's reach
+    /// `r`, per axis (one in an `f32`, three in a `Vec3A`): `o s ± e`, `e = 16 u (r + |o|)
+    /// |s|`. One formula for the single rays' lanes and the packets' rays, so that both
+    /// round alike.
     #[inline(always)]
-    pub fn constants(o: f32, s: f32, r: f32) -> (f32, f32) {
+    pub fn constants<T: Lanes>(o: T, s: T, r: T) -> (T, T) {
         let os = o * s;
-        let e = (r + o.abs()) * s.abs() * Fused::MARGIN;
+        let e = (r + o.abs()) * s.abs() * T::splat(Fused::MARGIN);
         (os + e, os - e)
     }
 
@@ -99,9 +98,54 @@ impl Fused {
     /// origin so small (under about 2^-40) that the rounding would fall among the
     /// subnormal numbers, where it is not relative.
     #[inline(always)]
-    pub fn usable(c_near: f32, c_far: f32) -> bool {
+    pub fn usable<T: Lanes>(c_near: T, c_far: T) -> T::Mask {
         // `&`, not `&&`: no branches, so that a packet's 48 answers vectorise.
-        c_near.is_finite() & c_far.is_finite() & (c_near - c_far >= Fused::FLOOR)
+        c_near.finite() & c_far.finite() & (c_near - c_far).at_least(T::splat(Fused::FLOOR))
+    }
+}
+
+/// The arithmetic of [`Fused::constants`] and [`Fused::usable`]: on one axis (`f32`,
+/// the packets' rays lane by lane) or on three at once (`Vec3A`, a single ray).
+pub(crate) trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
+{
+    /// A comparison's answer per axis.
+    type Mask: BitAnd<Output = Self::Mask>;
+    fn splat(x: f32) -> Self;
+    fn abs(self) -> Self;
+    fn finite(self) -> Self::Mask;
+    fn at_least(self, floor: Self) -> Self::Mask;
+}
+
+impl Lanes for f32 {
+    type Mask = bool;
+    fn splat(x: f32) -> f32 {
+        x
+    }
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    fn at_least(self, floor: f32) -> bool {
+        self >= floor
+    }
+}
+
+impl Lanes for Vec3A {
+    type Mask = BVec3A;
+    fn splat(x: f32) -> Vec3A {
+        Vec3A::splat(x)
+    }
+    fn abs(self) -> Vec3A {
+        Vec3A::abs(self)
+    }
+    fn finite(self) -> BVec3A {
+        self.is_finite_mask()
+    }
+    fn at_least(self, floor: Vec3A) -> BVec3A {
+        self.cmpge(floor)
     }
 }
 
@@ -116,19 +160,23 @@ mod tests {
     use super::*;
     use crate::test_rng::Rng;
 
-    /// The scalar form the packets use, axis by axis.
+    /// The constants as `docs/fused-slab-test.md` states them, written out here axis by
+    /// axis in plain `f32` (not through [`Lanes`]): `o s ± 2^-20 (r + |o|) |s|`, usable
+    /// where both are finite and at least `2^-60` apart.
     fn by_axis(o: [f32; 3], s: [f32; 3], r: [f32; 3]) -> Option<Fused> {
         let mut f = Fused::UNUSED;
         let mut usable = true;
         for a in 0..3 {
-            (f.c_near[a], f.c_far[a]) = Fused::constants(o[a], s[a], r[a]);
-            usable &= Fused::usable(f.c_near[a], f.c_far[a]);
+            let e = (r[a] + o[a].abs()) * s[a].abs() * 2f32.powi(-20);
+            (f.c_near[a], f.c_far[a]) = (o[a] * s[a] + e, o[a] * s[a] - e);
+            let width = f.c_near[a] - f.c_far[a];
+            usable &= f.c_near[a].is_finite() && f.c_far[a].is_finite() && width >= 2f32.powi(-60);
         }
         usable.then_some(f)
     }
 
     #[test]
-    fn the_simd_constants_are_the_packets_constants_bit_for_bit() {
+    fn the_constants_are_the_documented_ones_bit_for_bit_in_every_lane_form() {
         let mut rng = Rng(7);
         // Zero and signed zero (an infinite inverse), tiny and huge values, NaN.
         let special = [0.0, -0.0, 1e-30, 1e-45, 3.0e38, f32::INFINITY, f32::NAN];
@@ -149,8 +197,16 @@ mod tests {
             let bits = |f: Option<Fused>| {
                 f.map(|f| (f.c_near.map(f32::to_bits), f.c_far.map(f32::to_bits)))
             };
+            // A single ray's three lanes, and a packet's rays one axis at a time.
+            let mut lanes = Fused::UNUSED;
+            let mut usable = true;
+            for a in 0..3 {
+                (lanes.c_near[a], lanes.c_far[a]) = Fused::constants(o[a], s[a], r[a]);
+                usable &= Fused::usable(lanes.c_near[a], lanes.c_far[a]);
+            }
             let (simd, scalar) = (Fused::of(o, s, &r), by_axis(o, s, r));
             assert_eq!(bits(simd), bits(scalar), "o {o:?} s {s:?} reach {r:?}");
+            assert_eq!(bits(usable.then_some(lanes)), bits(scalar), "o {o:?} s {s:?} reach {r:?}");
             refused += usize::from(scalar.is_none());
         }
         // Both answers were met: the check refused some rays and took the others.
