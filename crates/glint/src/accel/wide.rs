@@ -591,6 +591,8 @@ mod x86 {
         unsafe fn ne(self, b: Self) -> Self;
         unsafe fn lt(self, b: Self) -> Self;
         unsafe fn gt(self, b: Self) -> Self;
+        unsafe fn le(self, b: Self) -> Self;
+        unsafe fn ge(self, b: Self) -> Self;
         unsafe fn and(self, b: Self) -> Self;
         unsafe fn or(self, b: Self) -> Self;
         /// `!self & b`.
@@ -637,7 +639,8 @@ mod x86 {
                 lane_ops!(
                     add: $add, sub: $sub, mul: $mul, div: $div, and: $and, or: $or,
                     andnot: $andnot, eq: $cmp::<_CMP_EQ_OQ>, ne: $cmp::<_CMP_NEQ_UQ>,
-                    lt: $cmp::<_CMP_LT_OQ>, gt: $cmp::<_CMP_GT_OQ>
+                    lt: $cmp::<_CMP_LT_OQ>, gt: $cmp::<_CMP_GT_OQ>, le: $cmp::<_CMP_LE_OQ>,
+                    ge: $cmp::<_CMP_GE_OQ>
                 );
                 #[inline(always)]
                 unsafe fn mask(self) -> u32 {
@@ -664,6 +667,8 @@ mod x86 {
                 _CMP_EQ_OQ => _mm_cmpeq_ps(a, b),
                 _CMP_NEQ_UQ => _mm_cmpneq_ps(a, b),
                 _CMP_LT_OQ => _mm_cmplt_ps(a, b),
+                _CMP_LE_OQ => _mm_cmple_ps(a, b),
+                _CMP_GE_OQ => _mm_cmpge_ps(a, b),
                 _ => _mm_cmpgt_ps(a, b),
             }
         }
@@ -769,9 +774,14 @@ mod x86 {
                 v = V::load(&vv);
                 w = V::load(&ww);
             }
-            let neg = u.lt(zero).or(v.lt(zero)).or(w.lt(zero));
-            let pos = u.gt(zero).or(v.gt(zero)).or(w.gt(zero));
-            let inside = neg.and(pos).andnot(zero.eq(zero));
+            // Inside: the edge functions all of one sign or zero, which for numbers is
+            // `super::packet`'s `!(neg && pos)`. Unlike that form it is false for NaN,
+            // the padding lanes' value, so that a vector whose triangles all miss leaves
+            // here, before the division, though it is not full (most are not). Such a
+            // lane failed at `t` before, as a NaN does: the hits are the same.
+            let nonneg = u.ge(zero).and(v.ge(zero)).and(w.ge(zero));
+            let nonpos = u.le(zero).and(v.le(zero)).and(w.le(zero));
+            let inside = nonneg.or(nonpos);
             if inside.mask() == 0 {
                 return 0;
             }
