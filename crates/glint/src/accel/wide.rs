@@ -777,8 +777,9 @@ mod x86 {
             // Inside: the edge functions all of one sign or zero, which for numbers is
             // `super::packet`'s `!(neg && pos)`. Unlike that form it is false for NaN,
             // the padding lanes' value, so that a vector whose triangles all miss leaves
-            // here, before the division, though it is not full (most are not). Such a
-            // lane failed at `t` before, as a NaN does: the hits are the same.
+            // here, before the division, though it is not full (a leaf of fewer than
+            // eight triangles). Such a lane failed at `t` before, as a NaN does: the
+            // hits are the same.
             let nonneg = u.ge(zero).and(v.ge(zero)).and(w.ge(zero));
             let nonpos = u.le(zero).and(v.le(zero)).and(w.le(zero));
             let inside = nonneg.or(nonpos);
