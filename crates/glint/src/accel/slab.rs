@@ -87,7 +87,7 @@ impl Fused {
     /// |s|`. One formula for the single rays' lanes and the packets' rays, so that both
     /// round alike.
     #[inline(always)]
-    pub fn constants<T: Lanes>(o: T, s: T, r: T) -> (T, T) {
+    pub fn constants<T: Axes>(o: T, s: T, r: T) -> (T, T) {
         let os = o * s;
         let e = (r + o.abs()) * s.abs() * T::splat(Fused::MARGIN);
         (os + e, os - e)
@@ -98,7 +98,7 @@ impl Fused {
     /// origin so small (under about 2^-40) that the rounding would fall among the
     /// subnormal numbers, where it is not relative.
     #[inline(always)]
-    pub fn usable<T: Lanes>(c_near: T, c_far: T) -> T::Mask {
+    pub fn usable<T: Axes>(c_near: T, c_far: T) -> T::Mask {
         // `&`, not `&&`: no branches, so that a packet's 48 answers vectorise.
         c_near.finite() & c_far.finite() & (c_near - c_far).at_least(T::splat(Fused::FLOOR))
     }
@@ -106,7 +106,7 @@ impl Fused {
 
 /// The arithmetic of [`Fused::constants`] and [`Fused::usable`]: on one axis (`f32`,
 /// the packets' rays lane by lane) or on three at once (`Vec3A`, a single ray).
-pub(crate) trait Lanes:
+pub(crate) trait Axes:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
 {
     /// A comparison's answer per axis.
@@ -117,7 +117,7 @@ pub(crate) trait Lanes:
     fn at_least(self, floor: Self) -> Self::Mask;
 }
 
-impl Lanes for f32 {
+impl Axes for f32 {
     type Mask = bool;
     fn splat(x: f32) -> f32 {
         x
@@ -133,7 +133,7 @@ impl Lanes for f32 {
     }
 }
 
-impl Lanes for Vec3A {
+impl Axes for Vec3A {
     type Mask = BVec3A;
     fn splat(x: f32) -> Vec3A {
         Vec3A::splat(x)
@@ -161,7 +161,7 @@ mod tests {
     use crate::test_rng::Rng;
 
     /// The constants as `docs/fused-slab-test.md` states them, written out here axis by
-    /// axis in plain `f32` (not through [`Lanes`]): `o s ± 2^-20 (r + |o|) |s|`, usable
+    /// axis in plain `f32` (not through [`Axes`]): `o s ± 2^-20 (r + |o|) |s|`, usable
     /// where both are finite and at least `2^-60` apart.
     fn by_axis(o: [f32; 3], s: [f32; 3], r: [f32; 3]) -> Option<Fused> {
         let mut f = Fused::UNUSED;
