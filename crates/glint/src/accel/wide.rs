@@ -92,12 +92,19 @@ impl<const N: usize> WideNode<N> {
 
 /// Eight triangles: `v[3 * vertex + axis][lane]`, and the mesh slot of each lane
 /// (`u32::MAX` for padding, whose vertices are NaN).
+///
+/// 320 bytes aligned to 64, so that a packet is exactly five cache lines, the lines
+/// [`prefetch`] fetches. Aligned to 32 only (the AVX loads' need), a vector of packets
+/// started on an odd half line in about half the builds (two of three builds of Sponza in
+/// one `glint bench`), and every packet then spanned six lines.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 pub struct TriPacket {
     pub v: [[f32; PACKET]; 9],
     pub slot: [u32; PACKET],
 }
+
+const _: () = assert!(size_of::<TriPacket>() == 5 * 64 && align_of::<TriPacket>() == 64);
 
 impl PartialEq for TriPacket {
     /// Bit for bit, so that NaN padding compares equal.
