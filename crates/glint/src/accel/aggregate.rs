@@ -200,7 +200,7 @@ impl Aggregate {
 
     /// Nodes of the tree (a scene of a few primitives has one).
     pub fn nodes(&self) -> usize {
-        // Node 1 is never used (siblings share a cache line from node 2 on).
+        // Node 1 is never used (siblings are paired from node 2 on; see `Bvh`).
         self.tree.nodes.len().saturating_sub(1)
     }
 

@@ -249,8 +249,9 @@ pub(super) fn cull_bound4(t: glam::Vec4) -> glam::Vec4 {
     t * glam::Vec4::splat(CULL_SCALE)
 }
 
-/// The hierarchy: nodes (root at 0, node 1 unused so that siblings share a 64-byte cache
-/// line) and the item indices in leaf order.
+/// The hierarchy: nodes (root at 0, node 1 unused so that siblings are the two halves of
+/// one 64-byte slot: one cache line where the buffer starts on a line, which `Vec` does
+/// not promise for 32-byte nodes) and the item indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
     pub nodes: Vec<Node>,
