@@ -11,6 +11,11 @@ mod view_cmd;
 use clap::Parser;
 use std::process::ExitCode;
 
+// Large blocks on huge pages: a mesh's build faults in its memory 2 MiB at a time, not
+// 4 KiB (`glint::huge_pages`).
+#[global_allocator]
+static ALLOC: glint::huge_pages::HugePages = glint::huge_pages::HugePages;
+
 fn main() -> ExitCode {
     // Usage errors (and --help, --version) leave through clap, with its exit codes (2, 0).
     let cli = cli::Cli::parse();

@@ -11,6 +11,11 @@ use glint_embree::embree::{Device, Packet8, Quality, Scene};
 use glint_embree::{Options, checksums_agree, median, tiles};
 use std::time::Instant;
 
+// As `glint` itself, so that its build times are the ones a user of `glint` gets. Embree's
+// own blocks ask for huge pages already.
+#[global_allocator]
+static ALLOC: glint::huge_pages::HugePages = glint::huge_pages::HugePages;
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if glint_embree::asks_for_help(&args) {

@@ -37,6 +37,7 @@ pub mod film;
 pub mod film_srgb;
 pub mod fp;
 pub mod geometry;
+pub mod huge_pages;
 pub mod ids;
 pub mod integrator;
 pub mod light;
