@@ -5,9 +5,9 @@
 //! Why: a build's fresh memory (the tree's nodes, the triangle packets, the builder's
 //! lists) is first touched page by page, and each 4 KiB page is a fault into the kernel.
 //! One `glint bench` of the 1.1M-triangle mesh (three builds) took about 196,000 of them
-//! (`perf stat -e page-faults`); with glibc asked for huge pages
-//! (`GLIBC_TUNABLES=glibc.malloc.hugetlb=1`), about 30,000, and builds 20-30% faster.
-//! Embree asks the same for its large blocks. Only the 2 MiB-aligned middle of a
+//! (`perf stat -e page-faults`), and with this allocator 49,507: its builds on two
+//! threads went from 384.5 to 250.9 ms (medians of four alternating invocations; the
+//! README's "Builds" has the rest). Embree asks the same for its large blocks. Only the 2 MiB-aligned middle of a
 //! block is advised, so nothing outside it changes, and a block that is never touched
 //! takes no memory. The library does not install it: a program chooses its allocator,
 //! as `glint` and `glint-vs-embree` do with

@@ -95,8 +95,8 @@ impl<const N: usize> WideNode<N> {
 ///
 /// 320 bytes aligned to 64, so that a packet is exactly five cache lines, the lines
 /// [`prefetch`] fetches. Aligned to 32 only (the AVX loads' need), a vector of packets
-/// started on an odd half line in about half the builds (two of three builds of Sponza in
-/// one `glint bench`), and every packet then spanned six lines.
+/// started on a line or half-way through one as the allocator placed it (half-way in two
+/// of three builds of Sponza in one `glint bench`), and every packet then spanned six.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub struct TriPacket {
