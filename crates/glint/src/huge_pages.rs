@@ -114,11 +114,35 @@ mod tests {
         None
     }
 
+    /// Whether `/proc/self/smaps` shows a direct `madvise(MADV_HUGEPAGE)` of a fresh
+    /// mapping: not on a kernel without transparent huge pages, nor under qemu's user
+    /// mode, which does not pass the advice on.
+    #[cfg(target_os = "linux")]
+    fn advice_shows() -> bool {
+        let len = 4 * HUGE_PAGE;
+        let (prot, flags) =
+            (libc::PROT_READ | libc::PROT_WRITE, libc::MAP_PRIVATE | libc::MAP_ANONYMOUS);
+        // SAFETY: a fresh private mapping, advised, read back and unmapped; never touched.
+        unsafe {
+            let p = libc::mmap(std::ptr::null_mut(), len, prot, flags, -1, 0);
+            if p == libc::MAP_FAILED {
+                return false;
+            }
+            let advised = libc::madvise(p, len, libc::MADV_HUGEPAGE) == 0;
+            let shown =
+                vm_flags(p as usize + HUGE_PAGE).is_some_and(|f| f.split(' ').any(|f| f == "hg"));
+            libc::munmap(p, len);
+            advised && shown
+        }
+    }
+
     #[test]
     #[cfg(target_os = "linux")]
     fn a_large_block_is_advised_and_keeps_its_contents_when_it_grows() {
-        // A kernel without transparent huge pages refuses the advice; nothing to check.
-        if !std::path::Path::new("/sys/kernel/mm/transparent_hugepage/enabled").exists() {
+        // Where a direct madvise does not show, neither can the allocator's: nothing to
+        // compare with.
+        if !advice_shows() {
+            eprintln!("skipped: madvise(MADV_HUGEPAGE) does not show in /proc/self/smaps here");
             return;
         }
         let layout = Layout::from_size_align(16 << 20, 64).unwrap();
