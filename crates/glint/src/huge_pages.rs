@@ -7,10 +7,10 @@
 //! One `glint bench` of the 1.1M-triangle mesh (three builds) took about 196,000 of them
 //! (`perf stat -e page-faults`), and with this allocator 49,507: its builds on two
 //! threads went from 384.5 to 250.9 ms (medians of four alternating invocations; the
-//! README's "Builds" has the rest). Embree asks the same for its large blocks. Only the 2 MiB-aligned middle of a
-//! block is advised, so nothing outside it changes, and a block that is never touched
-//! takes no memory. The library does not install it: a program chooses its allocator,
-//! as `glint` and `glint-vs-embree` do with
+//! README's "Builds" has the rest). Embree asks the same for its large blocks. Only the
+//! 2 MiB-aligned middle of a block is advised, so nothing outside it changes, and a block
+//! that is never touched takes no memory. The library does not install it: a program
+//! chooses its allocator, as `glint` and `glint-vs-embree` do with
 //! `#[global_allocator] static ALLOC: HugePages = HugePages;`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -114,6 +114,12 @@ mod tests {
         None
     }
 
+    /// Whether `VmFlags` hold `hg`: the mapping was advised with `MADV_HUGEPAGE` (proc(5)).
+    #[cfg(target_os = "linux")]
+    fn shows_hugepage(flags: &str) -> bool {
+        flags.split(' ').any(|f| f == "hg")
+    }
+
     /// Whether `/proc/self/smaps` shows a direct `madvise(MADV_HUGEPAGE)` of a fresh
     /// mapping: not on a kernel without transparent huge pages, nor under qemu's user
     /// mode, which does not pass the advice on.
@@ -129,8 +135,7 @@ mod tests {
                 return false;
             }
             let advised = libc::madvise(p, len, libc::MADV_HUGEPAGE) == 0;
-            let shown =
-                vm_flags(p as usize + HUGE_PAGE).is_some_and(|f| f.split(' ').any(|f| f == "hg"));
+            let shown = vm_flags(p as usize + HUGE_PAGE).is_some_and(|f| shows_hugepage(&f));
             libc::munmap(p, len);
             advised && shown
         }
@@ -150,9 +155,8 @@ mod tests {
         let p = unsafe { HugePages.alloc(layout) };
         assert!(!p.is_null());
         let middle = p as usize + (8 << 20);
-        // `hg`: the mapping was advised with MADV_HUGEPAGE (proc(5)).
         let flags = vm_flags(middle).expect("the block's mapping is in /proc/self/smaps");
-        assert!(flags.split(' ').any(|f| f == "hg"), "VmFlags of the block: {flags}");
+        assert!(shows_hugepage(&flags), "VmFlags of the block: {flags}");
         // SAFETY: p holds 16 MiB; the grown block is freed with its new layout.
         unsafe {
             for i in (0..16 << 20).step_by(4096) {
@@ -164,7 +168,7 @@ mod tests {
                 assert_eq!(*q.add(i), (i / 4096) as u8);
             }
             let grown = vm_flags(q as usize + (24 << 20)).unwrap();
-            assert!(grown.split(' ').any(|f| f == "hg"), "VmFlags of the grown block: {grown}");
+            assert!(shows_hugepage(&grown), "VmFlags of the grown block: {grown}");
             HugePages.dealloc(q, Layout::from_size_align(32 << 20, 64).unwrap());
         }
     }
