@@ -156,18 +156,32 @@ mod tests {
 
     #[test]
     fn the_cost_map_is_scaled_to_its_most_expensive_pixel() {
-        let (scene, camera, settings, pool) = setup();
+        // The default scene's four spheres are one packet, which is tested without the
+        // leaf's box (a flat map: 5 tests at every pixel); a fifth sphere, high and far
+        // behind them, makes two packets behind the box.
+        let text = format!(
+            "{}\n[[objects]]\ntype = \"sphere\"\ncenter = [0, 3, -8]\nradius = 0.5\n\
+             material = \"red\"\n",
+            glint::DEFAULT_SCENE
+        );
+        let desc = parse_str(&text, "default.toml".as_ref()).unwrap();
+        let scene = Scene::build(&desc).unwrap();
+        let (_, camera, settings, pool) = setup();
         let mut out = vec![Rgb::ZERO; 32 * 32];
         let r = render(&scene, &camera, &settings, DebugMode::Cost, &pool, &mut out);
-        // The default scene is a plane and four spheres, its tree one leaf: a camera ray
-        // that enters the leaf's box tests the plane, visits the leaf and tests the four
-        // spheres (one packet), 1 + 1 + 4 = 6, the top of the scale; one that misses the
-        // box tests only the plane, 1 of 6.
+        // Its tree is one leaf: a camera ray that enters the leaf's box tests the plane,
+        // visits the leaf and tests the five spheres (two packets), 1 + 1 + 5 = 7, the top
+        // of the scale; one that misses the box tests only the plane, 1 of 7.
         assert_eq!(scene.aggregate().nodes(), 1);
-        assert_eq!(scene.primitives.len(), 5);
-        assert_eq!(r.cost_max, 6);
+        assert_eq!(scene.primitives.len(), 6);
+        assert_eq!(r.cost_max, 7);
         let top = out.iter().filter(|&&p| p == Rgb::ONE).count();
-        let low = out.iter().filter(|&&p| p == heat(1, 6)).count();
+        let low = out.iter().filter(|&&p| p == heat(1, 7)).count();
         assert!(top > 0 && low > 0 && top + low == out.len(), "{top} + {low}");
+        // The default scene itself: the plane and the packet at every pixel.
+        let (scene, ..) = setup();
+        let r = render(&scene, &camera, &settings, DebugMode::Cost, &pool, &mut out);
+        assert_eq!(r.cost_max, 5);
+        assert!(out.iter().all(|&p| p == Rgb::ONE));
     }
 }

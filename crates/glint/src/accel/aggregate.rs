@@ -231,6 +231,11 @@ impl Aggregate {
         if root.count() == 0 {
             return None;
         }
+        if self.spheres.len() == 1 && self.items.is_empty() {
+            // One sphere packet and nothing else: its own test rejects a ray about as
+            // cheaply as the box would (both are one SIMD pass), so the box only adds.
+            return Some(Some(()));
+        }
         let (o, inv_d) = lanes(ray);
         if root.entry(o, inv_d, cull_bound(t_max)) == f32::INFINITY {
             return Some(None);
@@ -1020,6 +1025,33 @@ mod tests {
         let exit = agg.intersect(&into, f32::INFINITY, from_sphere).unwrap();
         assert_eq!(exit.prim, PrimId(2));
         assert!((exit.hit.t - 0.8).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_leaf_of_one_sphere_packet_is_tested_without_its_box() {
+        // Four spheres and a plane, as the default scene: one packet, no box test.
+        let mut shapes: Vec<Shape> = (0..4)
+            .map(|i| Shape::Sphere(Sphere::new(Vec3::new(i as f32, 0.0, 0.0), 0.4)))
+            .collect();
+        shapes.push(Shape::Plane(Plane::new(Vec3::Y, 1.0)));
+        let agg = Aggregate::new(&shapes);
+        // Far above the spheres, away from them: the packet rejects it itself.
+        let miss = Ray::new(Vec3::new(0.0, 5.0, 5.0), Vec3::NEG_Z);
+        let mut stats = TraversalStats::default();
+        assert!(
+            agg.intersect_observed(&miss, f32::INFINITY, Leaving::NOTHING, &mut stats).is_none()
+        );
+        assert_eq!(stats, TraversalStats { nodes: 0, prims: 5 });
+        let mut stats = TraversalStats::default();
+        assert!(!agg.occluded_observed(&miss, f32::INFINITY, Leaving::NOTHING, &mut stats));
+        assert_eq!(stats, TraversalStats { nodes: 0, prims: 5 });
+        // Through sphere 3 along -z, and blocked by it.
+        let ray = Ray::new(Vec3::new(3.0, 0.0, 5.0), Vec3::NEG_Z);
+        let hit = agg.intersect(&ray, f32::INFINITY, Leaving::NOTHING).unwrap();
+        assert_eq!(hit.prim, PrimId(3));
+        assert!((hit.hit.t - 4.6).abs() < 1e-6);
+        assert!(agg.occluded(&ray, 4.7, Leaving::NOTHING));
+        assert!(!agg.occluded(&ray, 4.5, Leaving::NOTHING));
     }
 
     #[test]
