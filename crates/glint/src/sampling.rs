@@ -14,30 +14,45 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The key every number of a pixel is hashed from, a pure function of the seed and the
+/// pixel (`y << 32 | x`).
+#[inline]
+fn pixel_key(seed: u64, pixel_bits: u64) -> u64 {
+    // Distinct odd constants keep the two levels from cancelling: without them pixel
+    // (0, 0) (whose mix is 0) with dimension == seed hashed to exactly 0.
+    mix64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(pixel_bits ^ 0xd1b5_4a32_d192_ed03))
+}
+
 /// The random numbers of one sample of one pixel.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleStream {
-    key: u64,
+    seed: u64,
+    pixel_bits: u64,
+    /// The pixel's key ([`pixel_key`]). Sample 0 mixes it at the first number drawn: a
+    /// Whitted render of one sample per pixel without area lights draws none, and the mix
+    /// was a third of its camera ray's instructions. Later samples need it at once, for
+    /// their offset in the pixel.
+    key: Option<u64>,
     sample: u32,
     dimension: u32,
 }
 
 impl SampleStream {
     pub fn new(seed: u64, pixel: (u32, u32), sample: u32) -> SampleStream {
-        // Distinct odd constants keep the two levels from cancelling: without them pixel
-        // (0, 0) (whose mix is 0) with dimension == seed hashed to exactly 0.
         let pixel_bits = ((pixel.1 as u64) << 32) | pixel.0 as u64;
-        let key = mix64(
-            seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(pixel_bits ^ 0xd1b5_4a32_d192_ed03),
-        );
-        SampleStream { key, sample, dimension: 0 }
+        let key = (sample > 0).then(|| pixel_key(seed, pixel_bits));
+        SampleStream { seed, pixel_bits, key, sample, dimension: 0 }
     }
 
     /// The next uniform number in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f32 {
+        let key = match self.key {
+            Some(key) => key,
+            None => *self.key.insert(pixel_key(self.seed, self.pixel_bits)),
+        };
         let index = ((self.sample as u64) << 32) | self.dimension as u64;
-        let h = mix64(self.key ^ mix64(index ^ 0x8cb9_2ba7_2f3d_8dd7));
+        let h = mix64(key ^ mix64(index ^ 0x8cb9_2ba7_2f3d_8dd7));
         self.dimension += 1;
         (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
@@ -53,15 +68,22 @@ impl SampleStream {
     /// neighbouring pixels do not share a pattern. The offset of a sample does not depend
     /// on how many samples there are in all, which lets a viewer accumulate samples one
     /// pass at a time and arrive at exactly the image a batch render gives.
+    #[inline]
     pub fn pixel_offset(&self) -> Vec2 {
         if self.sample == 0 {
             return Vec2::splat(0.5);
         }
+        self.r2_offset()
+    }
+
+    /// [`SampleStream::pixel_offset`] of a sample after the first.
+    fn r2_offset(&self) -> Vec2 {
         const A1: f64 = 0.754_877_666_246_692_8;
         const A2: f64 = 0.569_840_290_998_053_3;
+        let key = self.key.unwrap_or_else(|| pixel_key(self.seed, self.pixel_bits));
         let shift = Vec2::new(
-            (mix64(self.key ^ 0x5bd1) >> 40) as f32 / (1u64 << 24) as f32,
-            (mix64(self.key ^ 0x7a3f) >> 40) as f32 / (1u64 << 24) as f32,
+            (mix64(key ^ 0x5bd1) >> 40) as f32 / (1u64 << 24) as f32,
+            (mix64(key ^ 0x7a3f) >> 40) as f32 / (1u64 << 24) as f32,
         );
         let n = self.sample as f64;
         let r = Vec2::new((n * A1).fract() as f32, (n * A2).fract() as f32) + shift;
