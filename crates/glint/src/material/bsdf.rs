@@ -124,6 +124,12 @@ impl Bsdf {
     /// lobe and for `wi` on the wrong side.
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
+        if let Lobe::Lambert { .. } = self.lobe {
+            // Lambert reads only the two cosines: the local `z` of each direction, the
+            // same dot products `to_local` makes, without the four others.
+            let z = |v: Vec3| Vec3::new(0.0, 0.0, v.dot(self.frame.z));
+            return self.lobe.eval(z(wo), z(wi));
+        }
         self.lobe.eval(self.frame.to_local(wo), self.frame.to_local(wi))
     }
 
