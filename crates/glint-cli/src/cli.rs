@@ -316,12 +316,14 @@ pub struct RenderArgs {
     pub exposure: Option<f32>,
 
     /// Trace the Whitted integrator's camera rays, and the shadow rays from where they
-    /// land, as packets of 4x4 pixels. The image is the same bit for bit, exact ties between
-    /// surfaces included; it is off by default because on the scenes measured so far it is
-    /// no faster (see the README's "Speed"). The path tracer always traces one ray at a
-    /// time.
-    #[arg(long)]
-    pub packets: bool,
+    /// land, as packets of 4x4 pixels: `--packets=on`, `--packets=off`, or `auto` (the
+    /// default: packets for the scenes they were measured faster on, a scene of spheres
+    /// and planes and a scene large enough for a tree; see the README's "Speed").
+    /// `--packets` alone is `on`. The image is the same bit for bit either way, exact ties
+    /// between surfaces included. The path tracer always traces one ray at a time.
+    #[arg(long, value_name = "WHEN", value_enum, num_args = 0..=1, require_equals = true,
+          default_value = "auto", default_missing_value = "on")]
+    pub packets: PacketsArg,
 
     /// Render only tile I of N (rows y with y % N == I, I from 0) and write it as an
     /// OpenEXR part for `glint merge`. `auto/N` takes I from $SLURM_ARRAY_TASK_ID or
@@ -346,6 +348,27 @@ fn parse_exposure(text: &str) -> Result<f32, String> {
     }
 }
 
+/// `--packets WHEN`: [`glint::Packets`] on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PacketsArg {
+    /// Packets for the scenes they were measured faster on.
+    Auto,
+    /// Packets for every scene.
+    On,
+    /// One ray at a time.
+    Off,
+}
+
+impl From<PacketsArg> for glint::Packets {
+    fn from(arg: PacketsArg) -> glint::Packets {
+        match arg {
+            PacketsArg::Auto => glint::Packets::Auto,
+            PacketsArg::On => glint::Packets::On,
+            PacketsArg::Off => glint::Packets::Off,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -363,6 +386,24 @@ mod tests {
         assert!(parse_numbers::<3>("1,2,x").is_err());
         assert!(parse_numbers::<3>("1,2,inf").is_err());
         assert!(parse_fov("0").is_err() && parse_fov("180").is_err() && parse_fov("45").is_ok());
+    }
+
+    #[test]
+    fn packets_are_auto_unless_asked_and_take_no_value_without_an_equals_sign() {
+        let parse = |args: &[&str]| match Cli::try_parse_from(args).map(|c| c.command) {
+            Ok(Command::Render(r)) => Ok((r.packets, r.scene)),
+            Ok(other) => panic!("not a render: {other:?}"),
+            Err(e) => Err(e.kind()),
+        };
+        let scene = Some(PathBuf::from("s.toml"));
+        assert_eq!(parse(&["glint", "render", "s.toml"]), Ok((PacketsArg::Auto, scene.clone())));
+        // `--packets` before the scene file must not take the file for its value.
+        let on = Ok((PacketsArg::On, scene.clone()));
+        assert_eq!(parse(&["glint", "render", "--packets", "s.toml"]), on);
+        let off = Ok((PacketsArg::Off, scene.clone()));
+        assert_eq!(parse(&["glint", "render", "--packets=off", "s.toml"]), off);
+        let bad = parse(&["glint", "render", "--packets=sometimes"]);
+        assert_eq!(bad, Err(clap::error::ErrorKind::InvalidValue));
     }
 
     #[test]

@@ -3,7 +3,9 @@
 //! `cargo bench -p glint --bench frame [-- SCENE.toml [RUNS [THREADS]]]`; the default is
 //! `scenes/default.toml` at its own 512x512, 1 sample, max_depth 8, 25 runs, every core.
 //! The scene is searched through its aggregate, one tree (a small scene's is one leaf):
-//! there is no second path to switch to.
+//! there is no second path to switch to. Whitted's camera and shadow rays go in packets
+//! where the renderer chooses them (`Packets::Auto`, printed with the scene);
+//! `GLINT_PACKETS=1` traces them as packets for any scene, `GLINT_PACKETS=0` one by one.
 //!
 //! Cargo runs a benchmark in its crate's folder, not where `cargo bench` was typed, so a
 //! relative `SCENE.toml` that is not found there is taken from the workspace root, where
@@ -49,8 +51,13 @@ fn main() {
 
     let desc = glint::desc::parse_file(&scene_path).unwrap_or_else(|e| fail(e));
     let scene = glint::Scene::build(&desc).unwrap_or_else(|e| fail(e));
-    // `GLINT_PACKETS=1`: Whitted's packet path (the same image), to compare the two.
-    let packets = std::env::var_os("GLINT_PACKETS").is_some_and(|v| v != "0");
+    // Whitted's packet path (the same image), to compare the two: `GLINT_PACKETS=1` for
+    // packets, `0` for single rays; unset, the renderer's own choice (`Packets::Auto`).
+    let packets = match std::env::var("GLINT_PACKETS").as_deref() {
+        Ok("0") => glint::Packets::Off,
+        Ok(_) => glint::Packets::On,
+        Err(_) => glint::Packets::Auto,
+    };
     // One pool of render threads for every frame, as `glint view` keeps one.
     let mut renderer = glint::render::Renderer::new(threads).unwrap_or_else(|e| fail(e));
     renderer.packets = packets;
@@ -68,7 +75,7 @@ fn main() {
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     println!(
-        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, tree of {} nodes",
+        "{}: {}x{}, {} spp, max_depth {}, {} threads, {} runs, tree of {} nodes, {}",
         shown,
         desc.render.width,
         desc.render.height,
@@ -76,7 +83,8 @@ fn main() {
         desc.render.max_depth,
         threads.map_or_else(|| rayon::current_num_threads().to_string(), |t| t.to_string()),
         runs,
-        scene.aggregate().nodes()
+        scene.aggregate().nodes(),
+        if packets.for_scene(&scene) { "packets" } else { "single rays" }
     );
     println!(
         "median {:.2} ms ({:.1} frames/s; min {:.2} ms, max {:.2} ms), {} rays/frame, {:.1} Mrays/s",

@@ -63,7 +63,7 @@ pub mod tiles;
 pub use camera::Camera;
 pub use desc::{SceneDesc, SceneError};
 pub use film::Film;
-pub use render::{RenderOptions, RenderStats, render};
+pub use render::{Packets, RenderOptions, RenderStats, render};
 pub use scene::Scene;
 
 /// The built-in default scene (`scenes/default.toml`): the lecture's assignment scene.

@@ -37,11 +37,38 @@ pub struct RenderOptions<'a> {
     pub threads: Option<usize>,
     /// Called from worker threads as tiles finish, with (pixels done, pixels in all).
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
-    /// Trace Whitted's camera rays, and the shadow rays from where they land, as packets
-    /// of 4x4 pixels ([`Whitted::radiance_packet`]). The image is the same bit for bit,
-    /// exact ties between surfaces included (README, "The scene's aggregate"); off by
-    /// default because on the scenes measured it is no faster (README, "Speed").
-    pub packets: bool,
+    /// Whether Whitted's camera rays, and the shadow rays from where they land, are
+    /// traced as packets of 4x4 pixels ([`Packets`]).
+    pub packets: Packets,
+}
+
+/// Whether Whitted's camera rays, and the shadow rays from where they land, are traced as
+/// packets of 4x4 pixels ([`Whitted::radiance_packet`]) or one by one. The image is the
+/// same bit for bit either way, exact ties between surfaces included (README, "The
+/// scene's aggregate"), so the choice is one of speed only. The path tracer always
+/// traces one ray at a time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Packets {
+    /// Packets where the scene's aggregate says they save time
+    /// ([`crate::accel::Aggregate::packets_save`]): a tree of one leaf of spheres and
+    /// planes, or a tree with inner nodes (README, "Speed").
+    #[default]
+    Auto,
+    /// Packets for every scene.
+    On,
+    /// One ray at a time for every scene.
+    Off,
+}
+
+impl Packets {
+    /// Whether `scene` is traced in packets.
+    pub fn for_scene(self, scene: &Scene) -> bool {
+        match self {
+            Packets::Auto => scene.aggregate().packets_save(),
+            Packets::On => true,
+            Packets::Off => false,
+        }
+    }
 }
 
 /// What a render cost.
@@ -84,8 +111,8 @@ pub fn render(
 /// A pool of render threads, kept across frames by a viewer.
 pub struct Renderer {
     pool: rayon::ThreadPool,
-    /// Whitted's packet path ([`RenderOptions::packets`]); off unless set.
-    pub packets: bool,
+    /// Whitted's packet path ([`Packets`]); [`Packets::Auto`] unless set.
+    pub packets: Packets,
 }
 
 impl Renderer {
@@ -93,7 +120,7 @@ impl Renderer {
     pub fn new(threads: Option<usize>) -> Result<Renderer, RenderError> {
         let pool =
             crate::pool::thread_pool(threads, false).map_err(|e| RenderError(e.to_string()))?;
-        Ok(Renderer { pool, packets: false })
+        Ok(Renderer { pool, packets: Packets::Auto })
     }
 
     pub fn threads(&self) -> usize {
@@ -110,8 +137,9 @@ impl Renderer {
     ) -> (Film, RenderStats) {
         let start = Instant::now();
         let mut film = Film::new(camera.width, camera.height);
+        let packets = self.packets.for_scene(scene);
         let stats = self.for_each_tile(camera, &mut film.pixels, progress, |pixels, stats, out| {
-            pixel_mean_block(scene, camera, settings, self.packets, pixels, stats, out)
+            pixel_mean_block(scene, camera, settings, packets, pixels, stats, out)
         });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
@@ -129,8 +157,9 @@ impl Renderer {
     ) -> RenderStats {
         let start = Instant::now();
         let mut pass = vec![Rgb::ZERO; sum.len()];
+        let packets = self.packets.for_scene(scene);
         let stats = self.for_each_tile(camera, &mut pass, None, |pixels, stats, out| {
-            sample_block(scene, camera, settings, self.packets, pixels, sample_index, stats, out)
+            sample_block(scene, camera, settings, packets, pixels, sample_index, stats, out)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
             // A running f32 sum of huge samples saturates at f32::MAX instead of

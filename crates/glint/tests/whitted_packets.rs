@@ -1,4 +1,4 @@
-//! Whitted's packet path (`RenderOptions::packets`: camera rays of 4x4 pixels traced
+//! Whitted's packet path (`Packets::On`: camera rays of 4x4 pixels traced
 //! together, and the shadow rays of each light from where they land) against the one-ray
 //! path: every pixel must be the same bits. The reference is `render::pixel_mean`, which traces
 //! each camera ray alone with `Scene::intersect` and each shadow ray with
@@ -23,7 +23,7 @@ fn packets_match_single_rays(scene_file: &str, area_lights: bool) {
     let scene = glint::Scene::build(&desc).unwrap_or_else(|e| panic!("{e}"));
     let camera = glint::Camera::of(&desc);
     let mut renderer = Renderer::new(Some(2)).unwrap();
-    renderer.packets = true;
+    renderer.packets = glint::Packets::On;
     let (film, stats) = renderer.render(&scene, &camera, &desc.render, None);
     let mut single = TileStats::default();
     let mut differ = Vec::new();

@@ -726,6 +726,17 @@ impl Aggregate {
         });
     }
 
+    /// Whether Whitted's packets of camera and shadow rays ([`crate::Packets::Auto`]) take
+    /// less time than the same rays one by one, as measured (README, "Speed"): for a tree
+    /// of one leaf of spheres (and any planes), whose packets go four rays at a time, and
+    /// for a tree with inner nodes, whose boxes a packet tests once for all its rays. A
+    /// tree of one leaf with other shapes answers its packets ray by ray, and one holding
+    /// a mesh saves less in the mesh's packet query than the packet path spends gathering
+    /// its hits (the teapot, 5% slower).
+    pub fn packets_save(&self) -> bool {
+        self.small_packets() || self.leaves.len() > 1
+    }
+
     /// Whether a packet is traced four rays at a time ([`Aggregate::intersect_small16`]):
     /// a tree of one leaf of spheres and nothing else bounded, the lecture's small scenes.
     #[inline(always)]
@@ -1052,6 +1063,33 @@ mod tests {
         assert!((hit.hit.t - 4.6).abs() < 1e-6);
         assert!(agg.occluded(&ray, 4.7, Leaving::NOTHING));
         assert!(!agg.occluded(&ray, 4.5, Leaving::NOTHING));
+    }
+
+    #[test]
+    fn packets_are_chosen_for_a_leaf_of_spheres_and_for_a_tree() {
+        // A leaf of spheres (and a plane): four rays at a time.
+        assert!(row().packets_save());
+        // The same leaf with a quad in it: its packets would be answered ray by ray.
+        let mut shapes: Vec<Shape> = vec![Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0))];
+        shapes.push(Shape::Quad(crate::geometry::Quad::new(Vec3::ONE, Vec3::X, Vec3::Y).unwrap()));
+        let leaf = Aggregate::new(&shapes);
+        assert_eq!(leaf.leaves(), 1);
+        assert!(!leaf.packets_save());
+        // Enough of the same for inner nodes, whose boxes a packet tests once.
+        let shapes: Vec<Shape> = (0..40)
+            .map(|i| match i % 2 {
+                0 => Shape::Sphere(Sphere::new(Vec3::new(i as f32, 0.0, 0.0), 0.4)),
+                _ => Shape::Quad(
+                    crate::geometry::Quad::new(Vec3::new(i as f32, 0.0, 0.0), Vec3::X, Vec3::Y)
+                        .unwrap(),
+                ),
+            })
+            .collect();
+        let tree = Aggregate::new(&shapes);
+        assert!(tree.leaves() > 1);
+        assert!(tree.packets_save());
+        // Planes alone: no tree, nothing to share.
+        assert!(!Aggregate::new(&[Shape::Plane(Plane::new(Vec3::Y, 1.0))]).packets_save());
     }
 
     #[test]

@@ -128,7 +128,12 @@ fn build_and_render(mut desc: glint::SceneDesc) {
     desc.render.max_depth = desc.render.max_depth.min(12);
     let Ok(scene) = glint::Scene::build(&desc) else { return };
     let start = Instant::now();
-    let options = glint::RenderOptions { threads: Some(1), ..Default::default() };
+    // One ray at a time: the reference the packet path is checked against below.
+    let options = glint::RenderOptions {
+        threads: Some(1),
+        packets: glint::Packets::Off,
+        ..Default::default()
+    };
     let (film, stats) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options)
         .expect("a one-thread pool");
     let took = start.elapsed();
@@ -139,7 +144,7 @@ fn build_and_render(mut desc: glint::SceneDesc) {
     // pixels, the four-rays-at-a-time small-scene queries and the shadow packets against
     // the single-ray queries), on every scene the fuzzer makes, not only the tests' own.
     if desc.render.integrator == glint::desc::IntegratorKind::Whitted {
-        let options = glint::RenderOptions { packets: true, ..options };
+        let options = glint::RenderOptions { packets: glint::Packets::On, ..options };
         let (packed, _) = glint::render(&scene, &glint::Camera::of(&desc), &desc.render, &options)
             .expect("a one-thread pool");
         let same = film
