@@ -28,10 +28,10 @@ fn pixel_key(seed: u64, pixel_bits: u64) -> u64 {
 pub struct SampleStream {
     seed: u64,
     pixel_bits: u64,
-    /// The pixel's key ([`pixel_key`]). Sample 0 mixes it at the first number drawn: a
-    /// Whitted render of one sample per pixel without area lights draws none, and the mix
-    /// was a third of its camera ray's instructions. Later samples need it at once, for
-    /// their offset in the pixel.
+    /// The pixel's key ([`pixel_key`]), mixed the first time it is needed: a Whitted
+    /// render of one sample per pixel without area lights never needs it (sample 0 is the
+    /// pixel centre and draws no number), and the mix was a third of its camera ray's
+    /// instructions.
     key: Option<u64>,
     sample: u32,
     dimension: u32,
@@ -40,17 +40,19 @@ pub struct SampleStream {
 impl SampleStream {
     pub fn new(seed: u64, pixel: (u32, u32), sample: u32) -> SampleStream {
         let pixel_bits = ((pixel.1 as u64) << 32) | pixel.0 as u64;
-        let key = (sample > 0).then(|| pixel_key(seed, pixel_bits));
-        SampleStream { seed, pixel_bits, key, sample, dimension: 0 }
+        SampleStream { seed, pixel_bits, key: None, sample, dimension: 0 }
+    }
+
+    /// The pixel's key, mixed at the first call.
+    #[inline]
+    fn key(&mut self) -> u64 {
+        *self.key.get_or_insert_with(|| pixel_key(self.seed, self.pixel_bits))
     }
 
     /// The next uniform number in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f32 {
-        let key = match self.key {
-            Some(key) => key,
-            None => *self.key.insert(pixel_key(self.seed, self.pixel_bits)),
-        };
+        let key = self.key();
         let index = ((self.sample as u64) << 32) | self.dimension as u64;
         let h = mix64(key ^ mix64(index ^ 0x8cb9_2ba7_2f3d_8dd7));
         self.dimension += 1;
@@ -69,7 +71,7 @@ impl SampleStream {
     /// on how many samples there are in all, which lets a viewer accumulate samples one
     /// pass at a time and arrive at exactly the image a batch render gives.
     #[inline]
-    pub fn pixel_offset(&self) -> Vec2 {
+    pub fn pixel_offset(&mut self) -> Vec2 {
         if self.sample == 0 {
             return Vec2::splat(0.5);
         }
@@ -77,10 +79,10 @@ impl SampleStream {
     }
 
     /// [`SampleStream::pixel_offset`] of a sample after the first.
-    fn r2_offset(&self) -> Vec2 {
+    fn r2_offset(&mut self) -> Vec2 {
         const A1: f64 = 0.754_877_666_246_692_8;
         const A2: f64 = 0.569_840_290_998_053_3;
-        let key = self.key.unwrap_or_else(|| pixel_key(self.seed, self.pixel_bits));
+        let key = self.key();
         let shift = Vec2::new(
             (mix64(key ^ 0x5bd1) >> 40) as f32 / (1u64 << 24) as f32,
             (mix64(key ^ 0x7a3f) >> 40) as f32 / (1u64 << 24) as f32,
