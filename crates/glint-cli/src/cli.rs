@@ -321,9 +321,9 @@ pub struct RenderArgs {
     /// and planes and a scene large enough for a tree; see the README's "Speed").
     /// `--packets` alone is `on`. The image is the same bit for bit either way, exact ties
     /// between surfaces included. The path tracer always traces one ray at a time.
-    #[arg(long, value_name = "WHEN", value_enum, num_args = 0..=1, require_equals = true,
-          default_value = "auto", default_missing_value = "on")]
-    pub packets: PacketsArg,
+    #[arg(long, value_name = "WHEN", num_args = 0..=1, require_equals = true,
+          default_value = "auto", default_missing_value = "on", value_parser = packets_parser())]
+    pub packets: glint::Packets,
 
     /// Render only tile I of N (rows y with y % N == I, I from 0) and write it as an
     /// OpenEXR part for `glint merge`. `auto/N` takes I from $SLURM_ARRAY_TASK_ID or
@@ -348,25 +348,14 @@ fn parse_exposure(text: &str) -> Result<f32, String> {
     }
 }
 
-/// `--packets WHEN`: [`glint::Packets`] on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PacketsArg {
-    /// Packets for the scenes they were measured faster on.
-    Auto,
-    /// Packets for every scene.
-    On,
-    /// One ray at a time.
-    Off,
-}
-
-impl From<PacketsArg> for glint::Packets {
-    fn from(arg: PacketsArg) -> glint::Packets {
-        match arg {
-            PacketsArg::Auto => glint::Packets::Auto,
-            PacketsArg::On => glint::Packets::On,
-            PacketsArg::Off => glint::Packets::Off,
-        }
-    }
+/// `--packets WHEN`: one of its three names, as a [`glint::Packets`].
+fn packets_parser() -> impl clap::builder::TypedValueParser<Value = glint::Packets> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["auto", "on", "off"]).map(|when| match &*when {
+        "on" => glint::Packets::On,
+        "off" => glint::Packets::Off,
+        _ => glint::Packets::Auto,
+    })
 }
 
 #[cfg(test)]
@@ -396,11 +385,14 @@ mod tests {
             Err(e) => Err(e.kind()),
         };
         let scene = Some(PathBuf::from("s.toml"));
-        assert_eq!(parse(&["glint", "render", "s.toml"]), Ok((PacketsArg::Auto, scene.clone())));
+        assert_eq!(
+            parse(&["glint", "render", "s.toml"]),
+            Ok((glint::Packets::Auto, scene.clone()))
+        );
         // `--packets` before the scene file must not take the file for its value.
-        let on = Ok((PacketsArg::On, scene.clone()));
+        let on = Ok((glint::Packets::On, scene.clone()));
         assert_eq!(parse(&["glint", "render", "--packets", "s.toml"]), on);
-        let off = Ok((PacketsArg::Off, scene.clone()));
+        let off = Ok((glint::Packets::Off, scene.clone()));
         assert_eq!(parse(&["glint", "render", "--packets=off", "s.toml"]), off);
         let bad = parse(&["glint", "render", "--packets=sometimes"]);
         assert_eq!(bad, Err(clap::error::ErrorKind::InvalidValue));

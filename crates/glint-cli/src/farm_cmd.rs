@@ -112,7 +112,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             let options = RenderOptions {
                 threads: args.threads,
                 progress: Some(&report),
-                packets: args.packets.into(),
+                packets: args.packets,
             };
             let rendered = glint::render(&scene, &camera, &desc.render, &options);
             progress.finish();

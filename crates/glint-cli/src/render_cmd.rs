@@ -31,11 +31,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let load_seconds = start.elapsed().as_secs_f64();
     let progress = Progress::for_stderr();
     let report = |done, total| progress.update(done, total);
-    let options = RenderOptions {
-        threads: args.threads,
-        progress: Some(&report),
-        packets: args.packets.into(),
-    };
+    let options =
+        RenderOptions { threads: args.threads, progress: Some(&report), packets: args.packets };
     let camera = glint::Camera::of(&desc);
     let rendered = glint::render(&scene, &camera, &desc.render, &options);
     progress.finish();
