@@ -495,6 +495,38 @@ mod tests {
     }
 
     #[test]
+    fn the_narrowest_ggx_lobes_give_finite_samples_and_densities() {
+        // Roughness 0.01 is the narrowest alpha (MIN_ALPHA, 1e-4), which a glTF surface
+        // of roughness 0 is also given; its D once overflowed at the pole, so nearly
+        // every specular sample weighed NaN (found by the glTF fuzz target's seeds).
+        let base = Rgb::new(0.9, 0.2, 0.1);
+        let lobes = [
+            Lobe::Metal { reflectance: base, lobe: MetalLobe::new(0.01) },
+            Lobe::RoughDielectric(RoughDielectricLobe::new(1.5, 0.01)),
+            Lobe::RoughDielectric(RoughDielectricLobe::new(1.0 / 1.5, 0.01)),
+            Lobe::GltfPbr(GltfPbrLobe::new(base, 0.0, 0.0, 1.5)),
+            Lobe::GltfPbr(GltfPbrLobe::new(base, 1.0, 0.0, 1.5)),
+            Lobe::GltfPbr(GltfPbrLobe::new(base, 0.3, 0.0, 1.5).with_transmission(0.7, 1.5)),
+        ];
+        let mut rng = crate::test_rng::Rng(12345);
+        for lobe in lobes {
+            let mut sampled = 0;
+            for _ in 0..20_000 {
+                let mut wo = rng.dir();
+                wo.z = wo.z.abs();
+                let u = Vec2::new(rng.next(), rng.next());
+                let Some(s) = lobe.sample_local(wo, rng.next(), u) else { continue };
+                sampled += 1;
+                let (f, pdf) = (lobe.eval(wo, s.wi), lobe.pdf(wo, s.wi));
+                // The path tracer squares densities for its MIS weights.
+                let finite = s.weight.is_finite() && (s.pdf * s.pdf).is_finite();
+                assert!(finite && f.is_finite() && pdf.is_finite(), "{lobe:?} {wo:?}: {s:?}");
+            }
+            assert!(sampled > 5_000, "{lobe:?}: {sampled} samples");
+        }
+    }
+
+    #[test]
     fn whitted_reads_rough_glass_as_the_smooth_glass_of_its_eta() {
         let frame = Frame::from_z(Vec3::Z);
         // From inside (eta = 1 / 1.5), as Material::bsdf builds it for a back-side hit.

@@ -40,6 +40,31 @@ fn d_is_normalised_over_projected_area() {
 }
 
 #[test]
+fn d_keeps_its_precision_down_to_the_narrowest_lobe() {
+    // Against D written in f64 in pbrt's form, 1 / (pi a^2 cos^4 (1 + tan^2 / a^2)^2),
+    // from the micro normal's angle: the f32 form once rounded `a^2 - 1` to -1 at these
+    // alphas, so that D was infinite at the pole and off by orders of magnitude near it.
+    for alpha in [MIN_ALPHA, 2e-4, 1e-3, 1e-2] {
+        let a2 = alpha as f64 * alpha as f64;
+        for theta in [0.0f64, 1e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1, 1.0] {
+            let (st, ct) = theta.sin_cos();
+            let m = Vec3::new(st as f32, 0.0, ct as f32);
+            // The f32 micro normal's own angle, so the reference sees the same vector.
+            let (x, z) = (m.x as f64, m.z as f64);
+            let tan2 = (x * x) / (z * z);
+            let cos4 = (z * z / (x * x + z * z)).powi(2);
+            let want = 1.0 / (PI64 * a2 * cos4 * (1.0 + tan2 / a2).powi(2));
+            let got = ggx_d(m, alpha) as f64;
+            assert!(got.is_finite(), "alpha {alpha}, theta {theta}: {got}");
+            assert!(
+                (got - want).abs() <= 1e-4 * want,
+                "alpha {alpha}, theta {theta}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
 fn visible_normals_integrate_to_one() {
     // integral G1(v, m) max(0, v.m) D(m) dm = cos(v): the projected area of the micro
     // surface seen from v equals that of the macro surface (Heitz 2014, eq. 2). It holds
