@@ -371,6 +371,62 @@ fn errors_name_the_file_and_the_json_path() {
     let e = gltf::load(&path).unwrap_err().to_string();
     assert!(e.starts_with(&format!("{}: invalid glTF", path.display())), "{e}");
 
+    // What the crate's validation lets through but its accessors unwrap: an image in a
+    // bufferView without a mimeType, an image with no data at all, and a camera whose
+    // type names the projection it lacks.
+    let scene = format!(
+        r#""materials": [{{}}], "meshes": [{{"primitives": [{PRIMITIVE}]}}],
+        "scenes": [{{"nodes": [0]}}]"#
+    );
+    let cases = [
+        (
+            r#""images": [{"uri": "a.png"}, {"bufferView": 0}], "nodes": [{"mesh": 0}]"#,
+            "images[1].mimeType: is in a bufferView but has no mimeType (glTF requires one there)",
+        ),
+        (
+            r#""images": [{}], "nodes": [{"mesh": 0}]"#,
+            "images[0]: has neither a uri nor a bufferView",
+        ),
+        (
+            r#""cameras": [{"type": "perspective", "orthographic": {"xmag": 1, "ymag": 1, "zfar": 9, "znear": 1}}],
+            "nodes": [{"mesh": 0, "camera": 0}]"#,
+            "cameras[0]: is of type perspective but has no perspective object",
+        ),
+    ];
+    for (k, (rest, want)) in cases.iter().enumerate() {
+        let path =
+            write_gltf(&d, &format!("unchecked{k}"), &triangle(), &format!("{scene}, {rest}"));
+        let e = gltf::load(&path).unwrap_err().to_string();
+        assert_eq!(e, format!("{}: {want}", path.display()));
+    }
+
+    // Accessors the crate's reader would misread (it panicked on each): POSITION as
+    // VEC2, a POSITION bufferView whose stride is shorter than a VEC3, and no indices.
+    let rest = r#""materials": [{}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 3}]}],
+        "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]"#;
+    let edits = [
+        (
+            (r#""type": "VEC3", "min""#, r#""type": "VEC2", "min""#),
+            "meshes[0].primitives[0].attributes.Positions: is Vec2 of F32, where glTF allows Vec3 of [F32]",
+        ),
+        (
+            (r#""byteLength": 36}"#, r#""byteLength": 36, "byteStride": 4}"#),
+            "meshes[0].primitives[0].attributes.Positions: has a bufferView byteStride of 4, shorter than its elements (12 bytes)",
+        ),
+        (
+            (r#""count": 3, "type": "SCALAR""#, r#""count": 0, "type": "SCALAR""#),
+            "meshes[0].primitives[0].indices: has a count of 0 (glTF requires at least 1)",
+        ),
+    ];
+    for (k, ((from, to), want)) in edits.iter().enumerate() {
+        let mut g = triangle();
+        assert!(g.json.contains(from), "{from} in {}", g.json);
+        g.json = g.json.replacen(from, to, 1);
+        let path = write_gltf(&d, &format!("accessor{k}"), &g, rest);
+        let e = gltf::load(&path).unwrap_err().to_string();
+        assert_eq!(e, format!("{}: {want}", path.display()));
+    }
+
     // Out-of-range material factors.
     let rest = format!(
         r#""materials": [{{"pbrMetallicRoughness": {{"roughnessFactor": 2}}}}],

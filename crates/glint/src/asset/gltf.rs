@@ -19,7 +19,7 @@ use super::{
     DEFAULT_MATERIAL, MAX_ELEMENTS, TextureRef, UvTransform, generate_tangents,
 };
 use crate::math::{Rgb, Vec3};
-use ::gltf::mesh::Mode;
+use ::gltf::mesh::{Mode, Semantic};
 use glam::{Mat3, Mat4, Vec2, Vec4};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -80,6 +80,8 @@ pub fn load(path: &Path) -> Result<Asset, AssetError> {
     let ::gltf::Gltf { document: doc, blob } =
         parsed.map_err(|e| AssetError::at_path(path, "", import_message(e)))?;
     drop(bytes);
+    unchecked_by_the_crate(&doc)
+        .map_err(|(json, message)| AssetError::at_path(path, json, message))?;
     let base = path.parent().unwrap_or(Path::new(""));
     let buffers = read_buffers(path, base, &doc, blob)?;
     let mut asset = Asset { file: path.to_path_buf(), ..Asset::default() };
@@ -103,6 +105,87 @@ pub fn load(path: &Path) -> Result<Asset, AssetError> {
         ctx.visit(&node, Mat4::IDENTITY, 0)?;
     }
     Ok(asset)
+}
+
+/// Whether the `gltf` crate's reader can read `acc` as glTF allows for its use (`dims` of
+/// one of `types`): the reader reads the element type it expects whatever the accessor
+/// declares, steps by the bufferView's byteStride, and counts from `count - 1`, so a wrong
+/// type, a stride shorter than an element or a count of 0 made it panic (gltf 1.4.1;
+/// found by the `gltf` fuzz target). glTF requires all three; a file that breaks them is
+/// refused.
+fn readable(
+    acc: &::gltf::Accessor,
+    dims: ::gltf::accessor::Dimensions,
+    types: &[::gltf::accessor::DataType],
+) -> Result<(), String> {
+    if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        return Err(format!(
+            "is {:?} of {:?}, where glTF allows {dims:?} of {types:?}",
+            acc.dimensions(),
+            acc.data_type()
+        ));
+    }
+    if acc.count() == 0 {
+        return Err("has a count of 0 (glTF requires at least 1)".into());
+    }
+    let short = |view: Option<::gltf::buffer::View>, size: usize| {
+        view.and_then(|v| v.stride()).filter(|&stride| stride < size)
+    };
+    if let Some(stride) = short(acc.view(), acc.size()) {
+        return Err(format!(
+            "has a bufferView byteStride of {stride}, shorter than its elements ({} bytes)",
+            acc.size()
+        ));
+    }
+    if let Some(sparse) = acc.sparse() {
+        let index_size = sparse.indices().index_type().size();
+        let strides = [
+            short(Some(sparse.indices().view()), index_size),
+            short(Some(sparse.values().view()), acc.size()),
+        ];
+        if sparse.count() == 0 || strides.iter().any(Option::is_some) {
+            return Err(
+                "has a sparse part with a count of 0 or strides shorter than its elements".into()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// What the `gltf` crate's accessors unwrap but its validation (gltf 1.4.1) lets through,
+/// as the JSON path and the problem: `Image::source` panics on an image in a bufferView
+/// without a mimeType and on one with neither a uri nor a bufferView, and
+/// `Camera::projection` on a camera whose `type` names the projection it lacks (the first
+/// found by the `gltf` fuzz target, the others read from the crate's unwraps).
+fn unchecked_by_the_crate(doc: &::gltf::Document) -> Result<(), (String, &'static str)> {
+    use ::gltf::json::camera::Type;
+    use ::gltf::json::validation::Checked;
+    let json = doc.as_json();
+    for (i, img) in json.images.iter().enumerate() {
+        match (&img.buffer_view, &img.uri, &img.mime_type) {
+            (Some(_), _, None) => {
+                let why = "is in a bufferView but has no mimeType (glTF requires one there)";
+                return Err((format!("images[{i}].mimeType"), why));
+            }
+            (None, None, _) => {
+                return Err((format!("images[{i}]"), "has neither a uri nor a bufferView"));
+            }
+            _ => {}
+        }
+    }
+    for (i, cam) in json.cameras.iter().enumerate() {
+        let why = match cam.type_ {
+            Checked::Valid(Type::Perspective) if cam.perspective.is_none() => {
+                "is of type perspective but has no perspective object"
+            }
+            Checked::Valid(Type::Orthographic) if cam.orthographic.is_none() => {
+                "is of type orthographic but has no orthographic object"
+            }
+            _ => continue,
+        };
+        return Err((format!("cameras[{i}]"), why));
+    }
+    Ok(())
 }
 
 fn import_message(e: ::gltf::Error) -> String {
@@ -369,6 +452,20 @@ impl Ctx<'_> {
                     format!("has {} elements, more than glint reads", accessor.count()),
                 ));
             }
+            use ::gltf::accessor::{DataType as T, Dimensions as D};
+            let (dims, types): (D, &[T]) = match semantic {
+                Semantic::Positions | Semantic::Normals => (D::Vec3, &[T::F32]),
+                Semantic::Tangents => (D::Vec4, &[T::F32]),
+                Semantic::TexCoords(0) => (D::Vec2, &[T::F32, T::U8, T::U16]),
+                _ => continue,
+            };
+            readable(&accessor, dims, types)
+                .map_err(|m| self.err(format!("{path}.attributes.{semantic:?}"), m))?;
+        }
+        if let Some(acc) = prim.indices() {
+            use ::gltf::accessor::{DataType as T, Dimensions as D};
+            readable(&acc, D::Scalar, &[T::U8, T::U16, T::U32])
+                .map_err(|m| self.err(format!("{path}.indices"), m))?;
         }
         let reader = prim.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
         let positions: Vec<Vec3> = reader
