@@ -48,3 +48,8 @@ fn obj_corpus() {
 fn texture_corpus() {
     assert!(replay("texture", fuzz_harness::texture_bytes) > 0);
 }
+
+#[test]
+fn gltf_corpus() {
+    assert!(replay("gltf", fuzz_harness::gltf_bytes) > 0);
+}

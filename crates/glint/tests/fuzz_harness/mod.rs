@@ -105,6 +105,28 @@ pub fn texture_bytes(data: &[u8]) {
     }
 }
 
+/// Arbitrary bytes as a glTF file (`.glb`; JSON `.gltf` text is sniffed the same way):
+/// read the way `glint render model.glb` reads one, then the scene made from it built and
+/// rendered at 8x8, by its path tracer and by Whitted.
+pub fn gltf_bytes(data: &[u8]) {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    // A fresh name for every input: the loader caches the last file by its path, length
+    // and modification time, and two inputs of one length can be written within a tick.
+    static INPUTS: AtomicU64 = AtomicU64::new(0);
+    let dir = std::env::temp_dir().join(format!("glint-fuzz-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    let path = dir.join(format!("{}.glb", INPUTS.fetch_add(1, Ordering::Relaxed)));
+    std::fs::write(&path, data).expect("a temporary file");
+    // The scene names the file, which its build reads (from the loader's cache).
+    if let Ok(desc) = glint::asset::model_scene::model_scene(&path) {
+        let mut whitted = desc.clone();
+        whitted.render.integrator = glint::desc::IntegratorKind::Whitted;
+        build_and_render(desc);
+        build_and_render(whitted);
+    }
+    let _ = std::fs::remove_file(&path);
+}
+
 /// Structure-aware: the bytes choose a scene that mostly gets past the parser (TOML built
 /// from typed parts, numbers drawn from the troublesome ranges), which is then built and
 /// rendered at 8x8.
