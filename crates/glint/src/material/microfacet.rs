@@ -61,8 +61,9 @@ pub fn ggx_d(m: Vec3, alpha: f32) -> f32 {
     let a2 = alpha * alpha;
     // The textbook `cos^2 (a2 - 1) + 1`, written `cos^2 a2 + sin^2` with `sin^2` from the
     // micro normal's own components: in the textbook form `a2 - 1` rounds to -1 below a2
-    // of about 6e-8 (alpha 2.4e-4, so at MIN_ALPHA), which made D infinite at m = n and
-    // every sample of the narrowest lobes NaN, and it loses digits well above that.
+    // of about 3e-8 (half an ulp below 1; alpha 1.7e-4, so at MIN_ALPHA), which made D
+    // infinite at m = n and every sample of the narrowest lobes NaN, and it loses digits
+    // well above that.
     let sin2 = m.x * m.x + m.y * m.y;
     let k = cos2 * a2 + sin2;
     a2 / (PI * k * k)
