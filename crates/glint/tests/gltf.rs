@@ -407,11 +407,11 @@ fn errors_name_the_file_and_the_json_path() {
     let edits = [
         (
             (r#""type": "VEC3", "min""#, r#""type": "VEC2", "min""#),
-            "meshes[0].primitives[0].attributes.Positions: is Vec2 of F32, where glTF allows Vec3 of [F32]",
+            "meshes[0].primitives[0].attributes.POSITION: is VEC2 of FLOAT, where glTF allows VEC3 of FLOAT",
         ),
         (
             (r#""byteLength": 36}"#, r#""byteLength": 36, "byteStride": 4}"#),
-            "meshes[0].primitives[0].attributes.Positions: has a bufferView byteStride of 4, shorter than its elements (12 bytes)",
+            "meshes[0].primitives[0].attributes.POSITION: has a bufferView byteStride of 4, shorter than its elements (12 bytes)",
         ),
         (
             (r#""count": 3, "type": "SCALAR""#, r#""count": 0, "type": "SCALAR""#),

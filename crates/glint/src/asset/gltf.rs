@@ -119,10 +119,13 @@ fn readable(
     types: &[::gltf::accessor::DataType],
 ) -> Result<(), String> {
     if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        let allowed: Vec<&str> = types.iter().map(|&t| component_name(t)).collect();
         return Err(format!(
-            "is {:?} of {:?}, where glTF allows {dims:?} of {types:?}",
-            acc.dimensions(),
-            acc.data_type()
+            "is {} of {}, where glTF allows {} of {}",
+            type_name(acc.dimensions()),
+            component_name(acc.data_type()),
+            type_name(dims),
+            allowed.join(" or ")
         ));
     }
     if acc.count() == 0 {
@@ -150,6 +153,33 @@ fn readable(
         }
     }
     Ok(())
+}
+
+/// An accessor's `type` as glTF writes it.
+fn type_name(d: ::gltf::accessor::Dimensions) -> &'static str {
+    use ::gltf::accessor::Dimensions as D;
+    match d {
+        D::Scalar => "SCALAR",
+        D::Vec2 => "VEC2",
+        D::Vec3 => "VEC3",
+        D::Vec4 => "VEC4",
+        D::Mat2 => "MAT2",
+        D::Mat3 => "MAT3",
+        D::Mat4 => "MAT4",
+    }
+}
+
+/// An accessor's `componentType` by glTF's name for it.
+fn component_name(t: ::gltf::accessor::DataType) -> &'static str {
+    use ::gltf::accessor::DataType as T;
+    match t {
+        T::I8 => "BYTE",
+        T::U8 => "UNSIGNED_BYTE",
+        T::I16 => "SHORT",
+        T::U16 => "UNSIGNED_SHORT",
+        T::U32 => "UNSIGNED_INT",
+        T::F32 => "FLOAT",
+    }
 }
 
 /// What the `gltf` crate's accessors unwrap but its validation (gltf 1.4.1) lets through,
@@ -448,7 +478,7 @@ impl Ctx<'_> {
         for (semantic, accessor) in prim.attributes() {
             if accessor.count() > MAX_ELEMENTS {
                 return Err(self.err(
-                    format!("{path}.attributes.{semantic:?}"),
+                    format!("{path}.attributes.{}", semantic.to_string()),
                     format!("has {} elements, more than glint reads", accessor.count()),
                 ));
             }
@@ -460,7 +490,7 @@ impl Ctx<'_> {
                 _ => continue,
             };
             readable(&accessor, dims, types)
-                .map_err(|m| self.err(format!("{path}.attributes.{semantic:?}"), m))?;
+                .map_err(|m| self.err(format!("{path}.attributes.{}", semantic.to_string()), m))?;
         }
         if let Some(acc) = prim.indices() {
             use ::gltf::accessor::{DataType as T, Dimensions as D};
