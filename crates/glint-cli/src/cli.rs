@@ -348,13 +348,19 @@ fn parse_exposure(text: &str) -> Result<f32, String> {
     }
 }
 
-/// `--packets WHEN`: one of its three names, as a [`glint::Packets`].
+/// `--packets WHEN`: each name and what it asks for, the one place both are spelled.
+const PACKETS: [(&str, glint::Packets); 3] =
+    [("auto", glint::Packets::Auto), ("on", glint::Packets::On), ("off", glint::Packets::Off)];
+
+/// Parses `--packets WHEN` by [`PACKETS`]. clap checks the word against the names first,
+/// so `--help` lists them and a near miss gets a suggestion; the lookup then finds the
+/// name clap accepted, and a word outside the table is an error, never a default.
 fn packets_parser() -> impl clap::builder::TypedValueParser<Value = glint::Packets> {
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(["auto", "on", "off"]).map(|when| match &*when {
-        "on" => glint::Packets::On,
-        "off" => glint::Packets::Off,
-        _ => glint::Packets::Auto,
+    let names = PACKETS.map(|(name, _)| name);
+    clap::builder::PossibleValuesParser::new(names).try_map(|word| {
+        let found = PACKETS.iter().find(|(name, _)| *name == word);
+        found.map(|&(_, when)| when).ok_or_else(|| format!("'{word}' is not a --packets value"))
     })
 }
 
@@ -394,6 +400,8 @@ mod tests {
         assert_eq!(parse(&["glint", "render", "--packets", "s.toml"]), on);
         let off = Ok((glint::Packets::Off, scene.clone()));
         assert_eq!(parse(&["glint", "render", "--packets=off", "s.toml"]), off);
+        let auto = Ok((glint::Packets::Auto, scene.clone()));
+        assert_eq!(parse(&["glint", "render", "--packets=auto", "s.toml"]), auto);
         let bad = parse(&["glint", "render", "--packets=sometimes"]);
         assert_eq!(bad, Err(clap::error::ErrorKind::InvalidValue));
     }
