@@ -4,7 +4,7 @@
 use super::surface::Surface;
 use crate::light::{Light, LightSample};
 use crate::material::Bsdf;
-use crate::math::{Ray, Rgb};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::scene::{Leaving, Scene};
 use glam::Vec2;
 
@@ -23,7 +23,30 @@ impl Candidate {
     /// What the light adds through `bsdf` once its shadow ray is known to be unblocked.
     #[inline]
     pub fn contribution(&self, bsdf: &Bsdf, s: &Surface) -> Rgb {
-        bsdf.eval(s.wo, self.sample.wi) * self.incident
+        self.gain().contribution(bsdf, s)
+    }
+
+    /// The two values its contribution is made of, for a caller that keeps them apart
+    /// from the shadow ray (Whitted's packets).
+    #[inline]
+    pub fn gain(&self) -> Gain {
+        Gain { wi: self.sample.wi, incident: self.incident }
+    }
+}
+
+/// What a light brings to a surface if its shadow ray is unblocked: the direction to it
+/// and [`Candidate::incident`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Gain {
+    wi: Vec3,
+    incident: Rgb,
+}
+
+impl Gain {
+    /// What the light adds through `bsdf` at `s`.
+    #[inline]
+    pub fn contribution(&self, bsdf: &Bsdf, s: &Surface) -> Rgb {
+        bsdf.eval(s.wo, self.wi) * self.incident
     }
 }
 

@@ -15,7 +15,7 @@
 //! order and with the arithmetic the recursive form had, so images are the same bit for
 //! bit.
 
-use super::direct::{Candidate, light_candidate};
+use super::direct::{Candidate, Gain, light_candidate};
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
 use crate::accel::MAX_PACKET_RAYS;
@@ -101,8 +101,15 @@ impl Whitted {
         // Direct light, light by light as `Walk::direct_light` sums it, each light's shadow
         // rays in one packet. Camera rays cross no medium, so nothing is attenuated.
         let mut sums = [Rgb::ZERO; MAX_PACKET_RAYS];
+        // Each light's shadow rays, written straight into the arrays the packet query
+        // reads: `which[i]` is the lit lane of ray `i`, `gain[i]` what it brings.
+        let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); MAX_PACKET_RAYS];
+        let mut t_max = [0.0; MAX_PACKET_RAYS];
+        let mut from = [Leaving::NOTHING; MAX_PACKET_RAYS];
+        let mut which = [0u8; MAX_PACKET_RAYS];
+        let mut gain = [Gain::default(); MAX_PACKET_RAYS];
         for light in &scene.lights {
-            let mut waiting: SmallVec<[(usize, Candidate); MAX_PACKET_RAYS]> = SmallVec::new();
+            let mut m = 0;
             for (j, (k, s, bsdf)) in lit.iter().enumerate() {
                 let u = match light {
                     Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
@@ -112,25 +119,21 @@ impl Whitted {
                     Light::Area { .. } | Light::Sky(_) => continue,
                 };
                 if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
-                    waiting.push((j, c));
+                    (shadows[m], t_max[m], from[m]) = (c.shadow, c.t_max, c.from);
+                    (which[m], gain[m]) = (j as u8, c.gain());
+                    m += 1;
                 }
             }
-            if waiting.is_empty() {
+            if m == 0 {
                 continue;
             }
-            let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); MAX_PACKET_RAYS];
-            let mut t_max = [0.0; MAX_PACKET_RAYS];
-            let mut from = [Leaving::NOTHING; MAX_PACKET_RAYS];
-            for (i, (_, c)) in waiting.iter().enumerate() {
-                (shadows[i], t_max[i], from[i]) = (c.shadow, c.t_max, c.from);
-            }
-            let m = waiting.len();
             let mut blocked = [false; MAX_PACKET_RAYS];
             scene.occluded_packet(&shadows[..m], &t_max[..m], &from[..m], &mut blocked[..m]);
             counters.rays += m as u64;
-            for (i, (j, c)) in waiting.iter().enumerate() {
-                let (_, s, bsdf) = &lit[*j];
-                sums[*j] += if blocked[i] { Rgb::ZERO } else { c.contribution(bsdf, s) };
+            for i in 0..m {
+                let j = which[i] as usize;
+                let (_, s, bsdf) = &lit[j];
+                sums[j] += if blocked[i] { Rgb::ZERO } else { gain[i].contribution(bsdf, s) };
             }
         }
         for (j, (k, _, bsdf)) in lit.iter().enumerate() {
