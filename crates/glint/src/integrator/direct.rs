@@ -80,3 +80,201 @@ pub(crate) fn light_candidate(
     };
     Some(Candidate { shadow, from, t_max, incident: ls.incident(cos), sample: ls })
 }
+
+/// What Whitted's packets read of a [`Candidate`]: the shadow ray, its leaving rule, its
+/// bound and what the light brings if it is unblocked.
+pub(crate) type Shadow = (Ray, Leaving, f32, Gain);
+
+/// [`light_candidate`] of a point light at `position` of intensity `intensity` for the
+/// first `n` (1 to 4) of `lit`, one surface per SIMD lane (glam's `Vec4`: SSE on x86_64,
+/// NEON on aarch64). Each operation is the scalar path's, in its order, lane for lane
+/// (glam's `dot` adds `x` and `y` first, then `z`), so the candidates are the same bit for
+/// bit; `light_candidate` stays the reference, and a test holds the two equal. A point
+/// light's candidate is some 140 instructions one by one, and most of a Whitted camera
+/// packet's direct light.
+pub(crate) fn point_candidates4(
+    position: Vec3,
+    intensity: Rgb,
+    lit: [(&Surface, &Bsdf); 4],
+    n: usize,
+) -> [Option<Shadow>; 4] {
+    use glam::{BVec4A, Vec4};
+    let (px, py, pz) = by_component(lit.map(|(s, _)| s.it.surface.p));
+    // `Light::sample_li`: the direction and distance to the light, its irradiance.
+    let (tx, ty, tz) =
+        (Vec4::splat(position.x) - px, Vec4::splat(position.y) - py, Vec4::splat(position.z) - pz);
+    let distance = ((tx * tx + ty * ty) + tz * tz).sqrt();
+    let (wx, wy, wz) = (tx / distance, ty / distance, tz / distance);
+    let d2 = distance * distance;
+    let (ir, ig, ib) = (
+        Vec4::splat(intensity.x) / d2,
+        Vec4::splat(intensity.y) / d2,
+        Vec4::splat(intensity.z) / d2,
+    );
+    let finite =
+        |v: [Vec4; 3]| v[0].is_finite_mask() & v[1].is_finite_mask() & v[2].is_finite_mask();
+    let arrives = finite([ir, ig, ib]) & finite([wx, wy, wz]);
+    // The cosine at the shading normal, either side for a BSDF that transmits.
+    let (nx, ny, nz) = by_component(lit.map(|(_, b)| b.n()));
+    let cos = (nx * wx + ny * wy) + nz * wz;
+    let transmits = BVec4A::from_array(lit.map(|(_, b)| b.transmits()));
+    let cos = Vec4::select(transmits, cos.abs(), cos);
+    let zero = Vec4::ZERO;
+    let dark = ir.cmpeq(zero) & ig.cmpeq(zero) & ib.cmpeq(zero);
+    let lights = arrives & !(cos.cmple(zero) | dark);
+    // `Scene::spawn`: the origin off the surface by `offset_origin`, to the light's side.
+    let (gx, gy, gz) = by_component(lit.map(|(s, _)| s.it.surface.ng));
+    let (ex, ey, ez) = by_component(lit.map(|(s, _)| s.it.surface.p_err));
+    let largest = px.abs().max(py.abs()).max(pz.abs());
+    let d = ((gx.abs() * ex + gy.abs() * ey) + gz.abs() * ez) + largest * Vec4::splat(f32::EPSILON);
+    let (ox, oy, oz) = (gx * d, gy * d, gz * d);
+    let inward = ((wx * gx + wy * gy) + wz * gz).cmplt(zero);
+    let (ox, oy, oz) = (
+        Vec4::select(inward, px - ox, px + ox),
+        Vec4::select(inward, py - oy, py + oy),
+        Vec4::select(inward, pz - oz, pz + oz),
+    );
+    let (lights, inward) = (lights.bitmask(), inward.bitmask());
+    let v = |a: Vec4, b: Vec4, c: Vec4, k: usize| {
+        Vec3::new(a.to_array()[k], b.to_array()[k], c.to_array()[k])
+    };
+    std::array::from_fn(|k| {
+        (k < n && lights & (1 << k) != 0).then(|| {
+            let it = &lit[k].0.it;
+            let wi = v(wx, wy, wz, k);
+            let from = Leaving { prim: it.prim, inward: inward & (1 << k) != 0, part: it.hit.part };
+            let incident = v(ir, ig, ib, k) * cos.to_array()[k];
+            (Ray::new(v(ox, oy, oz, k), wi), from, distance.to_array()[k], Gain { wi, incident })
+        })
+    })
+}
+
+/// Four vectors as their `x`, `y` and `z` components, one vector per lane.
+#[inline(always)]
+fn by_component(v: [Vec3; 4]) -> (glam::Vec4, glam::Vec4, glam::Vec4) {
+    let c = |i: usize| glam::Vec4::new(v[0][i], v[1][i], v[2][i], v[3][i]);
+    (c(0), c(1), c(2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Camera;
+    use crate::desc::parse_file;
+    use crate::texture::Cone;
+    use std::path::Path;
+
+    /// The surfaces of the default scene (diffuse, phong, a mirror and glass, seen from
+    /// outside and from within the spheres) and of the primitives scene, with their BSDFs.
+    fn surfaces() -> Vec<(Scene, Vec<(Surface, Bsdf)>)> {
+        let mut out = Vec::new();
+        for name in ["default", "primitives"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
+            let desc = parse_file(&path.with_extension("toml")).unwrap();
+            let scene = Scene::build(&desc).unwrap();
+            let camera = Camera::new(&desc.camera, 48, 48);
+            let mut rays = Vec::new();
+            for y in 0..48 {
+                for x in 0..48 {
+                    rays.push(camera.ray(x as f32 + 0.5, y as f32 + 0.5, Vec2::ZERO));
+                }
+            }
+            // From within each sphere's box, every way: hits from the inside.
+            let mut state = 0x9e37_79b9u32;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                (state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+            };
+            for b in scene.primitives.iter().filter_map(|p| p.shape.bounds()) {
+                let c = (b.min + b.max) * 0.5;
+                for _ in 0..64 {
+                    let d = Vec3::new(next(), next(), next()).normalize_or(Vec3::X);
+                    rays.push(Ray::new(c, d));
+                }
+            }
+            let cone = Cone::camera(&camera);
+            let mut lit = Vec::new();
+            for ray in rays {
+                let Some(hit) = scene.intersect(&ray, f32::INFINITY, Leaving::NOTHING) else {
+                    continue;
+                };
+                let s = Surface::new(&scene, &ray, hit, cone);
+                // Every kind of BSDF, delta ones and glass that transmits too.
+                if let Some(bsdf) = s.bsdf(&scene) {
+                    lit.push((s, bsdf));
+                }
+            }
+            out.push((scene, lit));
+        }
+        out
+    }
+
+    #[test]
+    fn point_lights_four_at_a_time_give_the_scalar_candidates_bit_for_bit() {
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let all = surfaces();
+        let kinds = all.iter().flat_map(|(_, lit)| lit);
+        assert!(kinds.clone().any(|(_, b)| b.transmits()) && kinds.clone().any(|(s, _)| !s.front));
+        for (scene, lit) in all {
+            assert!(lit.len() > 1000, "{} surfaces", lit.len());
+            // The scene's lights, lights all around, one on a surface (no direction), one
+            // too far for its inverse square (no light), one dark.
+            let mut lights: Vec<(Vec3, Rgb)> = scene
+                .lights
+                .iter()
+                .filter_map(|l| match *l {
+                    Light::Point { position, intensity } => Some((position, intensity)),
+                    _ => None,
+                })
+                .collect();
+            for i in 0..8 {
+                let a = i as f32 * 0.8;
+                lights.push((Vec3::new(6.0 * a.cos(), 4.0 - i as f32, 6.0 * a.sin()), Rgb::ONE));
+            }
+            lights.push((lit[7].0.it.surface.p, Rgb::splat(5.0)));
+            lights.push((Vec3::new(3e19, 2e19, 1e19), Rgb::ONE));
+            lights.push((Vec3::new(0.0, 5.0, 0.0), Rgb::ZERO));
+            let (mut some, mut none) = (0, 0);
+            for (position, intensity) in lights {
+                let light = Light::Point { position, intensity };
+                // Groups of 4, then of 3, 2 and 1 (the padding lanes repeat the last).
+                for n in [4, 3, 2, 1] {
+                    for group in lit.chunks(n) {
+                        let four: [(&Surface, &Bsdf); 4] = std::array::from_fn(|i| {
+                            let (s, b) = &group[i.min(group.len() - 1)];
+                            (s, b)
+                        });
+                        let got = point_candidates4(position, intensity, four, group.len());
+                        for (k, (s, bsdf)) in group.iter().enumerate() {
+                            let want = light_candidate(&scene, &light, s, bsdf, Vec2::ZERO);
+                            match (got[k], want) {
+                                (None, None) => none += 1,
+                                (Some((ray, from, t, gain)), Some(c)) => {
+                                    some += 1;
+                                    assert_eq!(
+                                        (bits(ray.o), bits(ray.d)),
+                                        (bits(c.shadow.o), bits(c.shadow.d))
+                                    );
+                                    assert_eq!((from, t.to_bits()), (c.from, c.t_max.to_bits()));
+                                    assert_eq!(
+                                        (bits(gain.wi), bits(gain.incident)),
+                                        (bits(c.sample.wi), bits(c.incident))
+                                    );
+                                }
+                                (got, want) => panic!(
+                                    "lane {k} of {n}: {:?} against {:?}",
+                                    got.is_some(),
+                                    want.is_some()
+                                ),
+                            }
+                            assert!(got[group.len()..].iter().all(Option::is_none));
+                        }
+                    }
+                }
+            }
+            assert!(some > 10_000 && none > 10_000, "{some} lit, {none} unlit");
+        }
+    }
+}

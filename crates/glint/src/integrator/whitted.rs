@@ -15,7 +15,7 @@
 //! order and with the arithmetic the recursive form had, so images are the same bit for
 //! bit.
 
-use super::direct::{Candidate, Gain, light_candidate};
+use super::direct::{Candidate, Gain, light_candidate, point_candidates4};
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
 use crate::accel::MAX_PACKET_RAYS;
@@ -110,18 +110,39 @@ impl Whitted {
         let mut gain = [Gain::default(); MAX_PACKET_RAYS];
         for light in &scene.lights {
             let mut m = 0;
-            for (j, (k, s, bsdf)) in lit.iter().enumerate() {
-                let u = match light {
-                    Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
-                        Default::default()
+            if let Light::Point { position, intensity } = *light {
+                // The same candidates as below, four surfaces at a time.
+                for (g, group) in lit.chunks(4).enumerate() {
+                    let lane = |i: usize| {
+                        let (_, s, bsdf) = &group[i.min(group.len() - 1)];
+                        (s, bsdf)
+                    };
+                    let four = std::array::from_fn(lane);
+                    for (i, found) in point_candidates4(position, intensity, four, group.len())
+                        .into_iter()
+                        .enumerate()
+                    {
+                        if let Some((shadow, leaving, bound, brings)) = found {
+                            (shadows[m], from[m], t_max[m]) = (shadow, leaving, bound);
+                            (which[m], gain[m]) = ((4 * g + i) as u8, brings);
+                            m += 1;
+                        }
                     }
-                    Light::Area { .. } if settings.area_lights => rngs[*k].next2(),
-                    Light::Area { .. } | Light::Sky(_) => continue,
-                };
-                if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
-                    (shadows[m], t_max[m], from[m]) = (c.shadow, c.t_max, c.from);
-                    (which[m], gain[m]) = (j as u8, c.gain());
-                    m += 1;
+                }
+            } else {
+                for (j, (k, s, bsdf)) in lit.iter().enumerate() {
+                    let u = match light {
+                        Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
+                            Default::default()
+                        }
+                        Light::Area { .. } if settings.area_lights => rngs[*k].next2(),
+                        Light::Area { .. } | Light::Sky(_) => continue,
+                    };
+                    if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
+                        (shadows[m], t_max[m], from[m]) = (c.shadow, c.t_max, c.from);
+                        (which[m], gain[m]) = (j as u8, c.gain());
+                        m += 1;
+                    }
                 }
             }
             if m == 0 {
