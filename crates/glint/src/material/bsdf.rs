@@ -124,11 +124,12 @@ impl Bsdf {
     /// lobe and for `wi` on the wrong side.
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
-        if let Lobe::Lambert { .. } = self.lobe {
+        if let Lobe::Lambert { albedo } = self.lobe {
             // Lambert reads only the two cosines: the local `z` of each direction, the
-            // same dot products `to_local` makes, without the four others.
-            let z = |v: Vec3| Vec3::new(0.0, 0.0, v.dot(self.frame.z));
-            return self.lobe.eval(z(wo), z(wi));
+            // same dot products `to_local` makes, without the four others; and called
+            // here rather than through the whole match, which the hot loops that call
+            // this (Whitted's shadow packets) do not inline.
+            return lambert(albedo, wo.dot(self.frame.z), wi.dot(self.frame.z));
         }
         self.lobe.eval(self.frame.to_local(wo), self.frame.to_local(wi))
     }
@@ -294,13 +295,7 @@ impl Lobe {
     /// The value for local directions (no cosine).
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
         match *self {
-            Lobe::Lambert { albedo } => {
-                if wi.z > 0.0 && wo.z > 0.0 {
-                    albedo * (1.0 / PI)
-                } else {
-                    Rgb::ZERO
-                }
-            }
+            Lobe::Lambert { albedo } => lambert(albedo, wo.z, wi.z),
             Lobe::Phong { albedo, specular, exponent } => {
                 if !(wi.z > 0.0 && wo.z > 0.0) {
                     return Rgb::ZERO;
@@ -388,6 +383,13 @@ impl Lobe {
         let weight = self.eval(wo, wi) * (wi.z / pdf);
         Some(LocalSample { wi, weight, pdf, transmitted: false })
     }
+}
+
+/// Lambert's value, `albedo / pi` where `wo` and `wi` are both above the surface (their
+/// cosines `cos_o` and `cos_i` positive), else 0.
+#[inline]
+fn lambert(albedo: Rgb, cos_o: f32, cos_i: f32) -> Rgb {
+    if cos_i > 0.0 && cos_o > 0.0 { albedo * (1.0 / PI) } else { Rgb::ZERO }
 }
 
 /// The mirror image of a local direction about the normal `z`.
