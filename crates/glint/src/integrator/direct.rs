@@ -2,6 +2,7 @@
 //! the shadow ray that decides whether it does.
 
 use super::surface::Surface;
+use crate::accel::MAX_PACKET_RAYS;
 use crate::light::{Light, LightSample};
 use crate::material::Bsdf;
 use crate::math::{Ray, Rgb, Vec3};
@@ -84,6 +85,99 @@ pub(crate) fn light_candidate(
 /// What Whitted's packets read of a [`Candidate`]: the shadow ray, its leaving rule, its
 /// bound and what the light brings if it is unblocked.
 pub(crate) type Shadow = (Ray, Leaving, f32, Gain);
+
+/// One light's shadow rays from up to [`MAX_PACKET_RAYS`] surfaces, in the arrays a packet
+/// query reads (the first `len` of each), with the surface each leaves and what it brings.
+pub(crate) struct ShadowPacket {
+    pub rays: [Ray; MAX_PACKET_RAYS],
+    pub t_max: [f32; MAX_PACKET_RAYS],
+    pub from: [Leaving; MAX_PACKET_RAYS],
+    /// The index, among the surfaces given to [`light_candidates`], of ray `i`'s surface.
+    pub surface: [u8; MAX_PACKET_RAYS],
+    pub gain: [Gain; MAX_PACKET_RAYS],
+    pub len: usize,
+}
+
+impl Default for ShadowPacket {
+    fn default() -> Self {
+        ShadowPacket {
+            rays: [Ray::new(Vec3::ZERO, Vec3::Z); MAX_PACKET_RAYS],
+            t_max: [0.0; MAX_PACKET_RAYS],
+            from: [Leaving::NOTHING; MAX_PACKET_RAYS],
+            surface: [0; MAX_PACKET_RAYS],
+            gain: [Gain::default(); MAX_PACKET_RAYS],
+            len: 0,
+        }
+    }
+}
+
+impl ShadowPacket {
+    /// Adds to `sums[j]` what each ray whose `blocked` is false brings to its surface
+    /// `j` of `lit` and `bsdfs`.
+    pub fn add_unblocked(
+        &self,
+        blocked: &[bool],
+        lit: &[Surface],
+        bsdfs: &[Bsdf],
+        sums: &mut [Rgb],
+    ) {
+        for (i, &blocked) in blocked[..self.len].iter().enumerate() {
+            let j = self.surface[i] as usize;
+            if !blocked {
+                sums[j] += self.gain[i].contribution(&bsdfs[j], &lit[j]);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, surface: usize, (ray, from, t_max, gain): Shadow) {
+        let m = self.len;
+        (self.rays[m], self.from[m], self.t_max[m]) = (ray, from, t_max);
+        (self.surface[m], self.gain[m]) = (surface as u8, gain);
+        self.len = m + 1;
+    }
+}
+
+/// [`light_candidate`] of `light` for each of `lit` (at most [`MAX_PACKET_RAYS`]), surface
+/// `j` with the numbers `u(j)`, into `out` in the order of `lit`: the shadow rays of the
+/// surfaces it can light. A point light's are made four surfaces at a time
+/// ([`point_candidates4`]), the same bit for bit; other lights' one by one.
+pub(crate) fn light_candidates(
+    scene: &Scene,
+    light: &Light,
+    lit: &[Surface],
+    bsdfs: &[Bsdf],
+    mut u: impl FnMut(usize) -> Vec2,
+    out: &mut ShadowPacket,
+) {
+    assert!(lit.len() <= MAX_PACKET_RAYS, "at most {MAX_PACKET_RAYS} surfaces");
+    assert_eq!(lit.len(), bsdfs.len(), "a BSDF for each surface");
+    out.len = 0;
+    let Light::Point { position, intensity } = *light else {
+        for (j, (s, bsdf)) in lit.iter().zip(bsdfs).enumerate() {
+            if let Some(c) = light_candidate(scene, light, s, bsdf, u(j)) {
+                out.push(j, (c.shadow, c.from, c.t_max, c.gain()));
+            }
+        }
+        return;
+    };
+    let mut first = 0;
+    while first < lit.len() {
+        let n = (lit.len() - first).min(4);
+        // The padding lanes repeat the group's last surface; their answers are not read.
+        let four = std::array::from_fn(|i| {
+            let j = first + i.min(n - 1);
+            (&lit[j], &bsdfs[j])
+        });
+        let found = point_candidates4(position, intensity, four, n);
+        for (i, shadow) in found.iter().enumerate() {
+            if let Some(shadow) = shadow {
+                out.push(first + i, *shadow);
+            }
+        }
+        first += 4;
+    }
+}
 
 /// [`light_candidate`] of a point light at `position` of intensity `intensity` for the
 /// first `n` (1 to 4) of `lit`, one surface per SIMD lane (glam's `Vec4`: SSE on x86_64,
@@ -276,5 +370,82 @@ mod tests {
             }
             assert!(some > 10_000 && none > 10_000, "{some} lit, {none} unlit");
         }
+    }
+
+    #[test]
+    fn a_packet_of_candidates_is_the_scalar_ones_in_order_with_their_surfaces() {
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for (scene, lit) in surfaces() {
+            let (surfaces, bsdfs): (Vec<Surface>, Vec<Bsdf>) = lit.into_iter().unzip();
+            let mut lights = scene.lights.clone();
+            lights.push(Light::Point { position: Vec3::new(-2.0, 3.0, 1.0), intensity: Rgb::ONE });
+            lights.push(Light::Directional {
+                direction: Vec3::new(0.3, -1.0, 0.2).normalize(),
+                irradiance: Rgb::splat(2.0),
+            });
+            lights.push(Light::Spot {
+                position: Vec3::new(1.0, 4.0, -1.0),
+                direction: Vec3::NEG_Y,
+                intensity: Rgb::ONE,
+                cos_inner: 0.9,
+                cos_outer: 0.7,
+            });
+            let (mut some, mut none) = (0, 0);
+            let mut packet = ShadowPacket::default();
+            for light in &lights {
+                // Packets of every size from full to one, so groups of four end anywhere.
+                for n in [MAX_PACKET_RAYS, 13, 6, 5, 1] {
+                    for (c, (group, bsdfs)) in surfaces.chunks(n).zip(bsdfs.chunks(n)).enumerate() {
+                        let u = |j: usize| Vec2::new((j as f32 + 0.5) / 16.0, (c % 7) as f32 / 7.0);
+                        light_candidates(&scene, light, group, bsdfs, u, &mut packet);
+                        let mut m = 0;
+                        for (j, (s, bsdf)) in group.iter().zip(bsdfs).enumerate() {
+                            let Some(want) = light_candidate(&scene, light, s, bsdf, u(j)) else {
+                                none += 1;
+                                continue;
+                            };
+                            some += 1;
+                            assert!(m < packet.len, "surface {j} of {n} has no ray");
+                            assert_eq!(packet.surface[m] as usize, j);
+                            let ray = packet.rays[m];
+                            assert_eq!(
+                                (bits(ray.o), bits(ray.d)),
+                                (bits(want.shadow.o), bits(want.shadow.d))
+                            );
+                            assert_eq!(
+                                (packet.from[m], packet.t_max[m].to_bits()),
+                                (want.from, want.t_max.to_bits())
+                            );
+                            let got = packet.gain[m].contribution(bsdf, s);
+                            assert_eq!(bits(got), bits(want.contribution(bsdf, s)));
+                            m += 1;
+                        }
+                        assert_eq!(packet.len, m, "packets of {n}");
+                    }
+                }
+            }
+            assert!(some > 10_000 && none > 1_000, "{some} lit, {none} unlit");
+        }
+    }
+
+    #[test]
+    fn unblocked_rays_add_to_their_own_surface_and_blocked_ones_nothing() {
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let (scene, lit) = surfaces().swap_remove(0);
+        let (surfaces, bsdfs): (Vec<Surface>, Vec<Bsdf>) = lit.into_iter().take(12).unzip();
+        let light = Light::Directional { direction: Vec3::NEG_Y, irradiance: Rgb::ONE };
+        let mut packet = ShadowPacket::default();
+        light_candidates(&scene, &light, &surfaces, &bsdfs, |_| Vec2::ZERO, &mut packet);
+        assert!(packet.len >= 4, "{} rays", packet.len);
+        let blocked: Vec<bool> = (0..packet.len).map(|i| i % 3 == 1).collect();
+        let mut sums = [Rgb::splat(0.25); 12];
+        packet.add_unblocked(&blocked, &surfaces, &bsdfs, &mut sums);
+        let mut want = [Rgb::splat(0.25); 12];
+        for i in (0..packet.len).filter(|i| i % 3 != 1) {
+            let j = packet.surface[i] as usize;
+            want[j] += bsdfs[j].eval(surfaces[j].wo, packet.gain[i].wi) * packet.gain[i].incident;
+        }
+        assert_eq!(sums.map(bits), want.map(bits));
+        assert!(sums.iter().any(|c| *c != Rgb::splat(0.25)));
     }
 }

@@ -15,7 +15,7 @@
 //! order and with the arithmetic the recursive form had, so images are the same bit for
 //! bit.
 
-use super::direct::{Candidate, Gain, light_candidate, point_candidates4};
+use super::direct::{Candidate, ShadowPacket, light_candidate, light_candidates};
 use super::surface::Surface;
 use super::{Counters, Integrator, log_shadow};
 use crate::accel::MAX_PACKET_RAYS;
@@ -23,11 +23,12 @@ use crate::camera::Camera;
 use crate::desc::RenderDesc;
 use crate::light::Light;
 use crate::material::Bsdf;
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb};
 use crate::ray_log::{NoLog, Observer, RayKind, RaySegment, SegmentHit};
 use crate::sampling::SampleStream;
 use crate::scene::{Leaving, PrimHit, Scene};
 use crate::texture::Cone;
+use glam::Vec2;
 use smallvec::SmallVec;
 
 /// The Whitted integrator. Stateless: everything it needs is in the scene, camera and
@@ -72,8 +73,11 @@ impl Whitted {
         let mut hits = [None; MAX_PACKET_RAYS];
         scene.intersect_packet(rays, f32::INFINITY, Leaving::NOTHING, &mut hits[..n]);
         counters.rays += n as u64;
-        // The lanes whose camera ray found a smooth surface, waiting for its direct light.
-        let mut lit: SmallVec<[(usize, Surface, Bsdf); MAX_PACKET_RAYS]> = SmallVec::new();
+        // The smooth surfaces camera rays found, waiting for their direct light, and the
+        // lane of each.
+        let mut lit: SmallVec<[Surface; MAX_PACKET_RAYS]> = SmallVec::new();
+        let mut bsdfs: SmallVec<[Bsdf; MAX_PACKET_RAYS]> = SmallVec::new();
+        let mut lanes = [0u8; MAX_PACKET_RAYS];
         for k in 0..n {
             let mut walk =
                 Walk { scene, camera, settings, counters, log: &mut NoLog, rng: &mut rngs[k] };
@@ -84,7 +88,9 @@ impl Whitted {
                     // It glows or refracts too: lit here, ray by ray, before what follows.
                     return walk.lit(s, bsdf, id);
                 }
-                lit.push((k, *s, *bsdf));
+                lanes[lit.len()] = k as u8;
+                lit.push(*s);
+                bsdfs.push(*bsdf);
                 waits = true;
                 Rgb::ZERO
             });
@@ -101,64 +107,23 @@ impl Whitted {
         // Direct light, light by light as `Walk::direct_light` sums it, each light's shadow
         // rays in one packet. Camera rays cross no medium, so nothing is attenuated.
         let mut sums = [Rgb::ZERO; MAX_PACKET_RAYS];
-        // Each light's shadow rays, written straight into the arrays the packet query
-        // reads: `which[i]` is the lit lane of ray `i`, `gain[i]` what it brings.
-        let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); MAX_PACKET_RAYS];
-        let mut t_max = [0.0; MAX_PACKET_RAYS];
-        let mut from = [Leaving::NOTHING; MAX_PACKET_RAYS];
-        let mut which = [0u8; MAX_PACKET_RAYS];
-        let mut gain = [Gain::default(); MAX_PACKET_RAYS];
+        let mut shadows = ShadowPacket::default();
         for light in &scene.lights {
-            let mut m = 0;
-            if let Light::Point { position, intensity } = *light {
-                // The same candidates as below, four surfaces at a time.
-                for (g, group) in lit.chunks(4).enumerate() {
-                    let lane = |i: usize| {
-                        let (_, s, bsdf) = &group[i.min(group.len() - 1)];
-                        (s, bsdf)
-                    };
-                    let four = std::array::from_fn(lane);
-                    for (i, found) in point_candidates4(position, intensity, four, group.len())
-                        .into_iter()
-                        .enumerate()
-                    {
-                        if let Some((shadow, leaving, bound, brings)) = found {
-                            (shadows[m], from[m], t_max[m]) = (shadow, leaving, bound);
-                            (which[m], gain[m]) = ((4 * g + i) as u8, brings);
-                            m += 1;
-                        }
-                    }
-                }
-            } else {
-                for (j, (k, s, bsdf)) in lit.iter().enumerate() {
-                    let u = match light {
-                        Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
-                            Default::default()
-                        }
-                        Light::Area { .. } if settings.area_lights => rngs[*k].next2(),
-                        Light::Area { .. } | Light::Sky(_) => continue,
-                    };
-                    if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
-                        (shadows[m], t_max[m], from[m]) = (c.shadow, c.t_max, c.from);
-                        (which[m], gain[m]) = (j as u8, c.gain());
-                        m += 1;
-                    }
-                }
-            }
+            let Some(draws) = whitted_draws(light, settings.area_lights) else { continue };
+            let u = |j: usize| if draws { rngs[lanes[j] as usize].next2() } else { Vec2::ZERO };
+            light_candidates(scene, light, &lit, &bsdfs, u, &mut shadows);
+            let m = shadows.len;
             if m == 0 {
                 continue;
             }
             let mut blocked = [false; MAX_PACKET_RAYS];
-            scene.occluded_packet(&shadows[..m], &t_max[..m], &from[..m], &mut blocked[..m]);
+            let p = &shadows;
+            scene.occluded_packet(&p.rays[..m], &p.t_max[..m], &p.from[..m], &mut blocked[..m]);
             counters.rays += m as u64;
-            for i in 0..m {
-                let j = which[i] as usize;
-                let (_, s, bsdf) = &lit[j];
-                sums[j] += if blocked[i] { Rgb::ZERO } else { gain[i].contribution(bsdf, s) };
-            }
+            p.add_unblocked(&blocked[..m], &lit, &bsdfs, &mut sums);
         }
-        for (j, (k, _, bsdf)) in lit.iter().enumerate() {
-            out[*k] = sums[j] + bsdf.diffuse_albedo() * settings.ambient;
+        for (j, bsdf) in bsdfs.iter().enumerate() {
+            out[lanes[j] as usize] = sums[j] + bsdf.diffuse_albedo() * settings.ambient;
         }
     }
 
@@ -188,6 +153,18 @@ impl Whitted {
     ) -> Rgb {
         let mut counters = Counters::default();
         Walk { scene, camera, settings, counters: &mut counters, log, rng }.radiance(ray)
+    }
+}
+
+/// Whether Whitted lights smooth surfaces with `light`, and if so whether each surface
+/// draws two random numbers for it: `Some(false)` for a delta light (point, spot,
+/// directional), `Some(true)` for an area light's sampled point when the scene asks for
+/// area lights, `None` for the sky (seen, never sampled) and for area lights otherwise.
+fn whitted_draws(light: &Light, area_lights: bool) -> Option<bool> {
+    match light {
+        Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => Some(false),
+        Light::Area { .. } => area_lights.then_some(true),
+        Light::Sky(_) => None,
     }
 }
 
@@ -414,13 +391,8 @@ impl<O: Observer> Walk<'_, O> {
         let scene = self.scene;
         let mut sum = Rgb::ZERO;
         for (index, light) in scene.lights.iter().enumerate() {
-            let u = match light {
-                Light::Point { .. } | Light::Spot { .. } | Light::Directional { .. } => {
-                    Default::default()
-                }
-                Light::Area { .. } if self.settings.area_lights => self.rng.next2(),
-                Light::Area { .. } | Light::Sky(_) => continue,
-            };
+            let Some(draws) = whitted_draws(light, self.settings.area_lights) else { continue };
+            let u = if draws { self.rng.next2() } else { Vec2::ZERO };
             if let Some(c) = light_candidate(scene, light, s, bsdf, u) {
                 sum += self.unless_blocked(&c, bsdf, s, index, id);
             }
