@@ -460,8 +460,13 @@ mod x86 {
     // packets: bunny 21.42 / 10.08 against 22.32 / 11.42 Mrays/s, Sponza 9.87 / 13.05
     // against 10.55 / 15.94), where the compiler turns the 16-ray loops into 512-bit
     // vectors, which lower the core's clock; Zen 4 runs a 512-bit operation as two
-    // 256-bit halves, so the wider code gains little there. Single rays keep their
-    // AVX-512 instance, as fast as the AVX2 one on that Xeon.
+    // 256-bit halves, so the wider code gains little there. Zen 5 did not gain either,
+    // though its server parts' 512-bit units are full width: on an EPYC of family 26
+    // model 2, an AVX-512 instance ran at 0.88 / 0.95 (bunny), 0.89 / 0.86 (Sponza) and
+    // 0.85 / 0.88 (1.1M mesh) of this one (`tools/ab-bench.py`, one thread, medians of
+    // B/A over 7, 7 and 5 rounds; a noisy sitting, but the 1.1M mesh's rounds were all
+    // under 1, 0.81-0.93 and 0.82-0.95). Single rays keep their AVX-512 instance, as
+    // fast as the AVX2 one on that Xeon and on that EPYC.
     packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
 
     paths!(closest_sse41, any_sse41, Sse, "sse4.1");
