@@ -476,11 +476,13 @@ impl Ctx<'_> {
             return Ok(None);
         }
         for (semantic, accessor) in prim.attributes() {
+            // The attribute's JSON path, named as glTF writes it (`attributes.POSITION`).
+            let field = || format!("{path}.attributes.{}", semantic.to_string());
             if accessor.count() > MAX_ELEMENTS {
-                return Err(self.err(
-                    format!("{path}.attributes.{}", semantic.to_string()),
-                    format!("has {} elements, more than glint reads", accessor.count()),
-                ));
+                let count = accessor.count();
+                return Err(
+                    self.err(field(), format!("has {count} elements, more than glint reads"))
+                );
             }
             use ::gltf::accessor::{DataType as T, Dimensions as D};
             let (dims, types): (D, &[T]) = match semantic {
@@ -489,8 +491,7 @@ impl Ctx<'_> {
                 Semantic::TexCoords(0) => (D::Vec2, &[T::F32, T::U8, T::U16]),
                 _ => continue,
             };
-            readable(&accessor, dims, types)
-                .map_err(|m| self.err(format!("{path}.attributes.{}", semantic.to_string()), m))?;
+            readable(&accessor, dims, types).map_err(|m| self.err(field(), m))?;
         }
         if let Some(acc) = prim.indices() {
             use ::gltf::accessor::{DataType as T, Dimensions as D};
