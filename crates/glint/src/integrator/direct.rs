@@ -89,13 +89,13 @@ pub(crate) type Shadow = (Ray, Leaving, f32, Gain);
 /// One light's shadow rays from up to [`MAX_PACKET_RAYS`] surfaces, in the arrays a packet
 /// query reads (the first `len` of each), with the surface each leaves and what it brings.
 pub(crate) struct ShadowPacket {
-    pub rays: [Ray; MAX_PACKET_RAYS],
-    pub t_max: [f32; MAX_PACKET_RAYS],
-    pub from: [Leaving; MAX_PACKET_RAYS],
+    rays: [Ray; MAX_PACKET_RAYS],
+    t_max: [f32; MAX_PACKET_RAYS],
+    from: [Leaving; MAX_PACKET_RAYS],
     /// The index, among the surfaces given to [`light_candidates`], of ray `i`'s surface.
-    pub surface: [u8; MAX_PACKET_RAYS],
-    pub gain: [Gain; MAX_PACKET_RAYS],
-    pub len: usize,
+    surface: [u8; MAX_PACKET_RAYS],
+    gain: [Gain; MAX_PACKET_RAYS],
+    len: usize,
 }
 
 impl Default for ShadowPacket {
@@ -112,6 +112,27 @@ impl Default for ShadowPacket {
 }
 
 impl ShadowPacket {
+    /// The number of shadow rays.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether each shadow ray is blocked, traced as one packet query (none for none).
+    #[inline]
+    pub fn occluded(&self, scene: &Scene) -> [bool; MAX_PACKET_RAYS] {
+        let (m, mut blocked) = (self.len, [false; MAX_PACKET_RAYS]);
+        if m > 0 {
+            scene.occluded_packet(
+                &self.rays[..m],
+                &self.t_max[..m],
+                &self.from[..m],
+                &mut blocked[..m],
+            );
+        }
+        blocked
+    }
+
     /// Adds to `sums[j]` what each ray whose `blocked` is false brings to its surface
     /// `j` of `lit` and `bsdfs`.
     pub fn add_unblocked(

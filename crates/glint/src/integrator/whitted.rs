@@ -112,15 +112,9 @@ impl Whitted {
             let Some(draws) = whitted_draws(light, settings.area_lights) else { continue };
             let u = |j: usize| if draws { rngs[lanes[j] as usize].next2() } else { Vec2::ZERO };
             light_candidates(scene, light, &lit, &bsdfs, u, &mut shadows);
-            let m = shadows.len;
-            if m == 0 {
-                continue;
-            }
-            let mut blocked = [false; MAX_PACKET_RAYS];
-            let p = &shadows;
-            scene.occluded_packet(&p.rays[..m], &p.t_max[..m], &p.from[..m], &mut blocked[..m]);
-            counters.rays += m as u64;
-            p.add_unblocked(&blocked[..m], &lit, &bsdfs, &mut sums);
+            let blocked = shadows.occluded(scene);
+            counters.rays += shadows.len() as u64;
+            shadows.add_unblocked(&blocked, &lit, &bsdfs, &mut sums);
         }
         for (j, bsdf) in bsdfs.iter().enumerate() {
             out[lanes[j] as usize] = sums[j] + bsdf.diffuse_albedo() * settings.ambient;
