@@ -613,6 +613,8 @@ mod x86 {
         unsafe fn mask(self) -> u32;
         /// The lanes whose slot is `slot`.
         unsafe fn slot_is(slots: &[u32], slot: u32) -> Self;
+        /// Bit `k` for each of the first `W` values that is 1 (each is 0 or 1).
+        unsafe fn sign_bits(ones: &[u32]) -> u32;
     }
 
     /// The two-operand methods of [`Lanes`], each one intrinsic (`name: intrinsic`).
@@ -631,7 +633,7 @@ mod x86 {
         ($v:ty, $w:literal, $set1:ident, $loadu:ident, $storeu:ident, $add:ident,
          $sub:ident, $mul:ident, $div:ident, $cmp:ident, $and:ident, $or:ident,
          $andnot:ident, $movemask:ident, $loadi:ident, $set1i:ident, $cmpeqi:ident,
-         $casti:ident) => {
+         $casti:ident, $slli:ident) => {
             impl Lanes for $v {
                 const W: usize = $w;
                 #[inline(always)]
@@ -665,6 +667,11 @@ mod x86 {
                         let v = $loadi(slots.as_ptr().cast());
                         $casti($cmpeqi(v, $set1i(slot as i32)))
                     }
+                }
+                #[inline(always)]
+                unsafe fn sign_bits(ones: &[u32]) -> u32 {
+                    debug_assert!(ones.len() >= $w);
+                    unsafe { $movemask($casti($slli::<31>($loadi(ones.as_ptr().cast())))) as u32 }
                 }
             }
         };
@@ -704,7 +711,8 @@ mod x86 {
         _mm_loadu_si128,
         _mm_set1_epi32,
         _mm_cmpeq_epi32,
-        _mm_castsi128_ps
+        _mm_castsi128_ps,
+        _mm_slli_epi32
     );
     lanes!(
         __m256,
@@ -724,7 +732,8 @@ mod x86 {
         _mm256_loadu_si256,
         _mm256_set1_epi32,
         _mm256_cmpeq_epi32,
-        _mm256_castsi256_ps
+        _mm256_castsi256_ps,
+        _mm256_slli_epi32
     );
 
     /// The packet test of lanes `at..at + V::W`, as `super::packet` computes it, with an
@@ -835,6 +844,22 @@ mod x86 {
         (mask, out.0, out.1, out.2)
     }
 
+    /// [`Kernels::bits`] a vector of `V` at a time: each 0 or 1 shifted to the sign bit,
+    /// whose `movemask` is the lanes' bits. Lane by lane where `L` is not a multiple of
+    /// the width.
+    #[inline(always)]
+    unsafe fn movemask_bits<V: Lanes, const L: usize>(ok: &[u32; L]) -> u32 {
+        if !L.is_multiple_of(V::W) {
+            return fold_bits(ok);
+        }
+        let mut m = 0;
+        for at in (0..L).step_by(V::W) {
+            // SAFETY: the caller has `V`'s instruction set.
+            m |= unsafe { V::sign_bits(&ok[at..]) } << at;
+        }
+        m
+    }
+
     impl Kernels for Sse {
         const FMA: bool = false;
 
@@ -868,6 +893,12 @@ mod x86 {
             skip: u32,
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
             unsafe { packet_in::<__m128>(pk, o, shear, t_max, skip) }
+        }
+
+        #[inline(always)]
+        unsafe fn bits<const L: usize>(ok: &[u32; L]) -> u32 {
+            // SAFETY: SSE4.1 is enabled wherever `Sse` is instantiated.
+            unsafe { movemask_bits::<__m128, L>(ok) }
         }
     }
 
@@ -936,6 +967,12 @@ mod x86 {
         ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]) {
             unsafe { packet_in::<__m256>(pk, o, shear, t_max, skip) }
         }
+
+        #[inline(always)]
+        unsafe fn bits<const L: usize>(ok: &[u32; L]) -> u32 {
+            // SAFETY: AVX2 is enabled wherever `Avx` is instantiated.
+            unsafe { movemask_bits::<__m256, L>(ok) }
+        }
     }
 }
 
@@ -964,6 +1001,20 @@ trait Kernels {
         t_max: f32,
         skip: u32,
     ) -> (u32, [f32; PACKET], [f32; PACKET], [f32; PACKET]);
+    /// Bit `k` set where `ok[k]` is 1 (each is 0 or 1): a comparison's lanes as a mask.
+    /// The packets' lane loops end in one; folded lane by lane, the compiler shifted each
+    /// lane to its bit and OR-reduced the vector, or tested lanes one by one (callgrind,
+    /// Sponza's camera packets: the pops' `below` was 38 instructions).
+    #[inline(always)]
+    unsafe fn bits<const L: usize>(ok: &[u32; L]) -> u32 {
+        fold_bits(ok)
+    }
+}
+
+/// [`Kernels::bits`] lane by lane.
+#[inline(always)]
+fn fold_bits<const L: usize>(ok: &[u32; L]) -> u32 {
+    ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k)
 }
 
 /// The lane loops, for the build's baseline.
@@ -1721,7 +1772,7 @@ impl PacketRays {
     ///
     /// `near[i]` is set to a lower bound of the rays' entry distances into child `i`.
     #[inline(always)]
-    fn may_enter<const N: usize, const FUSED: bool>(
+    fn may_enter<K: Kernels, const N: usize, const FUSED: bool>(
         &self,
         node: &WideNode<N>,
         bound: f32,
@@ -1759,7 +1810,8 @@ impl PacketRays {
             near[i] = tn;
             *ok = u32::from(tn <= tf * ROUND_UP && tn < bound);
         }
-        ok.iter().enumerate().fold(0, |m, (i, &b)| m | b << i)
+        // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+        unsafe { K::bits(&ok) }
     }
 
     /// [`PacketRays::enter`] in the code of kernel `K`, or, for a fused packet where `K`
@@ -1777,7 +1829,8 @@ impl PacketRays {
             // SAFETY: a packet is fused only where the CPU has FMA (`slab::fused`).
             return unsafe { x86::fused_enter_fma(self, node, i, t) };
         }
-        self.enter::<N, FUSED>(node, i, t)
+        // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+        unsafe { K::bits(&self.enter_lanes::<N, FUSED>(node, i, t)) }
     }
 
     /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
@@ -1793,6 +1846,17 @@ impl PacketRays {
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
     ) -> u32 {
+        fold_bits(&self.enter_lanes::<N, FUSED>(node, i, t))
+    }
+
+    /// [`PacketRays::enter`] before its lanes become bits: 1 for each ray that enters.
+    #[inline(always)]
+    fn enter_lanes<const N: usize, const FUSED: bool>(
+        &self,
+        node: &WideNode<N>,
+        i: usize,
+        t: &[f32; MAX_PACKET_RAYS],
+    ) -> [u32; MAX_PACKET_RAYS] {
         let plane = |axis: usize, far: bool| {
             if self.neg[axis] != far { node.hi[axis][i] } else { node.lo[axis][i] }
         };
@@ -1809,7 +1873,7 @@ impl PacketRays {
                 let tf = min(min(s(f0, 0, cf), s(f1, 1, cf)), s(f2, 2, cf));
                 ok[k] = u32::from(tn <= tf && tn < t[k]);
             }
-            return ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k);
+            return ok;
         }
         for k in 0..MAX_PACKET_RAYS {
             let s = |p: f32, a: usize| (p - self.o[a][k]) * self.inv[a][k];
@@ -1818,7 +1882,7 @@ impl PacketRays {
             let tf = min(min(s(f0, 0), s(f1, 1)), min(s(f2, 2), f32::INFINITY)) * ROUND_UP;
             ok[k] = u32::from(tn <= tf && tn < t[k]);
         }
-        ok.iter().enumerate().fold(0, |m, (k, &b)| m | b << k)
+        ok
     }
 }
 
@@ -1862,8 +1926,13 @@ fn culls(t: &[f32; MAX_PACKET_RAYS]) -> [f32; MAX_PACKET_RAYS] {
 
 /// Bit `k` set where `d < t[k]`.
 #[inline(always)]
-fn below(d: f32, t: &[f32; MAX_PACKET_RAYS]) -> u32 {
-    t.iter().enumerate().fold(0, |m, (k, &t)| m | u32::from(d < t) << k)
+fn below<K: Kernels>(d: f32, t: &[f32; MAX_PACKET_RAYS]) -> u32 {
+    let mut ok = [0u32; MAX_PACKET_RAYS];
+    for (ok, &t) in ok.iter_mut().zip(t) {
+        *ok = u32::from(d < t);
+    }
+    // SAFETY: `K`'s instruction set is enabled where this is instantiated.
+    unsafe { K::bits(&ok) }
 }
 
 /// The rays of `mask`, one index at a time (or the children of a child mask).
@@ -1928,7 +1997,7 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
             let base = sp;
-            for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
+            for i in rays_of(rays.may_enter::<K, N, FUSED>(node, greatest(&cull), &mut lower)) {
                 let m = rays.enter_in::<K, N, FUSED>(node, i, &cull) & mask;
                 if m == 0 {
                     continue;
@@ -1978,7 +2047,7 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
             sp -= 1;
             // SAFETY: every slot below sp has been written.
             let (c, m, d) = unsafe { stack[slot(sp)].assume_init() };
-            let live = below(d, &cull) & m;
+            let live = below::<K>(d, &cull) & m;
             if live != 0 {
                 (code, mask) = (c, live);
                 break;
@@ -2031,7 +2100,7 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
     loop {
         if code & LEAF == 0 {
             let node = &bvh.nodes[code as usize];
-            for i in rays_of(rays.may_enter::<N, FUSED>(node, greatest(&cull), &mut lower)) {
+            for i in rays_of(rays.may_enter::<K, N, FUSED>(node, greatest(&cull), &mut lower)) {
                 let m = rays.enter_in::<K, N, FUSED>(node, i, &cull) & mask;
                 if m != 0 {
                     stack[slot(sp)] = MaybeUninit::new((node.child[i], m));
@@ -2184,6 +2253,43 @@ pub(super) mod tests {
             .collect()
     }
 
+    /// Each kernel's lane masks, against bits set one at a time by hand: for 16 lanes
+    /// (two AVX, four SSE vectors), 8 (a node's children), 4, and 6 (no whole vector,
+    /// lane by lane), over random patterns and the extremes.
+    #[test]
+    fn kernels_turn_lanes_into_their_bits() {
+        fn check<const L: usize>(rng: &mut Rng) {
+            let mut patterns = vec![[0u32; L], [1u32; L]];
+            patterns.extend((0..200).map(|_| std::array::from_fn(|_| u32::from(rng.next() < 0.5))));
+            for ok in &patterns {
+                let mut want = 0u32;
+                for (k, &b) in ok.iter().enumerate() {
+                    if b == 1 {
+                        want += 1 << k;
+                    }
+                }
+                // SAFETY: the baseline's kernels run everywhere.
+                assert_eq!(unsafe { Portable::bits(ok) }, want, "portable {ok:?}");
+                #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+                {
+                    if Isa::Sse41.supported() {
+                        // SAFETY: the CPU has SSE4.1.
+                        assert_eq!(unsafe { x86::Sse::bits(ok) }, want, "sse4.1 {ok:?}");
+                    }
+                    if Isa::Avx2.supported() {
+                        // SAFETY: the CPU has AVX2.
+                        assert_eq!(unsafe { x86::Avx::bits(ok) }, want, "avx2 {ok:?}");
+                    }
+                }
+            }
+        }
+        let mut rng = Rng(0x5eed_b175);
+        check::<16>(&mut rng);
+        check::<8>(&mut rng);
+        check::<4>(&mut rng);
+        check::<6>(&mut rng);
+    }
+
     /// The hit as bits, so that the comparison is exact.
     fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
         h.map(|h| (h.t.to_bits(), h.a.to_bits(), h.b.to_bits(), h.part))
@@ -2276,8 +2382,10 @@ pub(super) mod tests {
             let packet_bound = bound;
             let mut lower = [0.0; 8];
             let may = match packet.fused {
-                true => packet.may_enter::<8, true>(&node, greatest(&bound), &mut lower),
-                false => packet.may_enter::<8, false>(&node, greatest(&bound), &mut lower),
+                true => packet.may_enter::<Portable, 8, true>(&node, greatest(&bound), &mut lower),
+                false => {
+                    packet.may_enter::<Portable, 8, false>(&node, greatest(&bound), &mut lower)
+                }
             };
             // The textbook interval product, the least and greatest of all four corners
             // on each axis: `may_enter` picks its corners by the rays' signs, and must
