@@ -1,6 +1,6 @@
 //! A small hand-written FFI to Embree 3 (Debian's `libembree-dev`, 3.13): a device, a scene
-//! of one triangle mesh over shared vertex and index buffers, and the single-ray and
-//! 8-wide queries. Only what the comparison needs; the declarations follow
+//! of one triangle mesh over shared vertex and index buffers, and the single-ray, 8-wide
+//! and 16-wide queries. Only what the comparison needs; the declarations follow
 //! `/usr/include/embree3/rtcore_*.h` (with `RTC_MAX_INSTANCE_LEVEL_COUNT 1` and
 //! `RTC_MIN_WIDTH 0`, as Debian builds it).
 
@@ -86,44 +86,63 @@ pub struct RayHit {
     pub hit: Hit,
 }
 
-/// `struct RTCRay8`.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-pub struct Ray8 {
-    pub org_x: [f32; 8],
-    pub org_y: [f32; 8],
-    pub org_z: [f32; 8],
-    pub tnear: [f32; 8],
-    pub dir_x: [f32; 8],
-    pub dir_y: [f32; 8],
-    pub dir_z: [f32; 8],
-    pub time: [f32; 8],
-    pub tfar: [f32; 8],
-    pub mask: [u32; 8],
-    pub id: [u32; 8],
-    pub flags: [u32; 8],
+/// `struct RTCRay8` (`N` = 8) and `struct RTCRay16` (`N` = 16): `N` rays as structure of
+/// arrays. Aligned to 64 bytes, as `RTCRay16` is; `RTCRay8` asks for 32, and every field
+/// offset is the same either way (each array is a multiple of 32 bytes).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct RayN<const N: usize> {
+    pub org_x: [f32; N],
+    pub org_y: [f32; N],
+    pub org_z: [f32; N],
+    pub tnear: [f32; N],
+    pub dir_x: [f32; N],
+    pub dir_y: [f32; N],
+    pub dir_z: [f32; N],
+    pub time: [f32; N],
+    pub tfar: [f32; N],
+    pub mask: [u32; N],
+    pub id: [u32; N],
+    pub flags: [u32; N],
 }
 
-/// `struct RTCHit8`.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-pub struct Hit8 {
-    pub ng_x: [f32; 8],
-    pub ng_y: [f32; 8],
-    pub ng_z: [f32; 8],
-    pub u: [f32; 8],
-    pub v: [f32; 8],
-    pub prim_id: [u32; 8],
-    pub geom_id: [u32; 8],
-    pub inst_id: [[u32; 8]; 1],
+impl<const N: usize> RayN<N> {
+    const ZERO: RayN<N> = RayN {
+        org_x: [0.0; N],
+        org_y: [0.0; N],
+        org_z: [0.0; N],
+        tnear: [0.0; N],
+        dir_x: [0.0; N],
+        dir_y: [0.0; N],
+        dir_z: [0.0; N],
+        time: [0.0; N],
+        tfar: [0.0; N],
+        mask: [0; N],
+        id: [0; N],
+        flags: [0; N],
+    };
 }
 
-/// `struct RTCRayHit8`.
-#[derive(Clone, Copy, Debug, Default)]
+/// `struct RTCHit8` / `struct RTCHit16`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct HitN<const N: usize> {
+    pub ng_x: [f32; N],
+    pub ng_y: [f32; N],
+    pub ng_z: [f32; N],
+    pub u: [f32; N],
+    pub v: [f32; N],
+    pub prim_id: [u32; N],
+    pub geom_id: [u32; N],
+    pub inst_id: [[u32; N]; 1],
+}
+
+/// `struct RTCRayHit8` / `struct RTCRayHit16`.
+#[derive(Clone, Copy, Debug)]
 #[repr(C)]
-pub struct RayHit8 {
-    pub ray: Ray8,
-    pub hit: Hit8,
+pub struct RayHitN<const N: usize> {
+    pub ray: RayN<N>,
+    pub hit: HitN<N>,
 }
 
 const _: () = {
@@ -131,8 +150,12 @@ const _: () = {
     assert!(std::mem::size_of::<Ray>() == 48);
     assert!(std::mem::size_of::<Hit>() == 32);
     assert!(std::mem::size_of::<RayHit>() == 80);
-    assert!(std::mem::size_of::<Ray8>() == 384);
-    assert!(std::mem::size_of::<Hit8>() == 256);
+    assert!(std::mem::size_of::<RayN<8>>() == 384);
+    assert!(std::mem::size_of::<HitN<8>>() == 256);
+    assert!(std::mem::size_of::<RayHitN<8>>() == 640);
+    assert!(std::mem::size_of::<RayN<16>>() == 768);
+    assert!(std::mem::size_of::<HitN<16>>() == 512);
+    assert!(std::mem::size_of::<RayHitN<16>>() == 1280);
 };
 
 #[link(name = "embree3")]
@@ -161,13 +184,13 @@ unsafe extern "C" {
     fn rtcAttachGeometry(scene: RtcScene, geometry: RtcGeometry) -> c_uint;
     fn rtcIntersect1(scene: RtcScene, context: *mut Context, rayhit: *mut RayHit);
     fn rtcOccluded1(scene: RtcScene, context: *mut Context, ray: *mut Ray);
-    fn rtcIntersect8(
-        valid: *const c_int,
-        scene: RtcScene,
-        context: *mut Context,
-        rayhit: *mut RayHit8,
-    );
-    fn rtcOccluded8(valid: *const c_int, scene: RtcScene, context: *mut Context, ray: *mut Ray8);
+    fn rtcGetDeviceProperty(device: RtcDevice, property: c_uint) -> isize;
+    // The packet queries take `RayHitN<8>` / `RayN<8>` and `RayHitN<16>` / `RayN<16>`;
+    // declared untyped so that one generic function calls either.
+    fn rtcIntersect8(valid: *const c_int, scene: RtcScene, context: *mut Context, rh: *mut c_void);
+    fn rtcOccluded8(valid: *const c_int, scene: RtcScene, context: *mut Context, ray: *mut c_void);
+    fn rtcIntersect16(valid: *const c_int, scene: RtcScene, context: *mut Context, rh: *mut c_void);
+    fn rtcOccluded16(valid: *const c_int, scene: RtcScene, context: *mut Context, ray: *mut c_void);
 }
 
 /// An Embree device: its thread pool and its error state.
@@ -189,6 +212,15 @@ impl Device {
         // SAFETY: a valid NUL-terminated string; a null device means failure.
         let d = unsafe { rtcNewDevice(c.as_ptr()) };
         NonNull::new(d).map(Device).ok_or_else(|| "rtcNewDevice failed".to_string())
+    }
+
+    /// Whether this Embree library traces packets of `n` rays (8 or 16) natively on this
+    /// CPU; where it does not, it splits them into narrower packets or single rays.
+    pub fn native_packets(&self, n: usize) -> bool {
+        // `RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED`, `..._RAY16_SUPPORTED`.
+        let property = if n == 16 { 34 } else { 33 };
+        // SAFETY: a live device; the property is one the header lists.
+        unsafe { rtcGetDeviceProperty(self.0.as_ptr(), property) != 0 }
     }
 
     fn check(&self, what: &str) -> Result<(), String> {
@@ -299,30 +331,59 @@ impl Scene {
         ray.tfar == f32::NEG_INFINITY
     }
 
-    /// Closest hits of a packet of up to 8 coherent rays (`valid[i]` false: lane unused).
-    /// Fills `hits` with `(t, triangle)` per lane.
+    /// Closest hits of a packet of up to `N` (8 or 16) coherent rays, through
+    /// `rtcIntersect8` or `rtcIntersect16`: `(t, triangle)` per lane in use.
     #[inline]
-    pub fn intersect8(&self, rays: &Packet8, hits: &mut [Option<(f32, u32)>; 8]) {
-        let mut rh = RayHit8 { ray: rays.ray, hit: Hit8::default() };
-        rh.hit.geom_id = [INVALID_ID; 8];
+    pub fn intersect_packet<const N: usize>(
+        &self,
+        rays: &Packet<N>,
+        hits: &mut [Option<(f32, u32)>; N],
+    ) {
+        let () = Packet::<N>::WIDTH_OK;
+        let hit = HitN {
+            ng_x: [0.0; N],
+            ng_y: [0.0; N],
+            ng_z: [0.0; N],
+            u: [0.0; N],
+            v: [0.0; N],
+            prim_id: [0; N],
+            geom_id: [INVALID_ID; N],
+            inst_id: [[INVALID_ID; N]],
+        };
+        let mut rh = RayHitN { ray: rays.ray, hit };
         let valid = rays.valid_mask();
         let mut ctx = Context::new(true);
-        // SAFETY: 32-byte aligned packet and valid mask, as Embree requires.
-        unsafe { rtcIntersect8(valid.0.as_ptr(), self.scene.as_ptr(), &mut ctx, &mut rh) };
+        let (v, sc, rh_ptr) = (valid.0.as_ptr(), self.scene.as_ptr(), (&raw mut rh).cast());
+        // SAFETY: a committed scene; the packet and the valid mask are 64-byte aligned
+        // (Embree loads them with aligned vector loads), of the width of the call.
+        unsafe {
+            match N {
+                16 => rtcIntersect16(v, sc, &mut ctx, rh_ptr),
+                _ => rtcIntersect8(v, sc, &mut ctx, rh_ptr),
+            }
+        }
         for (k, h) in hits.iter_mut().enumerate() {
             *h = (rays.valid[k] && rh.hit.geom_id[k] != INVALID_ID)
                 .then_some((rh.ray.tfar[k], rh.hit.prim_id[k]));
         }
     }
 
-    /// Occlusion of a packet of up to 8 coherent rays.
+    /// Occlusion of a packet of up to `N` (8 or 16) coherent rays, through `rtcOccluded8`
+    /// or `rtcOccluded16`.
     #[inline]
-    pub fn occluded8(&self, rays: &Packet8) -> [bool; 8] {
+    pub fn occluded_packet<const N: usize>(&self, rays: &Packet<N>) -> [bool; N] {
+        let () = Packet::<N>::WIDTH_OK;
         let mut ray = rays.ray;
         let valid = rays.valid_mask();
         let mut ctx = Context::new(true);
-        // SAFETY: as above.
-        unsafe { rtcOccluded8(valid.0.as_ptr(), self.scene.as_ptr(), &mut ctx, &mut ray) };
+        let (v, sc, ray_ptr) = (valid.0.as_ptr(), self.scene.as_ptr(), (&raw mut ray).cast());
+        // SAFETY: as in `intersect_packet`.
+        unsafe {
+            match N {
+                16 => rtcOccluded16(v, sc, &mut ctx, ray_ptr),
+                _ => rtcOccluded8(v, sc, &mut ctx, ray_ptr),
+            }
+        }
         std::array::from_fn(|k| rays.valid[k] && ray.tfar[k] == f32::NEG_INFINITY)
     }
 }
@@ -334,15 +395,24 @@ impl Drop for Scene {
     }
 }
 
-/// Up to 8 rays in Embree's SoA layout, with the lanes in use.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-pub struct Packet8 {
-    ray: Ray8,
-    valid: [bool; 8],
+/// Up to `N` rays (8 or 16) in Embree's SoA layout, with the lanes in use.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Packet<const N: usize> {
+    ray: RayN<N>,
+    valid: [bool; N],
 }
 
-impl Packet8 {
+impl<const N: usize> Default for Packet<N> {
+    fn default() -> Packet<N> {
+        Packet { ray: RayN::ZERO, valid: [false; N] }
+    }
+}
+
+impl<const N: usize> Packet<N> {
+    /// Embree's packet queries come in widths 4, 8 and 16; the comparison uses 8 and 16.
+    const WIDTH_OK: () = assert!(N == 8 || N == 16, "Embree packets of 8 or 16 rays");
+
     /// Sets lane `k` to the ray `o + t d`, `0 < t < t_max`.
     #[inline]
     pub fn set(&mut self, k: usize, o: [f32; 3], d: [f32; 3], t_max: f32) {
@@ -354,15 +424,14 @@ impl Packet8 {
     }
 
     pub fn clear(&mut self) {
-        self.valid = [false; 8];
+        self.valid = [false; N];
     }
 
-    /// The lanes in use as Embree reads them: -1 or 0, 32-byte aligned (its packet
-    /// queries load the mask with aligned AVX loads).
-    fn valid_mask(&self) -> Valid8 {
-        Valid8(self.valid.map(|v| if v { -1 } else { 0 }))
+    /// The lanes in use as Embree reads them: -1 or 0, aligned for its vector loads.
+    fn valid_mask(&self) -> Valid<N> {
+        Valid(self.valid.map(|v| if v { -1 } else { 0 }))
     }
 }
 
-#[repr(C, align(32))]
-struct Valid8([c_int; 8]);
+#[repr(C, align(64))]
+struct Valid<const N: usize>([c_int; N]);

@@ -40,7 +40,8 @@ pub const USAGE: &str = "usage: glint-vs-embree MESH.obj [--camera px,py,pz,tx,t
 const ABOUT: &str = "glint-vs-embree: the rays of `glint bench` (docs/bench-rays.md) cast by \
 glint and by Embree 3 in turns on the same threads; per ray kind the median Mrays/s of \
 each, the ratio glint / Embree, single rays and packets (glint's 16 against Embree's \
-rtcIntersect8/rtcOccluded8), both builds' times, and a check that both found the same \
+rtcIntersect8/rtcOccluded8 over rows of 8 pixels and rtcIntersect16/rtcOccluded16 over 4x4 \
+blocks, glint's own), both builds' times, and a check that both found the same \
 checksums (it stops with status 1 where they differ).";
 
 /// Each argument of [`USAGE`] with what it does and its default, the last part of [`help`].

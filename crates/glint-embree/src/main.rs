@@ -1,13 +1,16 @@
 //! `glint-vs-embree MESH.obj [--camera ...] [--threads N]`: the rays of `glint bench`
-//! (docs/bench-rays.md) cast by glint and by Embree 3 alternately on the same thread pool,
+//! (docs/bench-rays.md) cast by glint and by Embree 3 alternately on the same thread pool
+//! (single rays, and packets: glint's 16 rays against Embree's 8 and 16),
 //! medians over the runs, the ratio glint / Embree per ray kind, both builds' times, and
 //! the check that both find the same checksums.
 
 use glint::accel::BuildQuality;
-use glint::bench::{BenchOptions, BenchSetup, Checksums, Kind, PrimaryHit, TILE, vertex_bounds};
+use glint::bench::{
+    BenchOptions, BenchSetup, Checksums, Kind, PACKET_SIDE, PrimaryHit, TILE, vertex_bounds,
+};
 use glint::geometry::{Mesh, NO_PART};
 use glint::math::{Ray, Vec3};
-use glint_embree::embree::{Device, Packet8, Quality, Scene};
+use glint_embree::embree::{Device, Packet, Quality, Scene};
 use glint_embree::{Options, checksums_agree, median, tiles};
 use std::time::Instant;
 
@@ -129,9 +132,11 @@ fn primary_hits(t: &impl Tracer, s: &Setup, pool: &rayon::ThreadPool) -> Vec<Opt
     })
 }
 
-/// Embree's 8-wide packets: rows of 8 pixels of a tile (coherent primary rays) and their
-/// shadow rays.
-fn cast8(
+/// Embree's packets of `N` rays: rows of 8 pixels of a tile for `N` = 8, as the earlier
+/// sittings measured them, and 4x4 blocks for `N` = 16, the blocks of glint's packets
+/// (`glint::bench::PACKET_SIDE`); coherent primary rays and their shadow rays. A pixel
+/// whose primary ray missed leaves its shadow lane unused.
+fn cast_embree<const N: usize>(
     scene: &Scene,
     s: &Setup,
     kind: Kind,
@@ -139,13 +144,17 @@ fn cast8(
     (x0, y0, x1, y1): (u32, u32, u32, u32),
 ) -> (u64, u64) {
     let setup = &s.setup;
+    let w = if N == 16 { PACKET_SIDE } else { N as u32 };
+    let h = N as u32 / w;
     let (mut count, mut ids) = (0u64, 0u64);
-    let mut packet = Packet8::default();
-    let mut out = [None; 8];
-    for y in y0..y1 {
-        for xs in (x0..x1).step_by(8) {
+    let mut packet = Packet::<N>::default();
+    let mut out = [None; N];
+    for by in (y0..y1).step_by(h as usize) {
+        for bx in (x0..x1).step_by(w as usize) {
             packet.clear();
-            for (k, x) in (xs..(xs + 8).min(x1)).enumerate() {
+            let block =
+                (by..(by + h).min(y1)).flat_map(|y| (bx..(bx + w).min(x1)).map(move |x| (x, y)));
+            for (k, (x, y)) in block.enumerate() {
                 match kind {
                     Kind::Primary => {
                         let r = setup.primary(x, y);
@@ -160,13 +169,13 @@ fn cast8(
                 }
             }
             if kind == Kind::Primary {
-                scene.intersect8(&packet, &mut out);
+                scene.intersect_packet(&packet, &mut out);
                 for (_, id) in out.iter().flatten() {
                     count += 1;
                     ids += u64::from(*id);
                 }
             } else {
-                count += scene.occluded8(&packet).iter().filter(|&&o| o).count() as u64;
+                count += scene.occluded_packet(&packet).iter().filter(|&&o| o).count() as u64;
             }
         }
     }
@@ -239,11 +248,15 @@ fn run(o: &Options) -> Result<(), String> {
     let e_hits = primary_hits(&scene, &s, &pool);
     let g_sums = checks(&|k, h, r| cast(&mesh, &s, k, h, 0, r), &g_hits);
     let e_sums = checks(&|k, h, r| cast(&scene, &s, k, h, 0, r), &e_hits);
-    let e8 = |k, r| cast8(&scene, &s, k, &e_hits, r);
-    let e8_sums = (
-        tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| e8(Kind::Primary, r)),
-        tiles(&pool, (s.setup.width, s.setup.height), TILE, |r| e8(Kind::Shadow, r)),
-    );
+    let whole = |f: &(dyn Fn(Rect) -> (u64, u64) + Sync)| {
+        tiles(&pool, (s.setup.width, s.setup.height), TILE, f)
+    };
+    // Embree's packets' checksums, 8-wide then 16-wide: primary (hits, id sum), occluded.
+    let packet_sums = |cast: &(dyn Fn(Kind, Rect) -> (u64, u64) + Sync)| {
+        (whole(&|r| cast(Kind::Primary, r)), whole(&|r| cast(Kind::Shadow, r)).0)
+    };
+    let e8_sums = packet_sums(&|k, r| cast_embree::<8>(&scene, &s, k, &e_hits, r));
+    let e16_sums = packet_sums(&|k, r| cast_embree::<16>(&scene, &s, k, &e_hits, r));
 
     // Frames, alternating: per run and kind, `frames` glint frames then `frames` Embree
     // frames (single rays, then 8-wide packets); Mrays/s of the median frame of each run.
@@ -264,25 +277,27 @@ fn run(o: &Options) -> Result<(), String> {
             .collect();
         n / median(times) / 1e6
     };
-    // Per kind: glint single rays, Embree single rays, Embree 8-wide, glint packets.
-    let mut table = vec![vec![vec![]; 4]; 3];
+    // Per kind: glint single rays, Embree single rays, Embree 8-wide, glint packets,
+    // Embree 16-wide.
+    let mut table = vec![vec![vec![]; 5]; 3];
     for run in 0..runs {
         for (k, kind) in KINDS.into_iter().enumerate() {
             let g = frames(&|f, r| cast(&mesh, &s, kind, &g_hits, f, r), rays(kind, &g_hits));
             let e = frames(&|f, r| cast(&scene, &s, kind, &e_hits, f, r), rays(kind, &e_hits));
-            let (g16, e8) = if kind == Kind::Diffuse {
-                (0.0, 0.0)
+            let (g16, e8, e16) = if kind == Kind::Diffuse {
+                (0.0, 0.0, 0.0)
             } else {
                 let g16 = |f, r| glint::bench::cast_packets(kind, &mesh, &s.setup, &g_hits, f, r);
+                let e_rays = rays(kind, &e_hits);
                 (
                     frames(&g16, rays(kind, &g_hits)),
-                    frames(&|_, r| cast8(&scene, &s, kind, &e_hits, r), rays(kind, &e_hits)),
+                    frames(&|_, r| cast_embree::<8>(&scene, &s, kind, &e_hits, r), e_rays),
+                    frames(&|_, r| cast_embree::<16>(&scene, &s, kind, &e_hits, r), e_rays),
                 )
             };
-            table[k][0].push(g);
-            table[k][1].push(e);
-            table[k][2].push(e8);
-            table[k][3].push(g16);
+            for (column, v) in table[k].iter_mut().zip([g, e, e8, g16, e16]) {
+                column.push(v);
+            }
         }
         eprint!("\rrun {}/{runs}", run + 1);
     }
@@ -312,16 +327,23 @@ fn run(o: &Options) -> Result<(), String> {
         mesh.bvh().memory() as f64 / (1 << 20) as f64,
         quality(o.embree_quality)
     );
+    let native = |n| if device.native_packets(n) { "native" } else { "emulated" };
+    println!("Embree's packets on this CPU: 8-wide {}, 16-wide {}", native(8), native(16));
     println!(
-        "Mrays/s    glint   Embree  glint/Embree   Embree 8-wide  glint/Embree8   glint 16-ray packets  packets/Embree8"
+        "Mrays/s    glint   Embree  glint/Embree   Embree 8-wide  glint/Embree8   glint 16-ray packets  packets/Embree8   Embree 16-wide  packets/Embree16"
     );
     for (k, kind) in KINDS.into_iter().enumerate() {
         let m = |i: usize| median(table[k][i].clone());
-        let (g, e, e8, g16) = (m(0), m(1), m(2), m(3));
+        let (g, e, e8, g16, e16) = (m(0), m(1), m(2), m(3), m(4));
         let packets = if kind == Kind::Diffuse {
-            format!("{:>14} {:>14} {:>22} {:>16}", "-", "-", "-", "-")
+            format!("{:>14} {:>14} {:>22} {:>16} {:>16} {:>17}", "-", "-", "-", "-", "-", "-")
         } else {
-            format!("{e8:14.2} {:14.2} {g16:22.2} {:16.2}", g / e8, g16 / e8)
+            format!(
+                "{e8:14.2} {:14.2} {g16:22.2} {:16.2} {e16:16.2} {:17.2}",
+                g / e8,
+                g16 / e8,
+                g16 / e16
+            )
         };
         println!(
             "{:<9} {g:7.2} {e:8.2} {:13.2}{packets}",
@@ -331,18 +353,15 @@ fn run(o: &Options) -> Result<(), String> {
     }
     println!("checksums glint  {g_sums:?}");
     println!("checksums Embree {e_sums:?}");
-    println!(
-        "Embree 8-wide: primary hits {} id sum {}, occluded {}",
-        e8_sums.0.0, e8_sums.0.1, e8_sums.1.0
-    );
     checksums_agree(&g_sums, &e_sums)?;
-    let e8 = Checksums {
-        primary_hits: e8_sums.0.0,
-        primary_id_sum: e8_sums.0.1,
-        occluded: e8_sums.1.0,
-        ..e_sums
-    };
-    checksums_agree(&e_sums, &e8).map_err(|e| format!("Embree's packets: {e}"))?;
+    for (width, ((primary_hits, primary_id_sum), occluded)) in [(8, e8_sums), (16, e16_sums)] {
+        println!(
+            "Embree {width}-wide: primary hits {primary_hits} id sum {primary_id_sum}, occluded {occluded}"
+        );
+        let packets = Checksums { primary_hits, primary_id_sum, occluded, ..e_sums };
+        checksums_agree(&e_sums, &packets)
+            .map_err(|e| format!("Embree's {width}-wide packets: {e}"))?;
+    }
     println!("checksums agree (primary hits exactly, the rest to 0.1%)");
     Ok(())
 }
