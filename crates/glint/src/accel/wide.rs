@@ -509,7 +509,7 @@ mod x86 {
         i: usize,
         t: &[f32; MAX_PACKET_RAYS],
     ) -> u32 {
-        rays.enter::<N, true>(node, i, t)
+        fold_bits(&rays.enter::<N, true>(node, i, t))
     }
 
     /// SSE4.1 kernels: 4 lanes at a time (an 8-wide node in two halves).
@@ -1830,28 +1830,18 @@ impl PacketRays {
             return unsafe { x86::fused_enter_fma(self, node, i, t) };
         }
         // SAFETY: `K`'s instruction set is enabled where this is instantiated.
-        unsafe { K::bits(&self.enter_lanes::<N, FUSED>(node, i, t)) }
+        unsafe { K::bits(&self.enter::<N, FUSED>(node, i, t)) }
     }
 
-    /// The rays that enter child `i` of `node` before their bound `t[k]` (bit `k` for ray
-    /// `k`): for each ray exactly the test of [`boxes`], or of [`fused_boxes`] where the
-    /// packet is fused (so a packet culls nothing the ray alone would visit), 16 rays at
-    /// once. Left to the compiler's vectoriser: written
-    /// with intrinsics (two AVX halves, `movemask`), it ran 3% slower on an AVX-512 CPU,
-    /// where the compiler uses one 16-lane vector, and 1.5% fewer instructions on AVX2.
+    /// The rays that enter child `i` of `node` before their bound `t[k]` (lane `k` 1 for
+    /// ray `k`, else 0; [`Kernels::bits`] makes the lanes a mask in the kernel's own
+    /// instruction set): for each ray exactly the test of [`boxes`], or of [`fused_boxes`]
+    /// where the packet is fused (so a packet culls nothing the ray alone would visit), 16
+    /// rays at once. Left to the compiler's vectoriser: written with intrinsics (two AVX
+    /// halves, `movemask`), it ran 3% slower on an AVX-512 CPU, where the compiler uses
+    /// one 16-lane vector, and 1.5% fewer instructions on AVX2.
     #[inline(always)]
     fn enter<const N: usize, const FUSED: bool>(
-        &self,
-        node: &WideNode<N>,
-        i: usize,
-        t: &[f32; MAX_PACKET_RAYS],
-    ) -> u32 {
-        fold_bits(&self.enter_lanes::<N, FUSED>(node, i, t))
-    }
-
-    /// [`PacketRays::enter`] before its lanes become bits: 1 for each ray that enters.
-    #[inline(always)]
-    fn enter_lanes<const N: usize, const FUSED: bool>(
         &self,
         node: &WideNode<N>,
         i: usize,
@@ -2434,8 +2424,8 @@ pub(super) mod tests {
                 };
                 for i in 0..8 {
                     let own = match packet.fused {
-                        true => packet.enter::<8, true>(&node, i, &packet_bound),
-                        false => packet.enter::<8, false>(&node, i, &packet_bound),
+                        true => fold_bits(&packet.enter::<8, true>(&node, i, &packet_bound)),
+                        false => fold_bits(&packet.enter::<8, false>(&node, i, &packet_bound)),
                     } >> k
                         & 1;
                     assert_eq!(own, m >> i & 1, "round {round}: ray {k}, child {i}");
