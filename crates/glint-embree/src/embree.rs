@@ -107,20 +107,12 @@ pub struct RayN<const N: usize> {
 }
 
 impl<const N: usize> RayN<N> {
-    const ZERO: RayN<N> = RayN {
-        org_x: [0.0; N],
-        org_y: [0.0; N],
-        org_z: [0.0; N],
-        tnear: [0.0; N],
-        dir_x: [0.0; N],
-        dir_y: [0.0; N],
-        dir_z: [0.0; N],
-        time: [0.0; N],
-        tfar: [0.0; N],
-        mask: [0; N],
-        id: [0; N],
-        flags: [0; N],
-    };
+    /// Every lane zero, as the C API's users `memset` it.
+    fn zeroed() -> RayN<N> {
+        // SAFETY: every field is an array of `f32` or `u32`, for which all-zero bits are a
+        // value (0.0 and 0).
+        unsafe { std::mem::zeroed() }
+    }
 }
 
 /// `struct RTCHit8` / `struct RTCHit16`.
@@ -135,6 +127,16 @@ pub struct HitN<const N: usize> {
     pub prim_id: [u32; N],
     pub geom_id: [u32; N],
     pub inst_id: [[u32; N]; 1],
+}
+
+impl<const N: usize> HitN<N> {
+    /// No hit in any lane, as a query must start (`geomID` and `instID` invalid).
+    fn missed() -> HitN<N> {
+        // SAFETY: as for `RayN::zeroed`: arrays of `f32` and `u32` only.
+        let mut hit: HitN<N> = unsafe { std::mem::zeroed() };
+        (hit.geom_id, hit.inst_id) = ([INVALID_ID; N], [[INVALID_ID; N]]);
+        hit
+    }
 }
 
 /// `struct RTCRayHit8` / `struct RTCRayHit16`.
@@ -340,17 +342,7 @@ impl Scene {
         hits: &mut [Option<(f32, u32)>; N],
     ) {
         let () = Packet::<N>::WIDTH_OK;
-        let hit = HitN {
-            ng_x: [0.0; N],
-            ng_y: [0.0; N],
-            ng_z: [0.0; N],
-            u: [0.0; N],
-            v: [0.0; N],
-            prim_id: [0; N],
-            geom_id: [INVALID_ID; N],
-            inst_id: [[INVALID_ID; N]],
-        };
-        let mut rh = RayHitN { ray: rays.ray, hit };
+        let mut rh = RayHitN { ray: rays.ray, hit: HitN::missed() };
         let valid = rays.valid_mask();
         let mut ctx = Context::new(true);
         let (v, sc, rh_ptr) = (valid.0.as_ptr(), self.scene.as_ptr(), (&raw mut rh).cast());
@@ -405,7 +397,7 @@ pub struct Packet<const N: usize> {
 
 impl<const N: usize> Default for Packet<N> {
     fn default() -> Packet<N> {
-        Packet { ray: RayN::ZERO, valid: [false; N] }
+        Packet { ray: RayN::zeroed(), valid: [false; N] }
     }
 }
 
