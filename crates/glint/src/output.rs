@@ -281,12 +281,14 @@ fn encode(
     match format {
         ImageFormat::Png => {
             // The sRGB encoding clamps to [0, 1]: nothing is lost that a count would tell.
+            // Through the table of `film_srgb`, the same bytes as `srgb_encode`: its `powf`
+            // per channel was 9% of the instructions of `glint render`'s default scene.
             let mut ignored = 0;
             let bytes: Vec<u8> = film
                 .pixels
                 .iter()
                 .flat_map(|&p| p.to_array())
-                .map(|c| srgb_encode(scale.apply(c, &mut ignored)))
+                .map(|c| crate::film_srgb::encode(scale.apply(c, &mut ignored)))
                 .collect();
             image::codecs::png::PngEncoder::new(out)
                 .write_image(&bytes, film.width, film.height, ExtendedColorType::Rgb8)
@@ -427,6 +429,33 @@ mod tests {
         assert_eq!((rgb.width(), rgb.height()), (2, 2));
         assert_eq!(rgb.as_raw(), &[255, 0, 0, 0, 188, 0, 0, 0, 255, 0, 0, 0]);
         assert_eq!(dir.entries(), ["a.png"]);
+    }
+
+    /// Every channel of a PNG is the exact curve of its scaled value, over a ramp dense
+    /// enough to cross each of the 256 codes many times, and at the values the curve
+    /// clamps or maps to 0 (negative, NaN, infinite, subnormal).
+    #[test]
+    fn png_bytes_are_the_exact_curve_of_every_channel() {
+        let dir = TestDir::new("png-curve");
+        let path = dir.path("a.png");
+        let special =
+            [-0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e-40, 0.0031308, 0.5, 1.0];
+        let values: Vec<f32> =
+            (0..3 * 4096).map(|i| i as f32 / 9000.0 - 0.05).chain(special).collect();
+        let pixels: Vec<Rgb> = values.chunks_exact(3).map(|c| Rgb::new(c[0], c[1], c[2])).collect();
+        let film = Film { width: pixels.len() as u32, height: 1, pixels };
+        let exposure = 0.37;
+        write_image(&path, &film, exposure).unwrap();
+        let got = image::open(&path).unwrap().to_rgb8().into_raw();
+        let scale = exposure.exp2();
+        let want: Vec<u8> = film
+            .pixels
+            .iter()
+            .flat_map(|p| p.to_array())
+            .map(|c| if c.is_infinite() { u8::from(c > 0.0) * 255 } else { srgb_encode(c * scale) })
+            .collect();
+        assert_eq!(got, want);
+        assert!(want.iter().filter(|&&b| b == 128).count() > 5, "the ramp crosses the middle");
     }
 
     #[test]
