@@ -12,7 +12,7 @@
 
 use crate::film::Film;
 use crate::math::Rgb;
-use crate::output::srgb_encode;
+use crate::output::{Scale, srgb_encode};
 use std::sync::OnceLock;
 
 /// Bits of an `f32` dropped to find its bucket.
@@ -84,10 +84,21 @@ pub fn pixel(sum: Rgb, samples: u32, scale: f32) -> [u8; 3] {
 }
 
 /// The whole film as 8-bit sRGB, row-major RGB, after scaling by `2^exposure` (stops):
-/// the bytes `output::write_image` puts in a PNG.
+/// the bytes `output::write_image` puts in a PNG (it calls [`scaled_to_srgb8`]).
 pub fn film_to_srgb8(film: &Film, exposure: f32) -> Vec<u8> {
-    let scale = exposure.exp2();
-    film.pixels.iter().flat_map(|&p| pixel(p, 1, scale)).collect()
+    scaled_to_srgb8(film, &Scale::new(exposure))
+}
+
+/// [`film_to_srgb8`] with its scale made: each channel scaled as the writer scales every
+/// format (finite, saturating), then encoded. The encoding clamps to [0, 1], so nothing
+/// is lost that a count of clamped values would tell.
+pub(crate) fn scaled_to_srgb8(film: &Film, scale: &Scale) -> Vec<u8> {
+    let mut ignored = 0;
+    film.pixels
+        .iter()
+        .flat_map(|&p| p.to_array())
+        .map(|c| encode(scale.apply(c, &mut ignored)))
+        .collect()
 }
 
 #[cfg(test)]

@@ -141,21 +141,21 @@ pub fn write_image(path: &Path, film: &Film, exposure: f32) -> Result<WriteStats
 }
 
 /// `2^exposure`, applied so that no value becomes infinite or NaN.
-struct Scale {
+pub(crate) struct Scale {
     /// `2^exposure` in `f32`: infinite from 128 stops, so it is only the fast path.
     s32: f32,
     s64: f64,
 }
 
 impl Scale {
-    fn new(exposure: f32) -> Scale {
+    pub(crate) fn new(exposure: f32) -> Scale {
         Scale { s32: exposure.exp2(), s64: f64::from(exposure).exp2() }
     }
 
     /// `v * 2^exposure`, finite: an overflow saturates at `+-f32::MAX` and NaN becomes 0,
     /// each counted in `clamped`.
     #[inline]
-    fn apply(&self, v: f32, clamped: &mut u64) -> f32 {
+    pub(crate) fn apply(&self, v: f32, clamped: &mut u64) -> f32 {
         let x = v * self.s32;
         if x.is_finite() {
             return x;
@@ -280,16 +280,9 @@ fn encode(
     let encode_error = |source| OutputError::Encode { path: target.to_path_buf(), source };
     match format {
         ImageFormat::Png => {
-            // The sRGB encoding clamps to [0, 1]: nothing is lost that a count would tell.
             // Through the table of `film_srgb`, the same bytes as `srgb_encode`: its `powf`
             // per channel was 9% of the instructions of `glint render`'s default scene.
-            let mut ignored = 0;
-            let bytes: Vec<u8> = film
-                .pixels
-                .iter()
-                .flat_map(|&p| p.to_array())
-                .map(|c| crate::film_srgb::encode(scale.apply(c, &mut ignored)))
-                .collect();
+            let bytes = crate::film_srgb::scaled_to_srgb8(film, scale);
             image::codecs::png::PngEncoder::new(out)
                 .write_image(&bytes, film.width, film.height, ExtendedColorType::Rgb8)
                 .map_err(encode_error)?;
