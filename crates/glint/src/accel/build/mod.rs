@@ -16,7 +16,7 @@ mod sbvh;
 
 use super::bvh::{Bvh, MAX_DEPTH, Node};
 use crate::math::{Aabb, Vec3};
-use glam::Vec4;
+use glam::{Vec3Swizzles, Vec4};
 
 /// Most items a leaf holds when splitting would still pay off by the SAH; more are split
 /// even when the SAH would not (a leaf of items with one and the same centroid is split
@@ -56,6 +56,17 @@ impl Costs {
     #[inline(always)]
     fn pays(self, split: f32, count: usize, area: f32) -> bool {
         split + TRAVERSAL_COST * area < self.items(count as u32) * area
+    }
+
+    /// Whether a node of `count` items is a leaf whatever its splits cost, so that it
+    /// need not look for one: when it is small enough and its items are one test
+    /// (`items(count) <= TRAVERSAL_COST`), since a split adds the traversal step over the
+    /// node's whole area to its sides' costs, which are not negative, and so can never
+    /// [`pay`](Costs::pays). Every leaf of 2 to 8 triangles was binned first (callgrind,
+    /// a 1.1M-triangle mesh: 5% of the build's instructions).
+    #[inline(always)]
+    fn always_leaf(self, count: usize) -> bool {
+        count <= MAX_LEAF as usize && self.items(count as u32) <= TRAVERSAL_COST
     }
 
     /// Whether a node of `count` items whose best split costs `split` becomes a leaf:
@@ -239,7 +250,8 @@ pub fn triangle_bounds(tris: &[[Vec3; 3]]) -> Vec<Aabb> {
 }
 
 /// One item of the build: its box, with its index kept bit for bit in the fourth lane of
-/// the lower corner (32 bytes, two aligned loads, like a node).
+/// the lower corner (32 bytes, two aligned loads, like a node). The upper corner's fourth
+/// lane is always `0.0` ([`Prim::raw`] makes every item the build keeps).
 #[derive(Clone, Copy, Debug)]
 struct Prim {
     lo: Vec4,
@@ -258,12 +270,13 @@ impl Prim {
         Prim { lo: b.min.extend(f32::from_bits(index)), hi: b.max.extend(0.0) }
     }
 
-    /// The box, its fourth lanes cleared: the index's bits read as a float are a
+    /// The box, its fourth lanes `0.0`: the index's bits read as a float are a
     /// denormal, and one denormal lane makes every SIMD operation on the vector take a
-    /// microcode assist on Intel CPUs (a whole build ran at a third of its speed).
+    /// microcode assist on Intel CPUs (a whole build ran at a third of its speed). The
+    /// upper corner's is `0.0` already.
     #[inline(always)]
     fn bounds(&self) -> Aabb {
-        Aabb { min: xyz(self.lo), max: xyz(self.hi) }
+        Aabb { min: xyz(self.lo), max: Vec3::from_vec4(self.hi) }
     }
 
     #[inline(always)]
@@ -274,7 +287,7 @@ impl Prim {
     /// Twice the centroid (the factor does not matter for binning and saves a multiply).
     #[inline(always)]
     fn centroid2(&self) -> Vec3 {
-        xyz(self.lo) + xyz(self.hi)
+        xyz(self.lo) + Vec3::from_vec4(self.hi)
     }
 }
 
@@ -342,21 +355,20 @@ impl Binning {
         Binning { lo: cb.min, scale, n }
     }
 
-    /// The bin along each axis. Evaluated with the same operations in binning and in
-    /// partitioning, so an item always goes where it was counted. Clamped in `f32` and
-    /// then converted without Rust's saturating checks, which cost more than the rest.
+    /// Where a centroid lies along each axis, in bins: `0..=n - 1`, the bin being the
+    /// whole part. Binning and partitioning both go through it, so an item always goes
+    /// where it was counted.
     #[inline(always)]
-    fn bins(&self, c: Vec3) -> [usize; 3] {
-        let f = ((c - self.lo) * self.scale).clamp(Vec3::ZERO, Vec3::splat((self.n - 1) as f32));
-        // SAFETY: finite (items and bins are finite) and within 0..N after the clamp.
-        f.to_array().map(|x| unsafe { x.to_int_unchecked::<u32>() } as usize)
+    fn position(&self, c: Vec3) -> Vec3 {
+        ((c - self.lo) * self.scale).clamp(Vec3::ZERO, Vec3::splat((self.n - 1) as f32))
     }
 
+    /// The bin along each axis. Clamped in `f32` (by [`Binning::position`]) and then
+    /// converted without Rust's saturating checks, which cost more than the rest.
     #[inline(always)]
-    fn bin(&self, c: Vec3, axis: usize) -> usize {
-        let f = ((c[axis] - self.lo[axis]) * self.scale[axis]).clamp(0.0, (self.n - 1) as f32);
-        // SAFETY: as in `bins`.
-        unsafe { f.to_int_unchecked::<u32>() as usize }
+    fn bins(&self, c: Vec3) -> [usize; 3] {
+        // SAFETY: finite (items and bins are finite) and within 0..N after the clamp.
+        self.position(c).to_array().map(|x| unsafe { x.to_int_unchecked::<u32>() } as usize)
     }
 }
 
@@ -513,22 +525,57 @@ struct ObjectSplit {
 /// Moves the items left of `split` to the front; returns how many there are and the
 /// centroid bounds of the two sides.
 fn partition(items: &mut [Prim], binning: &Binning, split: &ObjectSplit) -> (usize, Aabb, Aabb) {
-    // Branchless (every item swapped with the first right one): which side an item goes
-    // is a coin toss at the top of the tree, and mispredicted branches cost more than
-    // the swaps.
+    match split.axis {
+        0 => partition_along::<0>(items, binning, split.bin),
+        1 => partition_along::<1>(items, binning, split.bin),
+        _ => partition_along::<2>(items, binning, split.bin),
+    }
+}
+
+/// [`partition`] along axis `AXIS`, the items of bins `< bin` to the front. One loop per
+/// axis, so that the axis is a constant lane, not an index through the stack: with the
+/// other changes below, 65 instructions an item became 37 (callgrind, `glint bench` of a
+/// 1.1M-triangle mesh, one thread), a third of the build's.
+///
+/// Branchless: which side an item goes is a coin toss at the top of the tree, and
+/// mispredicted branches cost more than writing every item.
+fn partition_along<const AXIS: usize>(
+    items: &mut [Prim],
+    binning: &Binning,
+    bin: usize,
+) -> (usize, Aabb, Aabb) {
+    // An item goes left where its bin, the whole part of its position `f >= 0`, is below
+    // `bin`: exactly where `f < bin`, that is where `bin - f > 0` (a difference of floats
+    // is zero only between equals).
+    let plane = Vec3::splat(bin as f32);
+    let inf = Vec3::INFINITY;
     let mut left = 0;
     let (mut lc, mut rc) = (Aabb::EMPTY, Aabb::EMPTY);
-    let (inf, neg) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
     for k in 0..items.len() {
-        let c = items[k].centroid2();
-        let goes_left = binning.bin(c, split.axis) < split.bin;
-        let m = glam::BVec3A::splat(goes_left);
-        lc.min = lc.min.min(Vec3::select(m, c, inf));
-        lc.max = lc.max.max(Vec3::select(m, c, neg));
-        rc.min = rc.min.min(Vec3::select(m, inf, c));
-        rc.max = rc.max.max(Vec3::select(m, neg, c));
-        items.swap(k, left);
-        left += goes_left as usize;
+        let item = items[k];
+        let c = item.centroid2();
+        let ahead = plane - binning.position(c);
+        let ahead = match AXIS {
+            0 => ahead.xxx(),
+            1 => ahead.yyy(),
+            _ => ahead.zzz(),
+        };
+        let goes_left = ahead.cmpgt(Vec3::ZERO);
+        // +inf for the side the item does not go to, 0 for its own: `c + off` and
+        // `c - off` are `c` itself on its side (a centroid is finite; `-0 + 0` is `+0`,
+        // which neither a comparison nor the binning tells from `-0`) and out of reach on
+        // the other, two adds where selects took three logic operations each.
+        let (off_left, off_right) =
+            (Vec3::select(goes_left, Vec3::ZERO, inf), Vec3::select(goes_left, inf, Vec3::ZERO));
+        lc.min = lc.min.min(c + off_left);
+        lc.max = lc.max.max(c - off_left);
+        rc.min = rc.min.min(c + off_right);
+        rc.max = rc.max.max(c - off_right);
+        // The first right item (or the item itself) takes its place; `item` is in
+        // registers, so the swap reads one item, not two.
+        items[k] = items[left];
+        items[left] = item;
+        left += (goes_left.bitmask() & 1) as usize;
     }
     (left, lc, rc)
 }

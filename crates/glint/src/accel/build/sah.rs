@@ -48,7 +48,7 @@ fn node<const N: usize>(
 ) -> Node {
     let count = items.len();
     let leaf = Node::new(bounds, first, count as u32);
-    if count == 1 || depth >= MAX_DEPTH {
+    if count == 1 || depth >= MAX_DEPTH || costs.always_leaf(count) {
         return leaf;
     }
     let area = half_area(&bounds);

@@ -87,7 +87,7 @@ fn node(
         order.extend(refs.iter().map(Prim::index));
         Node::new(bounds, first, refs.len() as u32)
     };
-    if count == 1 || depth >= MAX_DEPTH {
+    if count == 1 || depth >= MAX_DEPTH || ctx.costs.always_leaf(count) {
         return leaf(order, &refs);
     }
     let area = half_area(&bounds);

@@ -297,6 +297,103 @@ fn narrow_bin_arrays_find_the_split_of_the_full_array() {
     }
 }
 
+#[test]
+fn partition_puts_each_item_on_the_side_of_its_bin() {
+    // The reference is the binning's own `bins`, item by item: `partition` must send left
+    // exactly the items counted in bins below the split, whatever its arithmetic, or the
+    // children's boxes would not be the ones the split was priced with. Items sit at the
+    // ends of the centroid box too (bin 0, and the last bin by the clamp), and one layout
+    // is flat along y (no extent: every item in bin 0).
+    let mut rng = Rng(0x5eed_0011);
+    for (count, flat) in [(2, false), (7, false), (40, true), (100, false), (700, false)] {
+        let mut boxes: Vec<Aabb> =
+            random_triangles(&mut rng, count, 10.0, 1.0, false).iter().map(tri_box).collect();
+        if flat {
+            for b in &mut boxes {
+                (b.min.y, b.max.y) = (2.5, 2.5);
+            }
+        }
+        // Two items share the lowest corner and two the highest, so that centroids lie
+        // exactly on the centroid box's faces.
+        let (lo, hi) = (Vec3::splat(-20.0), Vec3::splat(20.0));
+        boxes[0] = Aabb { min: lo, max: lo };
+        boxes[count - 1] = Aabb { min: hi, max: hi };
+        let items: Vec<Prim> =
+            boxes.iter().enumerate().map(|(i, b)| Prim::new(b, i as u32).unwrap()).collect();
+        let (_, cb) = bounds_of(&items);
+        let binning = Binning::new::<BINS>(&cb, count);
+        for axis in 0..3 {
+            for bin in 1..binning.n {
+                let goes_left = |p: &Prim| binning.bins(p.centroid2())[axis] < bin;
+                let side = |left: bool| {
+                    let of: Vec<&Prim> = items.iter().filter(|p| goes_left(p) == left).collect();
+                    let mut ids: Vec<u32> = of.iter().map(|p| p.index()).collect();
+                    ids.sort_unstable();
+                    let cb = of.iter().fold(Aabb::EMPTY, |b, p| b.grow(p.centroid2()));
+                    (ids, cb)
+                };
+                let ((left_ids, left_cb), (right_ids, right_cb)) = (side(true), side(false));
+                let split = ObjectSplit {
+                    axis,
+                    bin,
+                    cost: 0.0,
+                    left: (Aabb::EMPTY, 0),
+                    right: (Aabb::EMPTY, 0),
+                };
+                let mut moved = items.clone();
+                let (n, lc, rc) = partition(&mut moved, &binning, &split);
+                let what = format!("{count} items, axis {axis}, bin {bin} of {}", binning.n);
+                assert_eq!(n, left_ids.len(), "{what}");
+                let ids = |part: &[Prim]| {
+                    let mut ids: Vec<u32> = part.iter().map(Prim::index).collect();
+                    ids.sort_unstable();
+                    ids
+                };
+                assert_eq!(ids(&moved[..n]), left_ids, "{what}");
+                assert_eq!(ids(&moved[n..]), right_ids, "{what}");
+                assert_eq!((lc.min, lc.max), (left_cb.min, left_cb.max), "{what}");
+                assert_eq!((rc.min, rc.max), (right_cb.min, right_cb.max), "{what}");
+            }
+        }
+    }
+}
+
+#[test]
+fn no_split_of_a_packet_of_triangles_pays() {
+    // Why the builders take a node of at most a packet of triangles as a leaf without
+    // binning it (`Costs::always_leaf`): its best split never pays, on any layout. Priced
+    // item by item, two items far apart do split.
+    let mut rng = Rng(0x5eed_0012);
+    for round in 0..300 {
+        let count = 2 + round % 7;
+        let thin = round % 3 == 0;
+        let tris = random_triangles(&mut rng, count, 1.0 + round as f32, 1.0, thin);
+        let items: Vec<Prim> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Prim::new(&tri_box(t), i as u32).unwrap())
+            .collect();
+        let (b, cb) = bounds_of(&items);
+        let binning = Binning::new::<BINS>(&cb, count);
+        let split = Bins::<BINS>::of(&items, &binning).best(&binning, Costs::PACKETS);
+        assert!(Costs::PACKETS.always_leaf(count));
+        if let Some(s) = split {
+            assert!(!Costs::PACKETS.pays(s.cost, count, half_area(&b)), "round {round}");
+        }
+    }
+    let far = [
+        Aabb { min: Vec3::ZERO, max: Vec3::ONE },
+        Aabb { min: Vec3::splat(100.0), max: Vec3::splat(101.0) },
+    ];
+    let items: Vec<Prim> =
+        far.iter().enumerate().map(|(i, b)| Prim::new(b, i as u32).unwrap()).collect();
+    let (b, cb) = bounds_of(&items);
+    let binning = Binning::new::<BINS>(&cb, 2);
+    let split = Bins::<BINS>::of(&items, &binning).best(&binning, Costs::ITEMS).unwrap();
+    assert!(!Costs::ITEMS.always_leaf(2));
+    assert!(Costs::ITEMS.pays(split.cost, 2, half_area(&b)));
+}
+
 /// The names the command line and the tools take, each read back to its quality.
 #[test]
 fn quality_names_read_back() {
