@@ -244,8 +244,9 @@ impl<const N: usize> WideBvh<N> {
         }
         // The nodes' vector keeps its spare room: never written, it takes no memory,
         // while `shrink_to_fit` copied every node into a fresh block (the nodes are
-        // aligned beyond what `realloc` keeps, so it cannot shrink them in place): 3,661
-        // of the page faults of `glint bench` on a 1.1M-triangle mesh, three builds.
+        // aligned beyond what `realloc` keeps, so it cannot shrink them in place). In
+        // `glint bench` of a 1.1M-triangle mesh (three builds) `perf` found 3,661 page
+        // faults in that copy, and the run's total fell by about 1,000 without it.
         Some(WideBvh { nodes: layout.nodes, packets, reach: slab::reach(&root.bounds()) })
     }
 

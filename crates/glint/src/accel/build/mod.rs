@@ -534,7 +534,7 @@ fn partition(items: &mut [Prim], binning: &Binning, split: &ObjectSplit) -> (usi
 
 /// [`partition`] along axis `AXIS`, the items of bins `< bin` to the front. One loop per
 /// axis, so that the axis is a constant lane, not an index through the stack: with the
-/// other changes below, 65 instructions an item became 37 (callgrind, `glint bench` of a
+/// other changes below, 65 instructions an item became 43 (callgrind, `glint bench` of a
 /// 1.1M-triangle mesh, one thread), a third of the build's.
 ///
 /// Branchless: which side an item goes is a coin toss at the top of the tree, and

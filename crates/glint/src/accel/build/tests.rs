@@ -11,6 +11,11 @@ fn tri_box(t: &[Vec3; 3]) -> Aabb {
     Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2])
 }
 
+/// The build's items of `boxes`, item `i` of box `i`.
+fn items_of(boxes: &[Aabb]) -> Vec<Prim> {
+    boxes.iter().enumerate().map(|(i, b)| Prim::new(b, i as u32).unwrap()).collect()
+}
+
 fn inside(outer: &Aabb, inner: &Aabb) -> bool {
     outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all()
 }
@@ -281,11 +286,7 @@ fn narrow_bin_arrays_find_the_split_of_the_full_array() {
     let mut rng = Rng(0x5eed_0007);
     for count in [2, 3, 5, 19, 20, 21, 79, 80, 81, 99, 100, 101, 200, 259, 260, 261, 500, 560] {
         let tris = random_triangles(&mut rng, count, 10.0, 1.0, count % 2 == 0);
-        let items: Vec<Prim> = tris
-            .iter()
-            .enumerate()
-            .map(|(i, t)| Prim::new(&tri_box(t), i as u32).unwrap())
-            .collect();
+        let items = items_of(&tris.iter().map(tri_box).collect::<Vec<_>>());
         let (_, cb) = bounds_of(&items);
         let binning = Binning::new::<BINS>(&cb, count);
         let narrow = best_split::<BINS>(&items, &binning, Costs::ITEMS);
@@ -318,8 +319,7 @@ fn partition_puts_each_item_on_the_side_of_its_bin() {
         let (lo, hi) = (Vec3::splat(-20.0), Vec3::splat(20.0));
         boxes[0] = Aabb { min: lo, max: lo };
         boxes[count - 1] = Aabb { min: hi, max: hi };
-        let items: Vec<Prim> =
-            boxes.iter().enumerate().map(|(i, b)| Prim::new(b, i as u32).unwrap()).collect();
+        let items = items_of(&boxes);
         let (_, cb) = bounds_of(&items);
         let binning = Binning::new::<BINS>(&cb, count);
         for axis in 0..3 {
@@ -368,11 +368,7 @@ fn no_split_of_a_packet_of_triangles_pays() {
         let count = 2 + round % 7;
         let thin = round % 3 == 0;
         let tris = random_triangles(&mut rng, count, 1.0 + round as f32, 1.0, thin);
-        let items: Vec<Prim> = tris
-            .iter()
-            .enumerate()
-            .map(|(i, t)| Prim::new(&tri_box(t), i as u32).unwrap())
-            .collect();
+        let items = items_of(&tris.iter().map(tri_box).collect::<Vec<_>>());
         let (b, cb) = bounds_of(&items);
         let binning = Binning::new::<BINS>(&cb, count);
         let split = Bins::<BINS>::of(&items, &binning).best(&binning, Costs::PACKETS);
@@ -385,8 +381,7 @@ fn no_split_of_a_packet_of_triangles_pays() {
         Aabb { min: Vec3::ZERO, max: Vec3::ONE },
         Aabb { min: Vec3::splat(100.0), max: Vec3::splat(101.0) },
     ];
-    let items: Vec<Prim> =
-        far.iter().enumerate().map(|(i, b)| Prim::new(b, i as u32).unwrap()).collect();
+    let items = items_of(&far);
     let (b, cb) = bounds_of(&items);
     let binning = Binning::new::<BINS>(&cb, 2);
     let split = Bins::<BINS>::of(&items, &binning).best(&binning, Costs::ITEMS).unwrap();
