@@ -31,10 +31,6 @@ pub const NO_PART: u32 = u32::MAX;
 /// triangle tests but build several times slower.
 pub const MESH_QUALITY: BuildQuality = BuildQuality::Sah;
 
-/// Slots from which a mesh gathers its triangles into slot order on every thread; fewer
-/// are not worth the tasks.
-const PARALLEL_GATHER: usize = 8192;
-
 /// How a mesh's vertices are placed in the scene: scale, then rotate about +y, then
 /// translate (the scene format's order).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -239,19 +235,11 @@ impl Mesh {
         uv_idx: Option<Vec<[u32; 3]>>,
         quality: BuildQuality,
     ) -> Mesh {
-        let bvh = Bvh::build_triangles(tris, quality);
+        // The triangles in slot order come with the tree, written where its items were.
+        let (bvh, slot_tris) = Bvh::build_triangles_in_slots(tris, quality);
         let reorder = |idx: Option<Vec<[u32; 3]>>| -> Vec<[u32; 3]> {
             idx.map_or_else(Vec::new, |idx| bvh.order.iter().map(|&i| idx[i as usize]).collect())
         };
-        // The triangles in slot order, gathered on every thread for a big mesh (the
-        // same vector either way).
-        let slot_tris: Vec<[Vec3; 3]> =
-            if bvh.order.len() >= PARALLEL_GATHER && rayon::current_num_threads() > 1 {
-                use rayon::prelude::*;
-                bvh.order.par_iter().map(|&i| tris[i as usize]).collect()
-            } else {
-                bvh.order.iter().map(|&i| tris[i as usize]).collect()
-            };
         // Over the distinct triangles in the tree: those with finite vertices.
         let (mut triangles, mut area) = (0, 0.0);
         for t in tris.iter().filter(|t| t.iter().all(|v| v.is_finite())) {

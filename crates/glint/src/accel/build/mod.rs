@@ -13,6 +13,7 @@
 
 mod sah;
 mod sbvh;
+mod slots;
 
 use super::bvh::{Bvh, MAX_DEPTH, Node};
 use crate::math::{Aabb, Vec3};
@@ -160,7 +161,7 @@ impl Bvh {
     pub fn build_with(bounds: &[Aabb], quality: BuildQuality) -> Bvh {
         let mut items = Vec::with_capacity(bounds.len());
         items.extend(bounds.iter().enumerate().filter_map(|(i, b)| Prim::new(b, i as u32)));
-        sah_build(items, quality, Costs::ITEMS)
+        sah_build(&mut items, quality, Costs::ITEMS)
     }
 
     /// The hierarchy over triangles. With [`BuildQuality::Spatial`], [`Bvh::order`] may
@@ -169,36 +170,19 @@ impl Bvh {
     /// at least once. Triangles with a non-finite vertex are left out. Leaves are priced
     /// by the packet, as the wide traversal tests them ([`Costs::PACKETS`]).
     pub fn build_triangles(tris: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
-        match quality {
-            BuildQuality::Spatial => sbvh::build(tris, SPATIAL_BUDGET, Costs::PACKETS),
-            _ => {
-                // One pass from vertices to items, without a vector of boxes between.
-                let prim = |i: usize, t: &[Vec3; 3]| {
-                    let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
-                    t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
-                };
-                let mut all = Vec::with_capacity(tris.len());
-                if parallel(tris.len()) {
-                    // Straight into the vector on every thread, a NaN box marking the
-                    // triangles left out, which are then dropped: the same items, in the
-                    // same order, as the sequential pass.
-                    use rayon::prelude::*;
-                    let left_out = Prim { lo: Vec4::NAN, hi: Vec4::NAN };
-                    tris.par_iter()
-                        .enumerate()
-                        .map(|(i, t)| prim(i, t).unwrap_or(left_out))
-                        .collect_into_vec(&mut all);
-                    if all.par_iter().any(|p| p.lo.x.is_nan()) {
-                        all.retain(|p| !p.lo.x.is_nan());
-                    }
-                } else {
-                    // Sized up front: a filtered iterator promises no length, and the
-                    // vector would grow by copying (a tenth of a build's instructions).
-                    all.extend(tris.iter().enumerate().filter_map(|(i, t)| prim(i, t)));
-                }
-                sah_build(all, quality, Costs::PACKETS)
-            }
-        }
+        triangle_tree(tris, quality).0
+    }
+
+    /// [`Bvh::build_triangles`], and the triangles in slot order (`tris[order[k]]` at slot
+    /// `k`, as a mesh keeps them), written where the build kept its items (`build/slots.rs`
+    /// says why).
+    pub fn build_triangles_in_slots(
+        tris: &[[Vec3; 3]],
+        quality: BuildQuality,
+    ) -> (Bvh, Vec<[Vec3; 3]>) {
+        let (bvh, items) = triangle_tree(tris, quality);
+        let slots = slots::in_slot_order(items, &bvh.order, tris);
+        (bvh, slots)
     }
 
     /// The SAH cost of the tree, in units of one item test for a ray that hits the root
@@ -228,11 +212,48 @@ impl Bvh {
     }
 }
 
-fn sah_build(items: Vec<Prim>, quality: BuildQuality, costs: Costs) -> Bvh {
+fn sah_build(items: &mut [Prim], quality: BuildQuality, costs: Costs) -> Bvh {
     match quality {
         BuildQuality::Fast => sah::build::<FAST_BINS>(items, costs),
         BuildQuality::Sah | BuildQuality::Spatial => sah::build::<BINS>(items, costs),
     }
+}
+
+/// [`Bvh::build_triangles`]'s tree, and the block of its items (their contents dead, its
+/// capacity [`slots::item_capacity`]'s; empty for a spatial split tree, whose references
+/// grow as it splits them).
+fn triangle_tree(tris: &[[Vec3; 3]], quality: BuildQuality) -> (Bvh, Vec<Prim>) {
+    if quality == BuildQuality::Spatial {
+        return (sbvh::build(tris, SPATIAL_BUDGET, Costs::PACKETS), Vec::new());
+    }
+    // One pass from vertices to items, without a vector of boxes between.
+    let prim = |i: usize, t: &[Vec3; 3]| {
+        let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
+        t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
+    };
+    // Room for the slot-ordered triangles that will be written here; the build never
+    // touches the part beyond the items.
+    let mut all = Vec::with_capacity(slots::item_capacity(tris.len()));
+    if parallel(tris.len()) {
+        // Straight into the vector on every thread, a NaN box marking the triangles left
+        // out, which are then dropped: the same items, in the same order, as the
+        // sequential pass.
+        use rayon::prelude::*;
+        let left_out = Prim { lo: Vec4::NAN, hi: Vec4::NAN };
+        tris.par_iter()
+            .enumerate()
+            .map(|(i, t)| prim(i, t).unwrap_or(left_out))
+            .collect_into_vec(&mut all);
+        if all.par_iter().any(|p| p.lo.x.is_nan()) {
+            all.retain(|p| !p.lo.x.is_nan());
+        }
+    } else {
+        // Sized up front: a filtered iterator promises no length, and the vector would
+        // grow by copying (a tenth of a build's instructions).
+        all.extend(tris.iter().enumerate().filter_map(|(i, t)| prim(i, t)));
+    }
+    let bvh = sah_build(&mut all, quality, Costs::PACKETS);
+    (bvh, all)
 }
 
 /// Each triangle's box; a triangle with a non-finite vertex gets a NaN box, which the

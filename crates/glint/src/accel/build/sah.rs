@@ -15,14 +15,14 @@ use super::{
 use crate::math::Aabb;
 
 /// The tree over `items` (their indices name the input boxes), leaves priced by `costs`.
-pub(super) fn build<const N: usize>(mut items: Vec<Prim>, costs: Costs) -> Bvh {
+pub(super) fn build<const N: usize>(items: &mut [Prim], costs: Costs) -> Bvh {
     if items.is_empty() {
         return Bvh::default();
     }
-    let (b, cb) = bounds_of(&items);
+    let (b, cb) = bounds_of(items);
     let mut nodes = Vec::with_capacity(node_capacity(items.len()));
     nodes.extend([Node::default(); 2]);
-    let root = node::<N>(&mut items, 0, b, cb, 0, costs, &mut nodes);
+    let root = node::<N>(items, 0, b, cb, 0, costs, &mut nodes);
     nodes[0] = root;
     let order = items.iter().map(Prim::index).collect();
     Bvh { nodes, order }
