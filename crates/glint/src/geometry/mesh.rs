@@ -70,8 +70,8 @@ impl MeshTransform {
 pub struct Mesh {
     /// World-space vertices of each triangle, in BVH slot order.
     tris: Vec<[Vec3; 3]>,
-    /// The OBJ (file order) index of the triangle at each slot.
-    file_index: Vec<u32>,
+    /// The tree; its [`Bvh::order`] is the OBJ (file order) index of the triangle at each
+    /// slot.
     bvh: Bvh,
     /// Distinct triangles: fewer than the slots where spatial splits name a triangle in
     /// more than one leaf.
@@ -248,7 +248,6 @@ impl Mesh {
         }
         let mut mesh = Mesh {
             tris: slot_tris,
-            file_index: bvh.order.clone(),
             normal_idx: reorder(normal_idx),
             uv_idx: reorder(uv_idx),
             bvh,
@@ -275,7 +274,7 @@ impl Mesh {
         // are first slots, and a skipped slot is turned into its first slot
         // (`Mesh::first_slot`): a ray leaving a triangle skips every copy of it.
         if self.first_copy.is_empty() && self.tris.len() > self.triangles {
-            self.first_copy = first_copies(&self.file_index);
+            self.first_copy = first_copies(&self.bvh.order);
         }
         let wide = match traversal {
             Traversal::Bvh4(i) if i.supported() => self.collapse().map(Wide::W4),
@@ -371,7 +370,7 @@ impl Mesh {
     fn same_triangle(&self, slot: u32, skip: u32) -> bool {
         slot == skip
             || (skip != NO_PART
-                && self.file_index.get(skip as usize) == self.file_index.get(slot as usize))
+                && self.bvh.order.get(skip as usize) == self.bvh.order.get(slot as usize))
     }
 
     /// The BVH over the triangles.
@@ -386,14 +385,14 @@ impl Mesh {
 
     /// The index in the OBJ file (after fanning) of the triangle at `slot`.
     pub fn file_index(&self, slot: u32) -> u32 {
-        self.file_index.get(slot as usize).copied().unwrap_or(u32::MAX)
+        self.bvh.order.get(slot as usize).copied().unwrap_or(u32::MAX)
     }
 
     /// Bytes of the triangles, the BVH and the shading data.
     pub fn memory(&self) -> usize {
         use std::mem::size_of;
+        // The tree's memory holds its order, the file index of each slot.
         self.tris.len() * size_of::<[Vec3; 3]>()
-            + self.file_index.len() * 4
             + self.bvh.memory()
             + self.wide_memory()
             + (self.normal_idx.len() + self.uv_idx.len()) * 12
