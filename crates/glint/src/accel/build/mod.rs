@@ -170,7 +170,7 @@ impl Bvh {
     /// at least once. Triangles with a non-finite vertex are left out. Leaves are priced
     /// by the packet, as the wide traversal tests them ([`Costs::PACKETS`]).
     pub fn build_triangles(tris: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
-        triangle_tree(tris, quality).0
+        triangle_tree(tris, quality, tris.len()).0
     }
 
     /// [`Bvh::build_triangles`], and the triangles in slot order (`tris[order[k]]` at slot
@@ -180,7 +180,7 @@ impl Bvh {
         tris: &[[Vec3; 3]],
         quality: BuildQuality,
     ) -> (Bvh, Vec<[Vec3; 3]>) {
-        let (bvh, items) = triangle_tree(tris, quality);
+        let (bvh, items) = triangle_tree(tris, quality, slots::item_capacity(tris.len()));
         let slots = slots::in_slot_order(items, &bvh.order, tris);
         (bvh, slots)
     }
@@ -219,10 +219,10 @@ fn sah_build(items: &mut [Prim], quality: BuildQuality, costs: Costs) -> Bvh {
     }
 }
 
-/// [`Bvh::build_triangles`]'s tree, and the block of its items (their contents dead, its
-/// capacity [`slots::item_capacity`]'s; empty for a spatial split tree, whose references
-/// grow as it splits them).
-fn triangle_tree(tris: &[[Vec3; 3]], quality: BuildQuality) -> (Bvh, Vec<Prim>) {
+/// [`Bvh::build_triangles`]'s tree, and the block of its items (their contents dead), of
+/// `capacity` items (at least `tris.len()`); empty for a spatial split tree, whose
+/// references grow as it splits them.
+fn triangle_tree(tris: &[[Vec3; 3]], quality: BuildQuality, capacity: usize) -> (Bvh, Vec<Prim>) {
     if quality == BuildQuality::Spatial {
         return (sbvh::build(tris, SPATIAL_BUDGET, Costs::PACKETS), Vec::new());
     }
@@ -231,9 +231,9 @@ fn triangle_tree(tris: &[[Vec3; 3]], quality: BuildQuality) -> (Bvh, Vec<Prim>) 
         let b = Aabb { min: t[0], max: t[0] }.grow(t[1]).grow(t[2]);
         t.iter().all(|v| v.is_finite()).then(|| Prim::new(&b, i as u32)).flatten()
     };
-    // Room for the slot-ordered triangles that will be written here; the build never
-    // touches the part beyond the items.
-    let mut all = Vec::with_capacity(slots::item_capacity(tris.len()));
+    // A mesh asks for room for its slot-ordered triangles, which are written here after
+    // the build; the build never touches the part beyond the items.
+    let mut all = Vec::with_capacity(capacity.max(tris.len()));
     if parallel(tris.len()) {
         // Straight into the vector on every thread, a NaN box marking the triangles left
         // out, which are then dropped: the same items, in the same order, as the

@@ -400,3 +400,27 @@ fn quality_names_read_back() {
     assert_eq!(BuildQuality::from_name("SAH"), None);
     assert_eq!(BuildQuality::from_name(""), None);
 }
+
+/// A mesh's triangles come with its tree in slot order, at every quality and on one thread
+/// and two, and (but for spatial splits) in the items' own block: its capacity is the one
+/// the items were given room for, an odd count rounded up to even, where a fresh vector
+/// would have exactly the slots.
+#[test]
+fn the_triangles_come_in_slot_order_in_the_items_block() {
+    let mut rng = Rng(41);
+    let mut tris = random_triangles(&mut rng, 20_001, 10.0, 0.5, false);
+    tris[7][1] = Vec3::NAN;
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        for q in [BuildQuality::Fast, BuildQuality::Sah, BuildQuality::Spatial] {
+            let (bvh, slots) = pool.install(|| Bvh::build_triangles_in_slots(&tris, q));
+            assert_eq!(bvh, pool.install(|| Bvh::build_triangles(&tris, q)), "{q:?}");
+            let want: Vec<[Vec3; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
+            assert_eq!(slots, want, "{q:?}, {threads} threads");
+            if q != BuildQuality::Spatial {
+                assert_eq!(slots.len(), 20_000, "the NaN triangle is left out");
+                assert_eq!(slots.capacity(), 20_002, "{q:?}, {threads} threads");
+            }
+        }
+    }
+}
