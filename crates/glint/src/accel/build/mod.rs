@@ -233,7 +233,8 @@ fn triangle_tree(tris: &[[Vec3; 3]], quality: BuildQuality, capacity: usize) -> 
     };
     // A mesh asks for room for its slot-ordered triangles, which are written here after
     // the build; the build never touches the part beyond the items.
-    let mut all = Vec::with_capacity(capacity.max(tris.len()));
+    debug_assert!(capacity >= tris.len());
+    let mut all = Vec::with_capacity(capacity);
     if parallel(tris.len()) {
         // Straight into the vector on every thread, a NaN box marking the triangles left
         // out, which are then dropped: the same items, in the same order, as the

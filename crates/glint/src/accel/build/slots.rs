@@ -41,8 +41,8 @@ pub(super) fn item_capacity(n: usize) -> usize {
 }
 
 /// `tris[order[k]]` for every slot `k`, in the block of `items`, whose contents are dead.
-/// A block whose capacity is not [`item_capacity`]'s (of any `n` with `order` fitting)
-/// is freed, and the triangles go into a vector of their own: the same vector either way.
+/// A block that is not whole triangles, or too small for `order`, is freed, and the
+/// triangles go into a vector of their own: the same vector either way.
 pub(super) fn in_slot_order(items: Vec<Prim>, order: &[u32], tris: &[[Vec3; 3]]) -> Vec<[Vec3; 3]> {
     let mut slots = reuse(items, order.len()).unwrap_or_default();
     let at = |&i: &u32| tris[i as usize];
@@ -51,7 +51,6 @@ pub(super) fn in_slot_order(items: Vec<Prim>, order: &[u32], tris: &[[Vec3; 3]])
         // `collect_into_vec` reserves room for the slots, which the block already has.
         order.par_iter().map(at).collect_into_vec(&mut slots);
     } else {
-        slots.clear();
         slots.extend(order.iter().map(at));
     }
     slots
