@@ -33,6 +33,7 @@ use super::ties::{just_above, takes_tie};
 use crate::geometry::{Hit, Shear};
 use crate::math::{Aabb, Ray, Vec3, gamma};
 use std::mem::MaybeUninit;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Triangles per packet: one AVX vector of 8 lanes (two SSE vectors). Eight rather than
 /// four since the build prices leaves by the packet: leaves of up to 8 triangles are one
@@ -200,6 +201,11 @@ impl HitFilter for AllHits {
     }
 }
 
+/// The paths this CPU runs: bit `isa as u8` for each, and [`FOUND_ALL`] once they have
+/// been found (0 before).
+static FOUND: AtomicU8 = AtomicU8::new(0);
+const FOUND_ALL: u8 = 1 << 7;
+
 /// The instruction sets the traversal is compiled for, best last.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Isa {
@@ -214,12 +220,36 @@ pub enum Isa {
 impl Isa {
     pub const ALL: [Isa; 4] = [Isa::Baseline, Isa::Sse41, Isa::Avx2, Isa::Avx512];
 
-    /// Whether this CPU can run the path, found once: every traversal asks, and the
-    /// feature tests of AVX-512 are ten atomic loads and branches.
+    /// Whether this CPU can run the path, found once: the feature tests of AVX-512 are
+    /// ten atomic loads and branches.
     #[inline]
     pub fn supported(self) -> bool {
-        static FOUND: std::sync::OnceLock<[bool; 4]> = std::sync::OnceLock::new();
-        FOUND.get_or_init(|| Isa::ALL.map(Isa::detect))[self as usize]
+        let found = match FOUND.load(Ordering::Relaxed) {
+            0 => Isa::find(),
+            found => found,
+        };
+        found & (1 << self as u8) != 0
+    }
+
+    /// Whether the path is known to run on this CPU: one load, and `false` until a first
+    /// [`Isa::supported`] has found the paths. What every traversal's dispatch
+    /// ([`by_isa!`]) asks: unlike `supported`, it has no call to make, so the dispatch
+    /// keeps no registers across one and jumps to its path.
+    #[inline(always)]
+    fn known(self) -> bool {
+        FOUND.load(Ordering::Relaxed) & (1 << self as u8) != 0
+    }
+
+    /// Finds the paths this CPU runs, into [`FOUND`]. Threads that race here find the same.
+    #[cold]
+    #[inline(never)]
+    fn find() -> u8 {
+        let found = Isa::ALL
+            .into_iter()
+            .filter(|i| i.detect())
+            .fold(FOUND_ALL, |found, i| found | 1 << i as u8);
+        FOUND.store(found, Ordering::Relaxed);
+        found
     }
 
     fn detect(self) -> bool {
@@ -300,11 +330,13 @@ macro_rules! by_isa {
         // SAFETY: each path runs only where `Isa::supported` found its features.
         match isa {
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Isa::Avx512 if isa.supported() => unsafe { x86::$avx512($($arg),*) },
+            Isa::Avx512 if isa.known() => unsafe { x86::$avx512($($arg),*) },
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Isa::Avx2 if isa.supported() => unsafe { x86::$avx2($($arg),*) },
+            Isa::Avx2 if isa.known() => unsafe { x86::$avx2($($arg),*) },
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Isa::Sse41 if isa.supported() => unsafe { x86::$sse41($($arg),*) },
+            Isa::Sse41 if isa.known() => unsafe { x86::$sse41($($arg),*) },
+            // The baseline, a path this CPU lacks, and the first query of a run, before
+            // the paths are known: out of line (`portable`), where the paths are found.
             _ => $portable,
         }
     }};
@@ -333,7 +365,7 @@ impl<const N: usize> WideBvh<N> {
     }
 
     /// [`WideBvh::intersect`] counting only the hits `filter` keeps.
-    #[inline]
+    #[inline(always)]
     pub fn intersect_filtered<F: HitFilter, O: Observer>(
         &self,
         isa: Isa,
@@ -349,7 +381,7 @@ impl<const N: usize> WideBvh<N> {
             closest_avx2,
             closest_sse41,
             (self, ray, t_max, skip, filter, obs),
-            closest::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+            portable::closest(isa, self, ray, t_max, skip, filter, obs)
         )
     }
 
@@ -367,7 +399,7 @@ impl<const N: usize> WideBvh<N> {
     }
 
     /// [`WideBvh::occluded`] counting only the hits `filter` keeps.
-    #[inline]
+    #[inline(always)]
     pub fn occluded_filtered<F: HitFilter, O: Observer>(
         &self,
         isa: Isa,
@@ -383,8 +415,103 @@ impl<const N: usize> WideBvh<N> {
             any_avx2,
             any_sse41,
             (self, ray, t_max, skip, filter, obs),
-            any::<Portable, N, O, F>(self, ray, t_max, skip, filter, obs)
+            portable::any(isa, self, ray, t_max, skip, filter, obs)
         )
+    }
+}
+
+/// The traversals on the build's baseline, out of line. They are the fallback arm of every
+/// dispatch ([`by_isa!`]); inlined there, their bodies made each query save six registers
+/// and reserve a frame of up to 3 KiB before it jumped to its SIMD path, some 20
+/// instructions of every ray. Called, the dispatch is a few loads, compares and a jump.
+mod portable {
+    use super::*;
+
+    /// Whether `isa` was asked for before the paths were known and runs here: the query
+    /// is then dispatched again, to it.
+    #[inline(always)]
+    fn found_now(isa: Isa) -> bool {
+        isa != Isa::Baseline && !isa.known() && isa.supported()
+    }
+
+    #[inline(never)]
+    pub(super) fn closest<const N: usize, O: Observer, F: HitFilter>(
+        isa: Isa,
+        bvh: &WideBvh<N>,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> Option<Hit> {
+        if found_now(isa) {
+            return bvh.intersect_filtered(isa, ray, t_max, skip, filter, obs);
+        }
+        super::closest::<Portable, N, O, F>(bvh, ray, t_max, skip, filter, obs)
+    }
+
+    #[inline(never)]
+    pub(super) fn any<const N: usize, O: Observer, F: HitFilter>(
+        isa: Isa,
+        bvh: &WideBvh<N>,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        obs: &mut O,
+    ) -> bool {
+        if found_now(isa) {
+            return bvh.occluded_filtered(isa, ray, t_max, skip, filter, obs);
+        }
+        super::any::<Portable, N, O, F>(bvh, ray, t_max, skip, filter, obs)
+    }
+
+    /// The packet traversals on the baseline: `false` where they trace nothing, as the
+    /// paths' (the caller then takes the rays one by one).
+    #[inline(never)]
+    pub(super) fn closest_packet<const N: usize, F: HitFilter>(
+        isa: Isa,
+        bvh: &WideBvh<N>,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        hits: &mut [Option<Hit>],
+    ) -> bool {
+        if found_now(isa) {
+            return by_isa!(
+                isa,
+                closest_packet_avx2,
+                closest_packet_avx2,
+                closest_packet_sse41,
+                (bvh, rays, t_max, skip, filter, hits),
+                super::closest_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, hits)
+            );
+        }
+        super::closest_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, hits)
+    }
+
+    #[inline(never)]
+    pub(super) fn any_packet<const N: usize, F: HitFilter>(
+        isa: Isa,
+        bvh: &WideBvh<N>,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        filter: &F,
+        blocked: &mut [bool],
+    ) -> bool {
+        if found_now(isa) {
+            return by_isa!(
+                isa,
+                any_packet_avx2,
+                any_packet_avx2,
+                any_packet_sse41,
+                (bvh, rays, t_max, skip, filter, blocked),
+                super::any_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, blocked)
+            );
+        }
+        super::any_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, blocked)
     }
 }
 
@@ -2172,7 +2299,7 @@ impl<const N: usize> WideBvh<N> {
                 closest_packet_avx2,
                 closest_packet_sse41,
                 (self, rays, t_max, skip, filter, hits),
-                closest_packet::<Portable, N, F>(self, rays, t_max, skip, filter, hits)
+                portable::closest_packet(isa, self, rays, t_max, skip, filter, hits)
             );
         if !traced {
             for (h, r) in hits.iter_mut().zip(rays) {
@@ -2216,7 +2343,7 @@ impl<const N: usize> WideBvh<N> {
                 any_packet_avx2,
                 any_packet_sse41,
                 (self, rays, t_max, skip, filter, blocked),
-                any_packet::<Portable, N, F>(self, rays, t_max, skip, filter, blocked)
+                portable::any_packet(isa, self, rays, t_max, skip, filter, blocked)
             );
         if !traced {
             for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
@@ -2333,6 +2460,54 @@ pub(super) mod tests {
                 }
             }
         }
+    }
+
+    /// A query asked before the CPU's paths are known (the first of a run) finds them and
+    /// is answered by its own path, every one: single rays and packets, closest and any
+    /// hit, against the binary tree. Forgetting the paths races only with other tests'
+    /// queries, which then take the same way and get the same answers.
+    #[test]
+    fn a_query_before_the_paths_are_known_finds_them_and_is_answered() {
+        let mut rng = Rng(0x0f1e_57a7);
+        let tris = soup(&mut rng, 3000, 10.0, 1.0);
+        let mut mesh = Mesh::from_triangles(&tris);
+        let rays: Vec<Ray> = (0..MAX_PACKET_RAYS)
+            .map(|_| Ray::new(Vec3::new(0.0, 0.0, 25.0) + rng.vec(4.0), Vec3::NEG_Z))
+            .collect();
+        let t_max = [f32::INFINITY; MAX_PACKET_RAYS];
+        let want: Vec<_> = rays
+            .iter()
+            .map(|r| bits(mesh.intersect_binary(r, f32::INFINITY, NO_PART, &mut ())))
+            .collect();
+        let blocked_want: Vec<_> =
+            rays.iter().map(|r| mesh.occluded_binary(r, f32::INFINITY, NO_PART, &mut ())).collect();
+        assert!(want.iter().filter(|h| h.is_some()).count() > 3, "{want:?}");
+        for tr in Traversal::supported() {
+            assert_eq!(mesh.set_traversal(tr), tr);
+            let forget = || FOUND.store(0, Ordering::Relaxed);
+            for (k, r) in rays.iter().enumerate() {
+                forget();
+                assert_eq!(bits(mesh.intersect(r, f32::INFINITY, NO_PART)), want[k], "{tr:?}");
+                // Only a SIMD path looks for the paths (the binary tree and the baseline
+                // need none). Tests beside this one may find them too, but none forgets
+                // them, so only "found" can be asserted.
+                if matches!(tr, Traversal::Bvh4(i) | Traversal::Bvh8(i) if i != Isa::Baseline) {
+                    assert_ne!(FOUND.load(Ordering::Relaxed), 0, "{tr:?}: the paths were found");
+                }
+                forget();
+                let blocked = mesh.occluded(r, f32::INFINITY, NO_PART);
+                assert_eq!(blocked, blocked_want[k], "{tr:?}");
+            }
+            forget();
+            let mut hits = [None; MAX_PACKET_RAYS];
+            mesh.intersect_packet(&rays, f32::INFINITY, NO_PART, &mut hits);
+            assert_eq!(hits.map(bits).to_vec(), want, "{tr:?} packet");
+            forget();
+            let mut blocked = [false; MAX_PACKET_RAYS];
+            mesh.occluded_packet(&rays, &t_max, NO_PART, &mut blocked);
+            assert_eq!(blocked.to_vec(), blocked_want, "{tr:?} packet");
+        }
+        assert!(Isa::best().supported() && Isa::Baseline.supported());
     }
 
     /// The packet's interval test leaves out no child that one of its rays enters, and

@@ -429,10 +429,23 @@ impl Mesh {
     ) -> Option<Hit> {
         match &self.alpha {
             None => self.intersect_with(ray, t_max, skip, &AllHits, obs),
-            Some(mask) => {
-                self.intersect_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
-            }
+            Some(mask) => self.intersect_masked(ray, t_max, skip, mask, obs),
         }
+    }
+
+    /// [`Mesh::intersect_observed`] through an alpha mask. Out of line, so that the
+    /// unmasked query, which only dispatches to its traversal, needs no frame for the
+    /// filter and jumps to it (as [`Mesh::intersect_binary_with`] is out of line).
+    #[inline(never)]
+    fn intersect_masked<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        mask: &AlphaMask,
+        obs: &mut O,
+    ) -> Option<Hit> {
+        self.intersect_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
     }
 
     #[inline(always)]
@@ -472,10 +485,22 @@ impl Mesh {
     ) -> bool {
         match &self.alpha {
             None => self.occluded_with(ray, t_max, skip, &AllHits, obs),
-            Some(mask) => {
-                self.occluded_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
-            }
+            Some(mask) => self.occluded_masked(ray, t_max, skip, mask, obs),
         }
+    }
+
+    /// [`Mesh::occluded_observed`] through an alpha mask, out of line as
+    /// [`Mesh::intersect_masked`] is.
+    #[inline(never)]
+    fn occluded_masked<O: Observer>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        skip: u32,
+        mask: &AlphaMask,
+        obs: &mut O,
+    ) -> bool {
+        self.occluded_with(ray, t_max, skip, &MaskFilter { mesh: self, mask }, obs)
     }
 
     #[inline(always)]
@@ -603,7 +628,11 @@ impl Mesh {
         }
     }
 
-    #[inline(always)]
+    /// Out of line, as the binary traversals are: inlined, their bodies made the wide
+    /// queries' dispatch (`intersect_with`, which holds them as its fallback) save six
+    /// registers and reserve a frame of some 600 bytes at every ray before it jumped to
+    /// its path; called, the dispatch is a few loads, compares and a jump.
+    #[inline(never)]
     fn intersect_binary_with<F: HitFilter, O: Observer>(
         &self,
         ray: &Ray,
@@ -658,7 +687,8 @@ impl Mesh {
         }
     }
 
-    #[inline(always)]
+    /// Out of line, as [`Mesh::intersect_binary_with`] is.
+    #[inline(never)]
     fn occluded_binary_with<F: HitFilter, O: Observer>(
         &self,
         ray: &Ray,
