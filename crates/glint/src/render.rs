@@ -30,6 +30,13 @@ pub const PACKET_PIXELS: usize = crate::accel::MAX_PACKET_RAYS;
 /// Edge of the square blocks of [`PACKET_PIXELS`] pixels a tile is traced in.
 const BLOCK: u32 = 4;
 
+/// Rows of pixels in each band of the film the threads take in turn: one row of blocks.
+/// Bands of a row of tiles (16 rows) left 32 of them in a 512x512 frame, so that a thread
+/// sat idle at the end for about half a band while the other finished its last one (a
+/// mirror's or the glass's bands cost several times the sky's); at 4 rows the last band
+/// is a quarter of that, and many threads still get several bands each.
+const BAND_ROWS: u32 = BLOCK;
+
 /// How to run a render (not what to render: that is the scene, camera and settings).
 #[derive(Default)]
 pub struct RenderOptions<'a> {
@@ -171,8 +178,8 @@ impl Renderer {
 
     /// Runs `block` for every 4x4 block of the camera's film, tile by tile on the pool,
     /// and stores the results in `out`. The film is handed out in bands of one row of
-    /// tiles, each written in place by the thread that traces it: no tile buffers to
-    /// gather and copy on one thread afterwards.
+    /// blocks ([`BAND_ROWS`]), each written in place by the thread that traces it: no tile
+    /// buffers to gather and copy on one thread afterwards.
     fn for_each_tile(
         &self,
         camera: &Camera,
@@ -184,14 +191,14 @@ impl Renderer {
         assert_eq!(out.len(), w as usize * h as usize, "film size must match the camera");
         let done = AtomicU64::new(0);
         let total = w as u64 * h as u64;
-        let band = (w * TILE) as usize;
+        let band = (w * BAND_ROWS) as usize;
         let bands: Vec<TileStats> = self.pool.install(|| {
             out.par_chunks_mut(band.max(1))
                 .enumerate()
                 .with_max_len(1)
                 .map(|(band, rows)| {
-                    let y0 = band as u32 * TILE;
-                    let y1 = (y0 + TILE).min(h);
+                    let y0 = band as u32 * BAND_ROWS;
+                    let y1 = (y0 + BAND_ROWS).min(h);
                     let mut stats = TileStats::default();
                     // 4x4 blocks, each one packet.
                     let mut coords = [(0, 0); PACKET_PIXELS];
