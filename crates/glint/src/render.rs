@@ -1,4 +1,5 @@
-//! Rendering a scene into a film: rows of 16x16 tiles handed out dynamically over rayon.
+//! Rendering a scene into a film: bands of 4 pixel rows (one row of the 4x4 blocks traced
+//! as packets) handed out dynamically over rayon.
 //! Every pixel's random numbers depend only on (seed, pixel, sample), so the image is
 //! bit-identical for any thread count.
 //!
