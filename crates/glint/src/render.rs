@@ -21,29 +21,19 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-/// Edge length of a tile in pixels.
-pub const TILE: u32 = 16;
-
-/// Pixels traced together as one packet: a 4x4 block of a tile, whose camera rays are
+/// Pixels traced together as one packet: a 4x4 block of the film, whose camera rays are
 /// coherent. The same as the packet limit of the acceleration structures.
 pub const PACKET_PIXELS: usize = crate::accel::MAX_PACKET_RAYS;
 
-/// Edge of the square blocks of [`PACKET_PIXELS`] pixels a tile is traced in.
+/// Edge of the square blocks of [`PACKET_PIXELS`] pixels the film is traced in.
 const BLOCK: u32 = 4;
-
-/// Rows of pixels in each band of the film the threads take in turn: one row of blocks.
-/// Bands of a row of tiles (16 rows) left 32 of them in a 512x512 frame, so that a thread
-/// sat idle at the end for about half a band while the other finished its last one (a
-/// mirror's or the glass's bands cost several times the sky's); at 4 rows the last band
-/// is a quarter of that, and many threads still get several bands each.
-const BAND_ROWS: u32 = BLOCK;
 
 /// How to run a render (not what to render: that is the scene, camera and settings).
 #[derive(Default)]
 pub struct RenderOptions<'a> {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Called from worker threads as tiles finish, with (pixels done, pixels in all).
+    /// Called from worker threads as bands of the film finish, with (pixels done, pixels in all).
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
     /// Whether Whitted's camera rays, and the shadow rays from where they land, are
     /// traced as packets of 4x4 pixels ([`Packets`]).
@@ -146,9 +136,10 @@ impl Renderer {
         let start = Instant::now();
         let mut film = Film::new(camera.width, camera.height);
         let packets = self.packets.for_scene(scene);
-        let stats = self.for_each_tile(camera, &mut film.pixels, progress, |pixels, stats, out| {
-            pixel_mean_block(scene, camera, settings, packets, pixels, stats, out)
-        });
+        let stats =
+            self.for_each_block(camera, &mut film.pixels, progress, |pixels, stats, out| {
+                pixel_mean_block(scene, camera, settings, packets, pixels, stats, out)
+            });
         (film, RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats })
     }
 
@@ -166,7 +157,7 @@ impl Renderer {
         let start = Instant::now();
         let mut pass = vec![Rgb::ZERO; sum.len()];
         let packets = self.packets.for_scene(scene);
-        let stats = self.for_each_tile(camera, &mut pass, None, |pixels, stats, out| {
+        let stats = self.for_each_block(camera, &mut pass, None, |pixels, stats, out| {
             sample_block(scene, camera, settings, packets, pixels, sample_index, stats, out)
         });
         for (s, p) in sum.iter_mut().zip(pass) {
@@ -177,11 +168,14 @@ impl Renderer {
         RenderStats { seconds: start.elapsed().as_secs_f64(), ..stats }
     }
 
-    /// Runs `block` for every 4x4 block of the camera's film, tile by tile on the pool,
-    /// and stores the results in `out`. The film is handed out in bands of one row of
-    /// blocks ([`BAND_ROWS`]), each written in place by the thread that traces it: no tile
-    /// buffers to gather and copy on one thread afterwards.
-    fn for_each_tile(
+    /// Runs `block` for every 4x4 block of the camera's film on the pool, and stores the
+    /// results in `out`. The film is handed out in bands of one row of blocks, each
+    /// written in place by the thread that traces it: no buffers to gather and copy on one
+    /// thread afterwards. Bands of 16 rows left 32 of them in a 512x512 frame, so that a
+    /// thread sat idle at the end for about half a band while the other finished its last
+    /// one (a mirror's or the glass's bands cost several times the sky's); at 4 rows the
+    /// last band is a quarter of that, and many threads still get several bands each.
+    fn for_each_block(
         &self,
         camera: &Camera,
         out: &mut [Rgb],
@@ -192,39 +186,34 @@ impl Renderer {
         assert_eq!(out.len(), w as usize * h as usize, "film size must match the camera");
         let done = AtomicU64::new(0);
         let total = w as u64 * h as u64;
-        let band = (w * BAND_ROWS) as usize;
+        let band = (w * BLOCK) as usize;
         let bands: Vec<TileStats> = self.pool.install(|| {
             out.par_chunks_mut(band.max(1))
                 .enumerate()
                 .with_max_len(1)
                 .map(|(band, rows)| {
-                    let y0 = band as u32 * BAND_ROWS;
-                    let y1 = (y0 + BAND_ROWS).min(h);
+                    let y0 = band as u32 * BLOCK;
+                    let y1 = (y0 + BLOCK).min(h);
                     let mut stats = TileStats::default();
                     // 4x4 blocks, each one packet.
                     let mut coords = [(0, 0); PACKET_PIXELS];
                     let mut values = [Rgb::ZERO; PACKET_PIXELS];
-                    for x0 in (0..w).step_by(TILE as usize) {
-                        let x1 = (x0 + TILE).min(w);
-                        for by in (y0..y1).step_by(BLOCK as usize) {
-                            for bx in (x0..x1).step_by(BLOCK as usize) {
-                                let mut n = 0;
-                                for y in by..(by + BLOCK).min(y1) {
-                                    for x in bx..(bx + BLOCK).min(x1) {
-                                        coords[n] = (x, y);
-                                        n += 1;
-                                    }
-                                }
-                                block(&coords[..n], &mut stats, &mut values[..n]);
-                                for (&(x, y), v) in coords[..n].iter().zip(&values[..n]) {
-                                    rows[((y - y0) * w + x) as usize] = *v;
-                                }
+                    for bx in (0..w).step_by(BLOCK as usize) {
+                        let mut n = 0;
+                        for y in y0..y1 {
+                            for x in bx..(bx + BLOCK).min(w) {
+                                coords[n] = (x, y);
+                                n += 1;
                             }
                         }
-                        if let Some(progress) = progress {
-                            let n = u64::from((x1 - x0) * (y1 - y0));
-                            progress(done.fetch_add(n, Ordering::Relaxed) + n, total);
+                        block(&coords[..n], &mut stats, &mut values[..n]);
+                        for (&(x, y), v) in coords[..n].iter().zip(&values[..n]) {
+                            rows[((y - y0) * w + x) as usize] = *v;
                         }
+                    }
+                    if let Some(progress) = progress {
+                        let n = rows.len() as u64;
+                        progress(done.fetch_add(n, Ordering::Relaxed) + n, total);
                     }
                     stats
                 })
@@ -238,7 +227,7 @@ impl Renderer {
     }
 }
 
-/// Counts of one tile.
+/// Counts of one band of the film, or of one farm tile.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TileStats {
     pub counters: Counters,

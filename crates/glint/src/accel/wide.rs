@@ -479,14 +479,7 @@ mod portable {
         hits: &mut [Option<Hit>],
     ) -> bool {
         if found_now(isa) {
-            return by_isa!(
-                isa,
-                closest_packet_avx2,
-                closest_packet_avx2,
-                closest_packet_sse41,
-                (bvh, rays, t_max, skip, filter, hits),
-                super::closest_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, hits)
-            );
+            return bvh.dispatch_closest_packet(isa, rays, t_max, skip, filter, hits);
         }
         super::closest_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, hits)
     }
@@ -502,14 +495,7 @@ mod portable {
         blocked: &mut [bool],
     ) -> bool {
         if found_now(isa) {
-            return by_isa!(
-                isa,
-                any_packet_avx2,
-                any_packet_avx2,
-                any_packet_sse41,
-                (bvh, rays, t_max, skip, filter, blocked),
-                super::any_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, blocked)
-            );
+            return bvh.dispatch_any_packet(isa, rays, t_max, skip, filter, blocked);
         }
         super::any_packet::<Portable, N, F>(bvh, rays, t_max, skip, filter, blocked)
     }
@@ -2292,15 +2278,7 @@ impl<const N: usize> WideBvh<N> {
         let (rays, hits) = (&rays[..n], &mut hits[..n]);
         hits.fill(None);
         let traced = !self.nodes.is_empty()
-            && by_isa!(
-                isa,
-                // The AVX2 instance on AVX-512 CPUs too (see `x86::packet_paths!`'s uses).
-                closest_packet_avx2,
-                closest_packet_avx2,
-                closest_packet_sse41,
-                (self, rays, t_max, skip, filter, hits),
-                portable::closest_packet(isa, self, rays, t_max, skip, filter, hits)
-            );
+            && self.dispatch_closest_packet(isa, rays, t_max, skip, filter, hits);
         if !traced {
             for (h, r) in hits.iter_mut().zip(rays) {
                 *h = self.intersect_filtered(isa, r, t_max, skip, filter, &mut ());
@@ -2336,20 +2314,56 @@ impl<const N: usize> WideBvh<N> {
         let (rays, t_max, blocked) = (&rays[..n], &t_max[..n], &mut blocked[..n]);
         blocked.fill(false);
         let traced = !self.nodes.is_empty()
-            && by_isa!(
-                isa,
-                // The AVX2 instance on AVX-512 CPUs too (see `x86::packet_paths!`'s uses).
-                any_packet_avx2,
-                any_packet_avx2,
-                any_packet_sse41,
-                (self, rays, t_max, skip, filter, blocked),
-                portable::any_packet(isa, self, rays, t_max, skip, filter, blocked)
-            );
+            && self.dispatch_any_packet(isa, rays, t_max, skip, filter, blocked);
         if !traced {
             for ((b, r), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
                 *b = self.occluded_filtered(isa, r, t, skip, filter, &mut ());
             }
         }
+    }
+
+    /// The packet traversal of `isa`: `false` where it traces nothing (the caller then
+    /// takes the rays one by one).
+    #[inline(always)]
+    fn dispatch_closest_packet<F: HitFilter>(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: f32,
+        skip: u32,
+        filter: &F,
+        hits: &mut [Option<Hit>],
+    ) -> bool {
+        by_isa!(
+            isa,
+            // The AVX2 instance on AVX-512 CPUs too (see `x86::packet_paths!`'s uses).
+            closest_packet_avx2,
+            closest_packet_avx2,
+            closest_packet_sse41,
+            (self, rays, t_max, skip, filter, hits),
+            portable::closest_packet(isa, self, rays, t_max, skip, filter, hits)
+        )
+    }
+
+    /// [`WideBvh::dispatch_closest_packet`] for any hit.
+    #[inline(always)]
+    fn dispatch_any_packet<F: HitFilter>(
+        &self,
+        isa: Isa,
+        rays: &[Ray],
+        t_max: &[f32],
+        skip: u32,
+        filter: &F,
+        blocked: &mut [bool],
+    ) -> bool {
+        by_isa!(
+            isa,
+            any_packet_avx2,
+            any_packet_avx2,
+            any_packet_sse41,
+            (self, rays, t_max, skip, filter, blocked),
+            portable::any_packet(isa, self, rays, t_max, skip, filter, blocked)
+        )
     }
 }
 
