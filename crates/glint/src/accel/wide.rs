@@ -1428,6 +1428,17 @@ fn slot(sp: usize) -> usize {
     sp & (STACK - 1)
 }
 
+/// A value on a 64-byte boundary: every traversal keeps its stack in one, so that LLVM
+/// realigns the traversal's frame (`and rsp, -64`) and gives its 32-byte spill slots and
+/// arrays their own alignment. Without it the frame sat wherever the caller's depth left
+/// it, only 16-aligned, and its vector spills and arrays split cache lines in some
+/// callers and not in others: the same code ran Sponza's camera packets at 11 Mrays/s
+/// called from `glint-vs-embree` (the leaf loop's spills 16 bytes off 32, one across a
+/// page) and at 17 from `glint bench` (Zen 5, one thread); split accesses cost more
+/// still on Intel. The realignment costs a few instructions a query.
+#[repr(C, align(64))]
+struct CacheLine<T>(T);
+
 /// The closest-hit traversal, nearest child first.
 #[inline(always)]
 fn closest<K: Kernels, const N: usize, O: Observer, F: HitFilter>(
@@ -1468,7 +1479,8 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     let mut test = BoxTest { bvh, p, fused, cull: cull_bound(t_max) };
     let mut bound = t_max;
     let mut best_slot = u32::MAX;
-    let mut stack = [const { MaybeUninit::<u64>::uninit() }; STACK];
+    let mut stack = CacheLine([const { MaybeUninit::<u64>::uninit() }; STACK]);
+    let stack = &mut stack.0;
     let mut sp = 0usize;
     let mut code = 0u32;
     let mut near = [0.0f32; N];
@@ -1478,8 +1490,8 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     // shear's constants again at every leaf (+3.4% of the bunny's closest-hit
     // instructions); here they are made once, before the second loop.
     while code & LEAF == 0 {
-        let next = closest_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
-        match next.or_else(|| pop_nearer(&stack, &mut sp, test.cull)) {
+        let next = closest_node::<K, N, O>(&test, code, &mut near, stack, &mut sp, obs);
+        match next.or_else(|| pop_nearer(stack, &mut sp, test.cull)) {
             Some(c) => code = c,
             None => return None,
         }
@@ -1487,7 +1499,7 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
     let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let next = closest_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
+            let next = closest_node::<K, N, O>(&test, code, &mut near, stack, &mut sp, obs);
             if let Some(c) = next {
                 code = c;
                 continue;
@@ -1514,7 +1526,7 @@ fn closest_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUS
                 }
             }
         }
-        match pop_nearer(&stack, &mut sp, test.cull) {
+        match pop_nearer(stack, &mut sp, test.cull) {
             Some(c) => code = c,
             None => return best,
         }
@@ -1647,14 +1659,15 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
 ) -> bool {
     let fused = if FUSED { Some(&f) } else { None };
     let test = BoxTest { bvh, p, fused, cull: cull_bound(t_max) };
-    let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
+    let mut stack = CacheLine([const { MaybeUninit::<u32>::uninit() }; STACK]);
+    let stack = &mut stack.0;
     let mut sp = 0usize;
     let mut code = 0u32;
     let mut near = [0.0f32; N];
     // As in `closest_from`: the shear is made at the first leaf reached.
     while code & LEAF == 0 {
-        let next = any_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
-        match next.or_else(|| pop(&stack, &mut sp)) {
+        let next = any_node::<K, N, O>(&test, code, &mut near, stack, &mut sp, obs);
+        match next.or_else(|| pop(stack, &mut sp)) {
             Some(c) => code = c,
             None => return false,
         }
@@ -1662,7 +1675,7 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
     let shear = p.shear();
     loop {
         if code & LEAF == 0 {
-            let next = any_node::<K, N, O>(&test, code, &mut near, &mut stack, &mut sp, obs);
+            let next = any_node::<K, N, O>(&test, code, &mut near, stack, &mut sp, obs);
             if let Some(c) = next {
                 code = c;
                 continue;
@@ -1677,7 +1690,7 @@ fn any_from<K: Kernels, const N: usize, O: Observer, F: HitFilter, const FUSED: 
                 }
             }
         }
-        match pop(&stack, &mut sp) {
+        match pop(stack, &mut sp) {
             Some(c) => code = c,
             None => return false,
         }
@@ -1726,26 +1739,33 @@ pub const MAX_PACKET_RAYS: usize = 16;
 /// rays. Made only when every ray's inverse direction is finite and has the first ray's
 /// sign on every axis (camera rays of a small block, shadow rays toward one light): the
 /// near and far planes of a box are then the same for all of them.
+///
+/// `repr(C)` with the 16-lane arrays first, each on its own cache line: the packet is a
+/// local of the traversal, and its alignment both realigns the traversal's frame (see
+/// [`CacheLine`]) and keeps the arrays' vector loads and stores within a line.
+#[repr(C, align(64))]
 pub(super) struct PacketRays {
     /// Each ray's [`Shear`], lane `k` ray `k`: its axes and its factors.
     shear_k: [[u32; MAX_PACKET_RAYS]; 3],
     shear_s: [[f32; MAX_PACKET_RAYS]; 3],
-    n: usize,
     o: [[f32; MAX_PACKET_RAYS]; 3],
     inv: [[f32; MAX_PACKET_RAYS]; 3],
-    neg: [bool; 3],
+    /// Whether every ray has the constants of the fused slab test ([`Fused`]) (`fused`),
+    /// and they (lane `k` ray `k`), with the greatest `c_near - c_far` per axis, by which
+    /// [`PacketRays::may_enter`] widens its intervals (`margin`).
+    c_near: [[f32; MAX_PACKET_RAYS]; 3],
+    c_far: [[f32; MAX_PACKET_RAYS]; 3],
+    margin: [f32; 3],
+    fused: bool,
     /// The least and greatest origin and inverse direction of the rays on each axis, for
     /// [`PacketRays::may_enter`].
     o_range: [[f32; 2]; 3],
     inv_range: [[f32; 2]; 3],
-    /// Whether every ray has the constants of the fused slab test ([`Fused`]), and they
-    /// (lane `k` ray `k`), with the greatest `c_near - c_far` per axis, by which
-    /// [`PacketRays::may_enter`] widens its intervals.
-    fused: bool,
-    c_near: [[f32; MAX_PACKET_RAYS]; 3],
-    c_far: [[f32; MAX_PACKET_RAYS]; 3],
-    margin: [f32; 3],
+    neg: [bool; 3],
+    n: usize,
 }
+
+const _: () = assert!(align_of::<PacketRays>() == 64 && align_of::<CacheLine<u8>>() == 64);
 
 impl PacketRays {
     /// The packet of `rays` (1 to [`MAX_PACKET_RAYS`]) for a tree of `reach`
@@ -2092,7 +2112,8 @@ fn closest_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bo
     let mut cull = culls(&t);
     // Uninitialised, as in `closest`: zeroing its 6 KiB was half the instructions of a
     // bunny packet (a `memset` call per packet).
-    let mut stack = [const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK];
+    let mut stack = CacheLine([const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK]);
+    let stack = &mut stack.0;
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, (1u32 << rays.n) - 1);
     let mut lower = [0.0f32; N];
@@ -2196,7 +2217,8 @@ fn any_packet_from<K: Kernels, const N: usize, F: HitFilter, const FUSED: bool>(
     t[..rays.n].copy_from_slice(&t_max[..rays.n]);
     let mut cull = culls(&t);
     let mut alive = (1u32 << rays.n) - 1;
-    let mut stack = [const { MaybeUninit::<(u32, u32)>::uninit() }; STACK];
+    let mut stack = CacheLine([const { MaybeUninit::<(u32, u32)>::uninit() }; STACK]);
+    let stack = &mut stack.0;
     let mut sp = 0usize;
     let (mut code, mut mask) = (0u32, alive);
     let mut lower = [0.0f32; N];
