@@ -578,8 +578,10 @@ mod x86 {
     // model 2, an AVX-512 instance ran at 0.88 / 0.95 (bunny), 0.89 / 0.86 (Sponza) and
     // 0.85 / 0.88 (1.1M mesh) of this one (`tools/ab-bench.py`, one thread, medians of
     // B/A over 7, 7 and 5 rounds; a noisy sitting, but the 1.1M mesh's rounds were all
-    // under 1, 0.81-0.93 and 0.82-0.95). Single rays keep their AVX-512 instance, as
-    // fast as the AVX2 one on that Xeon and on that EPYC.
+    // under 1, 0.81-0.93 and 0.82-0.95). Tried again once the frames were realigned
+    // ([`CacheLine`]), so that its 64-byte spills no longer split lines: 0.86 / 0.79
+    // (Sponza) and 0.87 / 0.91 (bunny), 7 rounds each. Single rays keep their AVX-512
+    // instance, as fast as the AVX2 one on that Xeon and on that EPYC.
     packet_paths!(closest_packet_avx2, any_packet_avx2, Avx, "avx2,fma,popcnt,bmi1,bmi2,lzcnt");
 
     paths!(closest_sse41, any_sse41, Sse, "sse4.1");
