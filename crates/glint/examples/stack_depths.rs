@@ -13,8 +13,10 @@
 //! Sponza's camera packets ran 1.3-1.5 times slower at three depths and its shadow
 //! packets 1.4 times slower at two, the same depths in three invocations (Zen 5).
 use glam::Vec3A;
-use glint::bench::{BenchOptions, BenchSetup, Kind, cast, cast_packets, vertex_bounds};
-use glint::geometry::{Mesh, NO_PART};
+use glint::bench::{
+    BenchOptions, BenchSetup, Kind, cast, cast_packets, primary_hits, vertex_bounds,
+};
+use glint::geometry::Mesh;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -57,14 +59,7 @@ fn run() -> Result<(), String> {
     let mesh = glint::bench::bench_mesh(&obj);
     let (w, h) = (setup.width, setup.height);
     let mut hits = vec![None; (w * h) as usize];
-    for y in 0..h {
-        for x in 0..w {
-            let ray = setup.primary(x, y);
-            hits[(y * w + x) as usize] = mesh
-                .intersect(&ray, f32::INFINITY, NO_PART)
-                .and_then(|hit| Some(setup.primary_hit(&ray, hit.t, mesh.triangle(hit.part)?)));
-        }
-    }
+    primary_hits(&mesh, &setup, &mut hits, (0, h));
     let image = (0, 0, w, h);
     let (m, s, hits): (&Mesh, &BenchSetup, &[_]) = (&mesh, &setup, &hits);
     let kinds: [KindCast; 4] = [

@@ -260,8 +260,9 @@ fn closest_observed<O: Observer>(mesh: &Mesh, ray: &Ray, obs: &mut O) -> Option<
     mesh.intersect_observed(ray, f32::INFINITY, NO_PART, obs)
 }
 
-/// The primary hits of every pixel, row-major.
-fn primary_hits(
+/// The primary hits of the pixels of `rows` (`y0..y1`, every column), row-major into
+/// `pixels`: what the shadow and diffuse rays of [`cast`] and [`cast_packets`] start from.
+pub fn primary_hits(
     mesh: &Mesh,
     setup: &BenchSetup,
     pixels: &mut [Option<PrimaryHit>],

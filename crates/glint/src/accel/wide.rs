@@ -1752,12 +1752,14 @@ pub(super) struct PacketRays {
     shear_s: [[f32; MAX_PACKET_RAYS]; 3],
     o: [[f32; MAX_PACKET_RAYS]; 3],
     inv: [[f32; MAX_PACKET_RAYS]; 3],
-    /// Whether every ray has the constants of the fused slab test ([`Fused`]) (`fused`),
-    /// and they (lane `k` ray `k`), with the greatest `c_near - c_far` per axis, by which
-    /// [`PacketRays::may_enter`] widens its intervals (`margin`).
+    /// Each ray's constants of the fused slab test ([`Fused`]), lane `k` ray `k`, where
+    /// `fused`.
     c_near: [[f32; MAX_PACKET_RAYS]; 3],
     c_far: [[f32; MAX_PACKET_RAYS]; 3],
+    /// The greatest `c_near - c_far` per axis, by which [`PacketRays::may_enter`] widens
+    /// its intervals.
     margin: [f32; 3],
+    /// Whether every ray has the fused test's constants.
     fused: bool,
     /// The least and greatest origin and inverse direction of the rays on each axis, for
     /// [`PacketRays::may_enter`].
